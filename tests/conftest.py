@@ -1,0 +1,32 @@
+"""Shared test fixtures.
+
+Real motion-capture clips live outside the repository (``../shared/mocap``
+beside the checkout, or ``$MBMC_MOCAP_DIR``); tests that use them skip when
+they are absent.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def mocap_dir() -> Path:
+    return Path(os.environ.get("MBMC_MOCAP_DIR", REPO.parent / "shared" / "mocap"))
+
+
+def mocap_clips() -> list[Path]:
+    d = mocap_dir()
+    return sorted(d.glob("*.bvh")) if d.is_dir() else []
+
+
+@pytest.fixture
+def real_clips() -> list[Path]:
+    clips = mocap_clips()
+    if not clips:
+        pytest.skip("real motion-capture clips (../shared/mocap) are absent")
+    return clips

@@ -1,0 +1,323 @@
+"""Declarative bit-level syntax (clause 6 syntax tables).
+
+A syntax structure is a list of elements - ``Field``, ``If``, ``Loop`` - read
+and written by one interpreter, so parsing and building are symmetric and
+the spec's syntax tables are rendered from the same definitions
+(:func:`render_rows`). Conditions, loop counts and legal ranges are short
+expressions over earlier fields and level limits, written exactly as they
+appear in the spec table.
+
+Parsed values form a dict; a ``Loop`` stores a list of dicts under its name.
+Expressions see the current loop iteration first, then the enclosing ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Union
+
+from ..errors import BitstreamError
+from .bits import BitReader, BitWriter
+
+Expr = Union[int, str]
+
+MAX_STRING_BYTES = 64
+
+_EXPR_FUNCS = {"Min": min, "Max": max, "CeilLog2": lambda x: max(0, (x - 1).bit_length())}
+
+
+class Scope:
+    """Name lookup for expressions: innermost dict first, then level limits."""
+
+    def __init__(self, frames: list[dict], limits: dict[str, int]):
+        self.frames = frames
+        self.limits = limits
+
+    def __getitem__(self, name: str):
+        for frame in reversed(self.frames):
+            if name in frame:
+                return frame[name]
+        if name in self.limits:
+            return self.limits[name]
+        if name in _EXPR_FUNCS:
+            return _EXPR_FUNCS[name]
+        raise KeyError(name)
+
+    def eval(self, expr: Expr):
+        if isinstance(expr, int):
+            return expr
+        return eval(expr, {"__builtins__": {}}, _ScopeMapping(self))  # noqa: S307 - our own constant text
+
+
+class _ScopeMapping(dict):
+    def __init__(self, scope: Scope):
+        super().__init__()
+        self.scope = scope
+
+    def __getitem__(self, name):
+        return self.scope[name]
+
+
+# Descriptors ---------------------------------------------------------------
+
+@dataclass(frozen=True)
+class U:
+    bits: Expr
+
+    def spec(self) -> str:
+        return f"u({self.bits})"
+
+
+@dataclass(frozen=True)
+class _Named:
+    name: str
+
+    def spec(self) -> str:
+        return self.name
+
+
+UE = _Named("ue(v)")
+SE = _Named("se(v)")
+STRING = _Named("string")
+
+
+@dataclass(frozen=True)
+class BYTES:
+    count: int
+
+    def spec(self) -> str:
+        return f"b({self.count})"
+
+
+@dataclass(frozen=True)
+class Field:
+    name: str
+    descriptor: object
+    legal: tuple[Expr, Expr] | None = None
+    error_class: str = "range"   # class of the error raised when out of range
+    sets_level: bool = False     # the field selects the level limits used by later fields
+
+    def range_text(self) -> str:
+        if self.legal is None:
+            return ""
+        lo, hi = self.legal
+        return f"{lo}..{hi}"
+
+
+@dataclass(frozen=True)
+class If:
+    condition: str
+    body: tuple
+
+
+@dataclass(frozen=True)
+class Loop:
+    name: str       # the list the iterations are stored under
+    count: Expr
+    index: str      # loop variable name shown in the spec table
+    body: tuple
+    max_count: Expr | None = None  # checked before the loop runs
+
+
+@dataclass(frozen=True)
+class Syntax:
+    name: str
+    clause: str
+    body: tuple
+    byte_aligned_end: bool = True  # ends with trailing bits (4.10.5)
+
+
+TraceFn = Callable[[int, str, object], None]
+
+
+@dataclass
+class _Ctx:
+    limits: dict[str, int]
+    level_lookup: Callable[[int], dict[str, int]] | None
+    trace: TraceFn | None
+    path: list[str] = field(default_factory=list)
+
+
+# Parsing -------------------------------------------------------------------
+
+def parse(syntax: Syntax, reader: BitReader, *, limits: dict[str, int] | None = None,
+          level_lookup: Callable[[int], dict[str, int]] | None = None,
+          trace: TraceFn | None = None) -> dict:
+    ctx = _Ctx(dict(limits or {}), level_lookup, trace)
+    values: dict = {}
+    _parse_body(syntax.body, reader, [values], ctx)
+    if syntax.byte_aligned_end:
+        reader.byte_align()
+    values["_limits"] = ctx.limits
+    return values
+
+
+def _parse_body(body, reader: BitReader, frames: list[dict], ctx: _Ctx) -> None:
+    for element in body:
+        scope = Scope(frames, ctx.limits)
+        if isinstance(element, Field):
+            _parse_field(element, reader, frames, scope, ctx)
+        elif isinstance(element, If):
+            if scope.eval(element.condition):
+                _parse_body(element.body, reader, frames, ctx)
+        elif isinstance(element, Loop):
+            count = scope.eval(element.count)
+            if element.max_count is not None and count > scope.eval(element.max_count):
+                raise reader.error(f"{element.name}: {count} iterations exceed {element.max_count}",
+                                   element.name, "level")
+            items: list[dict] = []
+            frames[-1][element.name] = items
+            for i in range(count):
+                item = {element.index: i}
+                items.append(item)
+                ctx.path.append(f"{element.name}[{i}]")
+                _parse_body(element.body, reader, frames + [item], ctx)
+                ctx.path.pop()
+            _flatten(element, frames[-1], items)
+        else:  # pragma: no cover - definitions are ours
+            raise TypeError(element)
+
+
+def _flatten(loop: Loop, frame: dict, items: list[dict]) -> None:
+    # The fields directly inside a loop are also visible as arrays named
+    # after the field (``column_bits[j]``), as the spec's expressions write them.
+    for element in loop.body:
+        if isinstance(element, Field):
+            frame[element.name] = [item.get(element.name) for item in items]
+
+
+def _read_descriptor(desc, reader: BitReader, scope: Scope, name: str):
+    if isinstance(desc, U):
+        return reader.u(scope.eval(desc.bits), name)
+    if desc is UE:
+        return reader.ue(name)
+    if desc is SE:
+        return reader.se(name)
+    if desc is STRING:
+        length = reader.ue(name)
+        if length > MAX_STRING_BYTES:
+            raise reader.error(f"string length {length} exceeds {MAX_STRING_BYTES}", name, "range")
+        raw = bytes(reader.u(8, name) for _ in range(length))
+        try:
+            return raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise reader.error("string is not valid UTF-8", name) from None
+    if isinstance(desc, BYTES):
+        return bytes(reader.u(8, name) for _ in range(desc.count))
+    raise TypeError(desc)  # pragma: no cover
+
+
+def _parse_field(f: Field, reader: BitReader, frames: list[dict], scope: Scope, ctx: _Ctx) -> None:
+    start = reader.pos
+    value = _read_descriptor(f.descriptor, reader, scope, f.name)
+    if f.legal is not None:
+        lo, hi = scope.eval(f.legal[0]), scope.eval(f.legal[1])
+        if not lo <= value <= hi:
+            raise BitstreamError(f"{f.name} = {value} is outside {f.range_text()} ({lo}..{hi})",
+                                 error_class=f.error_class, byte_offset=reader.base_offset + start // 8,
+                                 bit_offset=start, unit=reader.unit, element=f.name)
+    frames[-1][f.name] = value
+    if f.sets_level and ctx.level_lookup is not None:
+        ctx.limits.update(ctx.level_lookup(value))
+    if ctx.trace is not None:
+        ctx.trace(start, ".".join(ctx.path + [f.name]), value)
+
+
+# Building ------------------------------------------------------------------
+
+def build(syntax: Syntax, values: dict, writer: BitWriter | None = None, *,
+          limits: dict[str, int] | None = None,
+          level_lookup: Callable[[int], dict[str, int]] | None = None) -> BitWriter:
+    """Write ``values`` (the same shape :func:`parse` returns). Legal ranges
+    are checked, so the encoder cannot write a non-conforming header."""
+    writer = writer or BitWriter()
+    ctx = _Ctx(dict(limits or {}), level_lookup, None)
+    _build_body(syntax.body, writer, [values], ctx)
+    if syntax.byte_aligned_end:
+        writer.byte_align()
+    return writer
+
+
+def _build_body(body, writer: BitWriter, frames: list[dict], ctx: _Ctx) -> None:
+    for element in body:
+        scope = Scope(frames, ctx.limits)
+        if isinstance(element, Field):
+            value = frames[-1][element.name]
+            if element.legal is not None:
+                lo, hi = scope.eval(element.legal[0]), scope.eval(element.legal[1])
+                if not lo <= value <= hi:
+                    raise ValueError(f"{element.name} = {value} outside {lo}..{hi}")
+            _write_descriptor(element.descriptor, writer, scope, value)
+            if element.sets_level and ctx.level_lookup is not None:
+                ctx.limits.update(ctx.level_lookup(value))
+        elif isinstance(element, If):
+            if scope.eval(element.condition):
+                _build_body(element.body, writer, frames, ctx)
+        elif isinstance(element, Loop):
+            count = scope.eval(element.count)
+            items = frames[-1][element.name]
+            if len(items) != count:
+                raise ValueError(f"{element.name}: {len(items)} items, count says {count}")
+            for i, item in enumerate(items):
+                _build_body(element.body, writer, frames + [{element.index: i, **item}], ctx)
+            _flatten(element, frames[-1], items)
+
+
+def _write_descriptor(desc, writer: BitWriter, scope: Scope, value) -> None:
+    if isinstance(desc, U):
+        writer.u(scope.eval(desc.bits), value)
+    elif desc is UE:
+        writer.ue(value)
+    elif desc is SE:
+        writer.se(value)
+    elif desc is STRING:
+        raw = value.encode("utf-8")
+        if len(raw) > MAX_STRING_BYTES:
+            raise ValueError(f"string {value!r} longer than {MAX_STRING_BYTES} bytes")
+        writer.ue(len(raw))
+        for b in raw:
+            writer.u(8, b)
+    elif isinstance(desc, BYTES):
+        if len(value) != desc.count:
+            raise ValueError(f"expected {desc.count} bytes")
+        for b in value:
+            writer.u(8, b)
+    else:  # pragma: no cover
+        raise TypeError(desc)
+
+
+# Spec rendering ------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Row:
+    depth: int
+    text: str
+    descriptor: str = ""
+    legal: str = ""
+
+
+def render_rows(syntax: Syntax) -> list[Row]:
+    """The rows of the spec's syntax table for ``syntax``, in the manner of
+    AV1: the syntax element or control statement, its descriptor, and its
+    legal range."""
+    rows = [Row(0, f"{syntax.name}( ) {{")]
+    _render_body(syntax.body, 1, rows)
+    if syntax.byte_aligned_end:
+        rows.append(Row(1, "trailing_bits( )"))
+    rows.append(Row(0, "}"))
+    return rows
+
+
+def _render_body(body, depth: int, rows: list[Row]) -> None:
+    for element in body:
+        if isinstance(element, Field):
+            rows.append(Row(depth, element.name, element.descriptor.spec(), element.range_text()))
+        elif isinstance(element, If):
+            rows.append(Row(depth, f"if ( {element.condition} ) {{"))
+            _render_body(element.body, depth + 1, rows)
+            rows.append(Row(depth, "}"))
+        elif isinstance(element, Loop):
+            i = element.index
+            rows.append(Row(depth, f"for ( {i} = 0; {i} < {element.count}; {i}++ ) {{"))
+            _render_body(element.body, depth + 1, rows)
+            rows.append(Row(depth, "}"))

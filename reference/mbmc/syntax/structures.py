@@ -1,0 +1,150 @@
+"""The syntax structures of unit payloads (clause 6). Normative.
+
+These definitions are the single source of the spec's syntax tables
+(``tools/build_spec.py`` renders them with :func:`mbmc.syntax.dsl.render_rows`)
+and of both the decoder's parser and the encoder's writer.
+"""
+
+from __future__ import annotations
+
+from .dsl import BYTES, SE, STRING, UE, U, Field, If, Loop, Syntax
+from .levels import LEVELS, SAMPLE_MAX, SAMPLE_MIN
+
+STREAM_SIGNATURE = b"MBMC"
+MBMC_VERSION = 1
+
+# 6.1 unit_type values
+UNIT_SEQUENCE_HEADER = 0x01
+UNIT_POSTURE_TABLE = 0x02
+UNIT_GESTURE_TABLE = 0x03
+UNIT_TABLE_REF = 0x04
+UNIT_SEGMENT_DATA = 0x10
+UNIT_END_OF_STREAM = 0x1F
+UNIT_NAMES = {
+    UNIT_SEQUENCE_HEADER: "sequence_header",
+    UNIT_POSTURE_TABLE: "posture_table",
+    UNIT_GESTURE_TABLE: "gesture_table",
+    UNIT_TABLE_REF: "table_ref",
+    UNIT_SEGMENT_DATA: "segment_data",
+    UNIT_END_OF_STREAM: "end_of_stream",
+}
+
+# 6.3.4 channel_type values (BVH channel names)
+CHANNEL_TYPES = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
+
+# Offsets in the skeleton are coded in units of 10^-OFFSET_DECIMALS length units.
+OFFSET_DECIMALS = 4
+
+CONSTANT_LIMITS = {"SampleMin": SAMPLE_MIN, "SampleMax": SAMPLE_MAX}
+
+
+def level_limits(level: int) -> dict[str, int]:
+    """Names usable in syntax expressions once ``level`` is known."""
+    return {**CONSTANT_LIMITS, **LEVELS[level].limits()}
+
+
+def _xyz(prefix: str) -> tuple:
+    return tuple(Field(f"{prefix}_{axis}", SE, (-(1 << 31), (1 << 31) - 1)) for axis in "xyz")
+
+
+SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
+    Field("mbmc_version", U(8), (1, 1), error_class="profile"),
+    Field("profile", U(8), (0, 2), error_class="profile"),
+    Field("level", U(8), (1, 3), error_class="level", sets_level=True),
+    Field("frame_rate_num", UE, (1, 1 << 20)),
+    Field("frame_rate_den", UE, (1, 1 << 20)),
+    Field("frame_count_present", U(1)),
+    If("frame_count_present", (
+        Field("num_frames", UE, (1, "MaxFrames"), error_class="level"),
+    )),
+    Field("length_unit", STRING),
+    Field("num_dofs", UE, (1, "MaxDofs"), error_class="level"),
+    Loop("dofs", "num_dofs", "i", (
+        Field("dof_name", STRING),
+        Field("dof_kind", U(1)),
+        Field("dof_step_mantissa", UE, (1, 1 << 20)),
+        Field("dof_step_exponent", SE, (-12, 6)),
+    )),
+    Field("num_groups", UE, (1, "MaxGroups"), error_class="level"),
+    Loop("groups", "num_groups", "g", (
+        Field("group_name", STRING),
+        Field("group_mode", U(2), (0, 2), error_class="profile"),
+        Field("group_num_dofs", UE, (0, "num_dofs")),
+        Loop("group_dofs", "group_num_dofs", "j", (
+            Field("group_dof", UE, (0, "num_dofs - 1")),
+        )),
+        Field("lag_bits", U(4), (0, "MaxLagBits"), error_class="level"),
+        If("group_mode >= 1", (
+            Field("blend_length", UE, (0, "MaxBlendLength"), error_class="level"),
+        )),
+        If("group_mode == 2", (
+            Field("num_coeffs", U(4), (1, "MaxCoeffs"), error_class="level"),
+            Loop("coeff_steps", "num_coeffs", "k", (
+                Field("rotation_coeff_step", UE, (1, 1 << 20)),
+                Field("translation_coeff_step", UE, (1, 1 << 20)),
+            )),
+        )),
+    )),
+    Field("skeleton_present", U(1)),
+    If("skeleton_present", (
+        Field("num_joints", UE, (1, "MaxJoints"), error_class="level"),
+        Loop("joints", "num_joints", "n", (
+            Field("joint_name", STRING),
+            Field("joint_parent_plus1", UE, (0, "n")),
+            *_xyz("offset"),
+            Field("num_channels", U(3), (0, 6)),
+            Loop("channels", "num_channels", "c", (
+                Field("channel_type", U(3), (0, 5)),
+            )),
+            Field("end_site_present", U(1)),
+            If("end_site_present", _xyz("end_site")),
+        )),
+    )),
+))
+
+_TABLE_COLUMNS = Loop("columns", "table_num_dofs", "j", (
+    Field("column_min", SE, ("SampleMin", "SampleMax")),
+    Field("column_bits", U(5), (0, 24)),
+))
+
+POSTURE_TABLE = Syntax("posture_table_unit", "6.4", (
+    Field("table_group", UE, (0, "MaxGroups - 1")),
+    Field("table_num_dofs", UE, (0, "MaxDofs")),
+    Field("num_entries", UE, (1, "MaxPostureEntries"), error_class="level"),
+    _TABLE_COLUMNS,
+    Loop("entries", "num_entries", "m", (
+        Loop("values", "table_num_dofs", "j", (
+            Field("entry_value", U("column_bits[j]")),
+        )),
+    ), max_count="MaxTableSamples // Max(1, table_num_dofs)"),
+))
+
+GESTURE_TABLE = Syntax("gesture_table_unit", "6.5", (
+    Field("table_group", UE, (0, "MaxGroups - 1")),
+    Field("table_num_dofs", UE, (0, "MaxDofs")),
+    Field("num_entries", UE, (1, "MaxGestureEntries"), error_class="level"),
+    Field("entry_length", UE, (2, "MaxGestureLength"), error_class="level"),
+    _TABLE_COLUMNS,
+    Loop("entries", "num_entries", "m", (
+        Loop("samples", "entry_length", "t", (
+            Loop("values", "table_num_dofs", "j", (
+                Field("entry_value", U("column_bits[j]")),
+            )),
+        )),
+    ), max_count="MaxTableSamples // Max(1, table_num_dofs * entry_length)"),
+))
+
+TABLE_REF = Syntax("table_ref_unit", "6.6", (
+    Field("ref_unit_type", U(8), (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE)),
+    Field("ref_hash", BYTES(32)),
+))
+
+SEGMENT_DATA_HEADER = Syntax("segment_data_header", "6.7", (
+    Field("seg_group", UE, (0, "MaxGroups - 1")),
+    Field("first_frame", UE, (0, "MaxFrames - 1"), error_class="level"),
+    Field("num_segments", UE, (1, "MaxSegmentsPerUnit"), error_class="level"),
+))
+
+END_OF_STREAM = Syntax("end_of_stream_unit", "6.8", (), byte_aligned_end=False)
+
+ALL_SYNTAX = (SEQUENCE_HEADER, POSTURE_TABLE, GESTURE_TABLE, TABLE_REF, SEGMENT_DATA_HEADER, END_OF_STREAM)

@@ -1,0 +1,165 @@
+"""The unit layer (clause 6.1, decoding in 8.1). Normative.
+
+A stream is the 4-byte signature ``MBMC`` followed by units::
+
+    unit( ) {
+        unit_type     u8
+        unit_size     leb128   (payload bytes, at most 4 code bytes)
+        payload       unit_size bytes
+        unit_crc      u32 big-endian: CRC-32 (ISO-HDLC, as zlib.crc32) of
+                      unit_type, the unit_size code bytes and the payload
+    }
+
+The layer is declared with construct; the payload syntax is bit level
+(:mod:`mbmc.syntax.structures`).
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+
+import construct as cs
+
+from ..errors import BitstreamError
+from .structures import STREAM_SIGNATURE, UNIT_NAMES
+
+MAX_SIZE_CODE_BYTES = 4
+# Before the sequence header fixes the level, unit sizes are bounded by the
+# largest level's MaxUnitSize.
+ABSOLUTE_MAX_UNIT_SIZE = 1 << 24
+
+UnitHeader = cs.Struct(
+    "unit_type" / cs.Int8ub,
+    "unit_size" / cs.VarInt,
+)
+
+UnitLayout = cs.Struct(
+    "unit_type" / cs.Int8ub,
+    "unit_size" / cs.Rebuild(cs.VarInt, cs.len_(cs.this.payload)),
+    "payload" / cs.Bytes(cs.this.unit_size),
+    "unit_crc" / cs.Int32ub,
+)
+
+
+@dataclass(frozen=True)
+class Unit:
+    unit_type: int
+    payload: bytes
+    offset: int          # byte offset of the unit's first byte in the stream
+    payload_offset: int  # byte offset of its payload
+
+    @property
+    def name(self) -> str:
+        return unit_name(self.unit_type)
+
+
+def unit_name(unit_type: int) -> str:
+    return UNIT_NAMES.get(unit_type, f"unknown_0x{unit_type:02x}")
+
+
+def unit_crc(header: bytes, payload: bytes) -> int:
+    return zlib.crc32(payload, zlib.crc32(header)) & 0xFFFFFFFF
+
+
+def build_unit(unit_type: int, payload: bytes) -> bytes:
+    header = UnitHeader.build({"unit_type": unit_type, "unit_size": len(payload)})
+    return UnitLayout.build({"unit_type": unit_type, "payload": payload,
+                             "unit_crc": unit_crc(header, payload)})
+
+
+def _read_header(data: bytes, pos: int) -> tuple[int, int, int] | None:
+    """(unit_type, unit_size, header length) or None when more bytes are needed."""
+    if pos >= len(data):
+        return None
+    for n in range(1, MAX_SIZE_CODE_BYTES + 1):
+        if pos + n >= len(data):
+            return None
+        if data[pos + n] < 0x80:
+            header = UnitHeader.parse(data[pos:pos + 1 + n])
+            return header.unit_type, header.unit_size, 1 + n
+    raise BitstreamError(f"unit_size code is longer than {MAX_SIZE_CODE_BYTES} bytes",
+                         error_class="syntax", byte_offset=pos + 1, unit=unit_name(data[pos]),
+                         element="unit_size")
+
+
+class UnitReader:
+    """Splits a stream into units; accepts bytes in arbitrary chunks.
+
+    ``feed`` returns the units completed by the new bytes. ``max_unit_size``
+    may be lowered once the sequence header has fixed the level.
+    """
+
+    def __init__(self, *, path: str | None = None):
+        self.buffer = bytearray()
+        self.consumed = 0           # stream offset of buffer[0]
+        self.signature_seen = False
+        self.max_unit_size = ABSOLUTE_MAX_UNIT_SIZE
+        self.path = path
+
+    def feed(self, data: bytes) -> list[Unit]:
+        self.buffer.extend(data)
+        units = []
+        if not self.signature_seen:
+            if len(self.buffer) < len(STREAM_SIGNATURE):
+                return units
+            if bytes(self.buffer[:4]) != STREAM_SIGNATURE:
+                raise BitstreamError("stream does not start with the signature 'MBMC'",
+                                     error_class="syntax", path=self.path, byte_offset=0,
+                                     element="signature")
+            self._drop(4)
+            self.signature_seen = True
+        while True:
+            unit = self._next_unit()
+            if unit is None:
+                return units
+            units.append(unit)
+
+    def _drop(self, n: int) -> None:
+        del self.buffer[:n]
+        self.consumed += n
+
+    def _next_unit(self) -> Unit | None:
+        data = bytes(self.buffer)
+        head = _read_header(data, 0)
+        if head is None:
+            return None
+        unit_type, size, head_len = head
+        offset = self.consumed
+        if size > self.max_unit_size:
+            raise BitstreamError(f"unit_size {size} exceeds the limit {self.max_unit_size}",
+                                 error_class="level", path=self.path, byte_offset=offset + 1,
+                                 unit=unit_name(unit_type), element="unit_size")
+        total = head_len + size + 4
+        if len(data) < total:
+            return None
+        payload = data[head_len:head_len + size]
+        stored = int.from_bytes(data[head_len + size:total], "big")
+        if stored != unit_crc(data[:head_len], payload):
+            raise BitstreamError(f"unit_crc mismatch (stored 0x{stored:08x})", error_class="crc",
+                                 path=self.path, byte_offset=offset + head_len + size,
+                                 unit=unit_name(unit_type), element="unit_crc")
+        self._drop(total)
+        return Unit(unit_type, payload, offset, offset + head_len)
+
+    def finish(self) -> None:
+        """Call at the end of the input: leftover bytes are a truncated unit."""
+        if not self.signature_seen:
+            raise BitstreamError("stream is shorter than its signature", error_class="truncated",
+                                 path=self.path, byte_offset=self.consumed)
+        if self.buffer:
+            name = unit_name(self.buffer[0])
+            raise BitstreamError(f"stream ends inside a unit ({len(self.buffer)} bytes left over)",
+                                 error_class="truncated", path=self.path, byte_offset=self.consumed,
+                                 unit=name)
+
+
+def split_units(data: bytes, *, path: str | None = None) -> list[Unit]:
+    reader = UnitReader(path=path)
+    units = reader.feed(data)
+    reader.finish()
+    return units
+
+
+def join_units(units: list[tuple[int, bytes]]) -> bytes:
+    return STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)

@@ -23,8 +23,8 @@ PROFILES = {
 }
 
 # Largest hybrid transform size in every level: the DCT basis tables (Annex B)
-# are defined for N = 1 .. MAX_TRANSFORM_SIZE.
-MAX_TRANSFORM_SIZE = 64
+# are defined for N = 1 .. MAX_TRANSFORM_SIZE (a hybrid segment of lag r uses N = r + 1).
+MAX_TRANSFORM_SIZE = 65
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,264 @@
+"""The decoding process (clause 8.1): units in stream order. Normative.
+
+:class:`StreamDecoder` accepts bytes in arbitrary chunks and returns each
+frame as soon as every group has reconstructed it; :func:`decode_stream`
+decodes a whole stream at once. Both give the same samples.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+from ..errors import BitstreamError
+from ..syntax import dsl
+from ..syntax.bits import BitReader
+from ..syntax.levels import MODE_GESTURE, MODE_HYBRID
+from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM, GESTURE_TABLE, POSTURE_TABLE,
+                                 SEGMENT_DATA_HEADER, SEQUENCE_HEADER, TABLE_REF,
+                                 UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
+                                 UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF,
+                                 level_limits)
+from ..syntax.units import Unit, UnitReader, unit_name
+from ..entropy.range_decoder import RangeDecoder
+from .reconstruct import GroupReconstruction
+from .segments import decode_segment_payload
+from .sequence import SequenceInfo, sequence_info
+from .tables import check_table_group, gesture_table, posture_table
+
+
+@dataclass(frozen=True)
+class TraceEntry:
+    unit_index: int
+    unit: str
+    bit_offset: int     # absolute bit offset in the stream
+    name: str
+    value: object
+
+    def line(self) -> str:
+        value = self.value.hex() if isinstance(self.value, bytes) else self.value
+        return f"{self.unit_index:5d} {self.unit:<16} {self.bit_offset:10d}  {self.name} = {value}"
+
+
+def table_hash(payload: bytes) -> bytes:
+    # 8.1.4 A table is named by the SHA-256 of its unit payload
+    return hashlib.sha256(payload).digest()
+
+
+@dataclass
+class TableLibrary:
+    """Tables a decoder may be given besides the stream (8.1.4), by hash."""
+    tables: dict[bytes, tuple[int, bytes]] = field(default_factory=dict)
+
+    def add(self, unit_type: int, payload: bytes) -> bytes:
+        digest = table_hash(payload)
+        self.tables[digest] = (unit_type, payload)
+        return digest
+
+
+class StreamDecoder:
+    def __init__(self, *, library: TableLibrary | None = None, trace: list | None = None,
+                 path: str | None = None):
+        self.units = UnitReader(path=path)
+        self.library = library or TableLibrary()
+        self.trace = trace
+        self.path = path
+        self.seq: SequenceInfo | None = None
+        self.groups: list[GroupReconstruction] = []
+        self.posture_tables: dict[int, object] = {}
+        self.gesture_tables: dict[int, object] = {}
+        self.unit_index = 0
+        self.frames_out = 0
+        self.ended = False
+
+    # -- input -----------------------------------------------------------
+    def feed(self, data: bytes) -> list[list[int]]:
+        frames: list[list[int]] = []
+        for unit in self.units.feed(data):
+            self._decode_unit(unit)
+            frames.extend(self._take_frames())
+        return frames
+
+    def finish(self) -> list[list[int]]:
+        self.units.finish()
+        if not self.ended:
+            raise BitstreamError("stream has no end_of_stream unit", error_class="truncated",
+                                 path=self.path, byte_offset=self.units.consumed)
+        return []
+
+    # -- 8.1 unit dispatch ---------------------------------------------------
+    def _decode_unit(self, unit: Unit) -> None:
+        # 8.1.1 Unit order: sequence header first, nothing after end_of_stream
+        if self.ended:
+            raise self._error(unit, "unit after end_of_stream", "syntax")
+        if self.seq is None and unit.unit_type != UNIT_SEQUENCE_HEADER:
+            raise self._error(unit, "the first unit is not a sequence_header", "syntax")
+        handler = {
+            UNIT_SEQUENCE_HEADER: self._sequence_header,
+            UNIT_POSTURE_TABLE: self._table,
+            UNIT_GESTURE_TABLE: self._table,
+            UNIT_TABLE_REF: self._table_ref,
+            UNIT_SEGMENT_DATA: self._segment_data,
+            UNIT_END_OF_STREAM: self._end_of_stream,
+        }.get(unit.unit_type)
+        if handler is None:
+            # 8.1.2 A unit of an unknown type is skipped
+            self._trace(unit, unit.offset * 8, "skipped_unit_size", len(unit.payload))
+        else:
+            handler(unit)
+        self.unit_index += 1
+
+    def _parse(self, syntax, unit: Unit, payload: bytes | None = None) -> tuple[dict, BitReader]:
+        reader = BitReader(unit.payload if payload is None else payload, unit=unit.name,
+                           base_offset=unit.payload_offset)
+        limits = level_limits(self.seq.level.level) if self.seq else CONSTANT_LIMITS
+        trace = None
+        if self.trace is not None:
+            base = unit.payload_offset * 8
+            trace = lambda pos, name, value: self._trace(unit, base + pos, name, value)  # noqa: E731
+        values = dsl.parse(syntax, reader, limits=limits, level_lookup=level_limits, trace=trace)
+        return values, reader
+
+    # -- 8.1.3 sequence header -------------------------------------------
+    def _sequence_header(self, unit: Unit) -> None:
+        if self.seq is not None:
+            raise self._error(unit, "a second sequence_header", "syntax")
+        values, reader = self._parse(SEQUENCE_HEADER, unit)
+        self._expect_end(reader, unit)
+        self.seq = sequence_info(values, unit)
+        self.units.max_unit_size = self.seq.level.MaxUnitSize
+        self.groups = [GroupReconstruction(g) for g in self.seq.groups]
+
+    # -- 8.1.4 tables ------------------------------------------------------
+    def _table(self, unit: Unit, unit_type: int | None = None, payload: bytes | None = None) -> None:
+        unit_type = unit.unit_type if unit_type is None else unit_type
+        syntax = POSTURE_TABLE if unit_type == UNIT_POSTURE_TABLE else GESTURE_TABLE
+        values, reader = self._parse(syntax, unit, payload)
+        self._expect_end(reader, unit)
+        name = unit_name(unit_type)
+        g = check_table_group(values, self.seq, unit, name)
+        if unit_type == UNIT_POSTURE_TABLE:
+            self.posture_tables[g] = posture_table(values, unit)
+        else:
+            self.gesture_tables[g] = gesture_table(values, unit)
+
+    def _table_ref(self, unit: Unit) -> None:
+        values, reader = self._parse(TABLE_REF, unit)
+        self._expect_end(reader, unit)
+        found = self.library.tables.get(values["ref_hash"])
+        if found is None or found[0] != values["ref_unit_type"]:
+            raise self._error(unit, f"referenced table {values['ref_hash'].hex()[:16]}... is not available",
+                              "missing_table")
+        self._table(unit, found[0], found[1])
+
+    # -- 8.1.5 segment data --------------------------------------------------
+    def _segment_data(self, unit: Unit) -> None:
+        header, reader = self._parse(SEGMENT_DATA_HEADER, unit)
+        g = header["seg_group"]
+        if g >= len(self.groups):
+            raise self._error(unit, f"seg_group {g} but the sequence has {len(self.groups)} groups", "range")
+        group = self.groups[g]
+        info = group.group
+        # 8.1.5 A group's units continue where its previous unit ended; its first
+        # unit starts at frame 0 with the initial sample
+        expected = max(group.next_frame - 1, 0)
+        if header["first_frame"] != expected:
+            raise self._error(unit, f"first_frame {header['first_frame']} does not continue group {g} "
+                                    f"(expected {expected})", "syntax")
+        posture = self.posture_tables.get(g)
+        gesture = self.gesture_tables.get(g)
+        if info.mode != MODE_HYBRID and posture is None:
+            raise self._error(unit, f"group {g} has no posture table", "missing_table")
+        if info.mode == MODE_GESTURE and gesture is None:
+            raise self._error(unit, f"group {g} has no gesture table", "missing_table")
+        start = reader.pos // 8
+        dec = RangeDecoder(reader.remaining_bytes(), unit_name=unit.name,
+                           base_offset=unit.payload_offset + start)
+        trace = None
+        if self.trace is not None:
+            base = (unit.payload_offset + start) * 8
+            trace = lambda pos, name, value: self._trace(unit, base + 8 * pos, name, value)  # noqa: E731
+        payload = decode_segment_payload(
+            dec, info, header["num_segments"], group.next_frame == 0,
+            len(posture.entries) if posture else 0, len(gesture.entries) if gesture else 0, trace)
+        self._check_frames(unit, group, payload)
+        if payload.initial_index is not None:
+            group.start(list(posture.entries[payload.initial_index]))
+        elif payload.initial_values is not None:
+            group.start(payload.initial_values)
+        for segment in payload.segments:
+            group.add_segment(segment, posture, gesture)
+
+    def _check_frames(self, unit: Unit, group: GroupReconstruction, payload) -> None:
+        # 8.1.5 Segments shall not run past the last frame
+        end = max(group.next_frame, 1) - 1 + sum(s.lag for s in payload.segments)
+        limit = (self.seq.num_frames if self.seq.num_frames is not None else self.seq.level.MaxFrames) - 1
+        if end > limit:
+            raise self._error(unit, f"segments reach frame {end}, past the last frame {limit}", "range")
+
+    # -- 8.1.6 end of stream -----------------------------------------------
+    def _end_of_stream(self, unit: Unit) -> None:
+        values, reader = self._parse(END_OF_STREAM, unit)
+        if reader.bits_left:
+            raise self._error(unit, "end_of_stream payload is not empty", "syntax")
+        ends = set()
+        for group in self.groups:
+            group.finish()
+            ends.add(group.next_frame)
+        if len(ends) != 1 or 0 in ends:
+            raise self._error(unit, f"groups end at different frames: {sorted(e - 1 for e in ends)}", "syntax")
+        frames = ends.pop()
+        if self.seq.num_frames is not None and frames != self.seq.num_frames:
+            raise self._error(unit, f"groups end at frame {frames - 1}, num_frames is {self.seq.num_frames}",
+                              "syntax")
+        self.ended = True
+
+    # -- 8.7 output ---------------------------------------------------------
+    def _take_frames(self) -> list[list[int]]:
+        # 8.7 A frame is output once every group has reconstructed it
+        if not self.groups:
+            return []
+        ready = min(g.available_until for g in self.groups) - self.frames_out
+        if ready <= 0:
+            return []
+        parts = [g.take(ready) for g in self.groups]
+        frames = []
+        for i in range(ready):
+            row = [0] * self.seq.num_dofs
+            for group, rows in zip(self.groups, parts):
+                for j, dof in enumerate(group.group.dofs):
+                    row[dof] = rows[i][j]
+            frames.append(row)
+        self.frames_out += ready
+        return frames
+
+    # -- helpers ---------------------------------------------------------
+    def _expect_end(self, reader: BitReader, unit: Unit) -> None:
+        if reader.bits_left:
+            raise self._error(unit, f"{reader.bits_left // 8} bytes after the end of the syntax", "syntax")
+
+    def _error(self, unit: Unit, message: str, error_class: str) -> BitstreamError:
+        return BitstreamError(message, error_class=error_class, path=self.path,
+                              byte_offset=unit.offset, unit=unit.name)
+
+    def _trace(self, unit: Unit, bit_offset: int, name: str, value) -> None:
+        if self.trace is not None:
+            self.trace.append(TraceEntry(self.unit_index, unit.name, bit_offset, name, value))
+
+
+@dataclass
+class DecodedStream:
+    seq: SequenceInfo
+    frames: list[list[int]]
+
+    def samples(self):
+        import numpy as np  # output storage only; decoding above is integer Python
+        return np.array(self.frames, dtype=np.int32).reshape(len(self.frames), self.seq.num_dofs)
+
+
+def decode_stream(data: bytes, *, library: TableLibrary | None = None, trace: list | None = None,
+                  path: str | None = None) -> DecodedStream:
+    decoder = StreamDecoder(library=library, trace=trace, path=path)
+    frames = decoder.feed(data)
+    frames.extend(decoder.finish())
+    return DecodedStream(decoder.seq, frames)

@@ -1,0 +1,48 @@
+"""Gesture-mode reconstruction (clause 8.5). Normative.
+
+A gesture segment replays a gesture table entry (a captured motion segment,
+seed 8.3.3 and 8.4.2) warped in time to the coded lag, blended into the
+previous segment's last sample by the raised-cosine window (seed Figure
+8-5). A fallback segment interpolates to a posture table entry with the
+raised cosine (seed eq. 8-9, 8-10).
+"""
+
+from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
+from .conventions import Clip3, Round2
+from .window import mix, window_weight
+
+
+def warp_sample(column: list[int], k: int, lag: int) -> int:
+    # 8.5.3 Time warp of a table entry of length L to the lag: sample k of 0 .. lag
+    length = len(column)
+    x = (k * (length - 1) << 16) // lag   # position in the entry, units of 2^-16
+    i = x >> 16
+    f = x & 0xFFFF
+    if i >= length - 1:
+        return column[length - 1]
+    return column[i] + Round2((column[i + 1] - column[i]) * f, 16)
+
+
+def gesture_segment(entry: list[list[int]], prev: list[int], lag: int, blend_length: int) -> list[list[int]]:
+    # 8.5.4 Gesture segment: warped entry, its start blended into prev
+    # entry[t][j] is sample t of DOF j; the result holds frames 1 .. lag.
+    num_dofs = len(prev)
+    columns = [[entry[t][j] for t in range(len(entry))] for j in range(num_dofs)]
+    out = []
+    for k in range(1, lag + 1):
+        weight = window_weight(k, blend_length) if k < blend_length else 0
+        row = []
+        for j in range(num_dofs):
+            value = warp_sample(columns[j], k, lag)
+            offset = prev[j] - warp_sample(columns[j], 0, lag)
+            value = value + Round2(offset * weight, 15)
+            row.append(Clip3(SAMPLE_MIN, SAMPLE_MAX, value))
+        out.append(row)
+    return out
+
+
+def fallback_segment(target: list[int], prev: list[int], lag: int) -> list[list[int]]:
+    # 8.5.5 Posture fallback: raised-cosine interpolation from prev to target
+    # theta(t) = w(t) prev + (1 - w(t)) target (seed eq. 8-10), t = k / lag
+    return [[mix(prev[j], target[j], window_weight(k, lag)) for j in range(len(prev))]
+            for k in range(1, lag + 1)]

@@ -1,0 +1,97 @@
+"""Group reconstruction (clause 8.2): turns a group's segments into samples,
+frame by frame, in stream order. Normative.
+
+Every group keeps the frame of its last known sample and that sample. A
+posture group must see the key after next before it can reconstruct a
+segment (the slope at key m needs key m + 1), so its output runs one
+segment behind its input: the coding delay of posture mode (8.4.1). The
+other modes reconstruct each segment as soon as it is parsed.
+"""
+
+from __future__ import annotations
+
+from ..syntax.levels import MODE_HYBRID, MODE_POSTURE
+from .gesture import fallback_segment, gesture_segment
+from .hybrid import hybrid_segment
+from .posture import end_slope, hermite_segment, key_slope
+from .segments import KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE
+
+
+class GroupReconstruction:
+    def __init__(self, group):
+        self.group = group
+        self.next_frame = 0        # the first frame not yet coded (segment data continues here)
+        self.ready: list[list[int]] = []   # reconstructed samples not yet taken by the output
+        self.ready_start = 0       # frame of ready[0]
+        self.last: list[int] | None = None  # the sample at frame next_frame - 1
+        # Posture mode: keys waiting for their successor (frame, values) and the slope at keys[-2].
+        self.keys: list[tuple[int, list[int]]] = []
+        self.pending_slope: list[int] | None = None
+        self.finished = False
+
+    # 8.2.1 Initial sample (frame 0)
+    def start(self, values: list[int]) -> None:
+        self.last = values
+        self.next_frame = 1
+        self.ready.append(values)
+        if self.group.mode == MODE_POSTURE:
+            self.keys = [(0, values)]
+
+    # 8.2.2 Segment reconstruction, by segment kind
+    def add_segment(self, segment, posture_table, gesture_table) -> None:
+        lag = segment.lag
+        if segment.kind == KIND_POSTURE:
+            self._add_key(self.next_frame - 1 + lag, posture_table.entries[segment.index])
+        elif segment.kind == KIND_GESTURE:
+            entry = gesture_table.entries[segment.index]
+            self._emit(gesture_segment(entry, self.last, lag, self.group.blend_length))
+        elif segment.kind == KIND_FALLBACK:
+            self._emit(fallback_segment(posture_table.entries[segment.index], self.last, lag))
+        else:
+            self._emit(hybrid_segment(self.last, [list(c) for c in segment.coeffs], lag,
+                                      self.group.blend_length))
+        self.next_frame += lag
+
+    def _emit(self, rows: list[list[int]]) -> None:
+        self.ready.extend(rows)
+        self.last = rows[-1]
+
+    # 8.4.1 Posture keys: a segment is reconstructed once the key after its end is known
+    def _add_key(self, frame: int, values: list[int]) -> None:
+        self.keys.append((frame, values))
+        if len(self.keys) == 3:
+            (f0, v0), (f1, v1), (f2, v2) = self.keys
+            slope1 = [key_slope(v0[j], v1[j], v2[j], f1 - f0, f2 - f1) for j in range(len(v1))]
+            self._posture_segment(slope1)
+            self.keys.pop(0)
+        self.last = values
+
+    def _posture_segment(self, slope_end: list[int]) -> None:
+        # Reconstruct keys[0] -> keys[1] with the slope at keys[1] given.
+        (f0, v0), (f1, v1) = self.keys[0], self.keys[1]
+        if self.pending_slope is None:
+            self.pending_slope = [end_slope(v0[j], v1[j], f1 - f0) for j in range(len(v0))]
+        self.ready.extend(hermite_segment(v0, v1, self.pending_slope, slope_end, f1 - f0))
+        self.pending_slope = slope_end
+
+    # 8.4.3 The last posture segment uses the one-sided slope at the last key
+    def finish(self) -> None:
+        if self.group.mode == MODE_POSTURE and len(self.keys) == 2:
+            (f0, v0), (f1, v1) = self.keys
+            self._posture_segment([end_slope(v0[j], v1[j], f1 - f0) for j in range(len(v0))])
+            self.keys.pop(0)
+        self.finished = True
+
+    @property
+    def available_until(self) -> int:
+        """Frames before this one are reconstructed."""
+        return self.ready_start + len(self.ready)
+
+    def take(self, count: int) -> list[list[int]]:
+        rows = self.ready[:count]
+        del self.ready[:count]
+        self.ready_start += count
+        return rows
+
+
+__all__ = ["GroupReconstruction", "MODE_HYBRID"]

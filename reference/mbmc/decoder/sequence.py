@@ -1,0 +1,98 @@
+"""Sequence header semantics (clause 7.3). Normative."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import BitstreamError
+from ..syntax.levels import LEVELS, MODE_HYBRID, PROFILES, Level
+from ..syntax.structures import CHANNEL_TYPES
+
+MAX_HYBRID_LAG_BITS = 6  # 7.3.3: a hybrid segment's transform size lag + 1 is at most 65
+
+
+@dataclass(frozen=True)
+class GroupInfo:
+    index: int
+    name: str
+    mode: int
+    dofs: tuple[int, ...]
+    lag_bits: int
+    blend_length: int
+    num_coeffs: int
+    coeff_steps: tuple[tuple[int, int], ...]  # (rotation step, translation step) per coefficient
+    dof_kinds: tuple[int, ...]  # dof_kind of each of the group's DOFs
+
+
+@dataclass(frozen=True)
+class SequenceInfo:
+    profile: int
+    level: Level
+    frame_rate_num: int
+    frame_rate_den: int
+    num_frames: int | None          # None: open-ended (live) stream
+    length_unit: str
+    dof_names: tuple[str, ...]
+    dof_kinds: tuple[int, ...]      # 0 rotation (degrees), 1 translation (length_unit)
+    dof_steps: tuple[tuple[int, int], ...]  # (mantissa, exponent): step = mantissa * 10^exponent
+    groups: tuple[GroupInfo, ...]
+    skeleton: dict | None           # the parsed skeleton syntax, when present
+    header: dict                    # every parsed element, for tools
+
+    @property
+    def num_dofs(self) -> int:
+        return len(self.dof_names)
+
+
+def _fail(message: str, unit, element: str, error_class: str = "syntax") -> BitstreamError:
+    return BitstreamError(message, error_class=error_class, byte_offset=unit.payload_offset,
+                          unit="sequence_header", element=element)
+
+
+def sequence_info(h: dict, unit) -> SequenceInfo:
+    # 7.3 Sequence header semantics: the constraints the syntax table cannot express
+    level = LEVELS[h["level"]]
+    allowed_modes = PROFILES[h["profile"]][1]
+    owner = [-1] * h["num_dofs"]
+    groups = []
+    for g, gh in enumerate(h["groups"]):
+        if gh["group_mode"] not in allowed_modes:
+            raise _fail(f"group {g} uses mode {gh['group_mode']}, not allowed in profile {h['profile']}",
+                        unit, "group_mode", "profile")
+        if gh["group_num_dofs"] < 1:
+            raise _fail(f"group {g} has no DOFs", unit, "group_num_dofs", "range")
+        if gh["group_mode"] == MODE_HYBRID and gh["lag_bits"] > MAX_HYBRID_LAG_BITS:
+            raise _fail(f"hybrid group {g} has lag_bits {gh['lag_bits']} > {MAX_HYBRID_LAG_BITS}",
+                        unit, "lag_bits", "level")
+        for d in gh["group_dof"]:
+            if owner[d] != -1:
+                raise _fail(f"DOF {d} is in groups {owner[d]} and {g}", unit, "group_dof", "range")
+            owner[d] = g
+        steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"])
+                      for c in gh.get("coeff_steps", []))
+        groups.append(GroupInfo(g, gh["group_name"], gh["group_mode"], tuple(gh["group_dof"]),
+                                gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), steps,
+                                tuple(h["dof_kind"][d] for d in gh["group_dof"])))
+    if -1 in owner:
+        raise _fail(f"DOF {owner.index(-1)} is in no group", unit, "group_dof", "range")
+    skeleton = h["joints"] if h["skeleton_present"] else None
+    if skeleton is not None:
+        _check_skeleton(h, unit)
+    return SequenceInfo(
+        profile=h["profile"], level=level,
+        frame_rate_num=h["frame_rate_num"], frame_rate_den=h["frame_rate_den"],
+        num_frames=h["num_frames"] if h["frame_count_present"] else None,
+        length_unit=h["length_unit"],
+        dof_names=tuple(h["dof_name"]), dof_kinds=tuple(h["dof_kind"]),
+        dof_steps=tuple(zip(h["dof_step_mantissa"], h["dof_step_exponent"])),
+        groups=tuple(groups), skeleton=skeleton, header=h)
+
+
+def _check_skeleton(h: dict, unit) -> None:
+    # 7.3.4 The skeleton's channels, in joint order, are the DOFs in order
+    kinds = []
+    for joint in h["joints"]:
+        for c in joint["channel_type"]:
+            kinds.append(0 if CHANNEL_TYPES[c].endswith("rotation") else 1)
+    if len(kinds) != h["num_dofs"] or kinds != list(h["dof_kind"]):
+        raise _fail("the skeleton's channels do not match the DOF list", unit, "channel_type")

@@ -1,0 +1,198 @@
+"""The encoder (informative, Annex C): motion in, stream bytes out.
+
+The reconstruction it reports is the normative decoder's output for the
+stream it wrote (never a parallel float computation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..decoder.decoder import TableLibrary, decode_stream, table_hash
+from ..errors import ParameterError
+from ..motion.motion import Motion
+from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, PROFILES
+from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
+                                 UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
+from ..syntax.units import build_unit
+from ..syntax.structures import STREAM_SIGNATURE
+from .gesture_coder import code_gesture_group, segmentation_params
+from .hybrid_coder import code_hybrid_group, quality_steps
+from .params import EncoderParams
+from .posture_coder import code_posture_group
+from .prepare import PreparedMotion, prepare, step_value
+from .stream_writer import (GroupLayout, StreamLayout, gesture_table_payload, posture_table_payload,
+                            segment_data_payload, sequence_header_payload, table_ref_payload)
+from .tableset import LayoutSignature, TableSet
+from .training import train_tables
+
+
+@dataclass
+class EncodeResult:
+    stream: bytes
+    reconstruction: np.ndarray      # decoded samples (frames, DOFs) int32
+    prepared: PreparedMotion
+    layout: StreamLayout
+    unit_bytes: dict[str, int]      # bytes per unit kind (with unit headers and CRCs)
+    library: TableLibrary           # tables referenced by hash (empty when embedded)
+
+    @property
+    def duration(self) -> float:
+        return self.prepared.num_frames / float(self.prepared.frame_rate)
+
+    def bits_per_second(self, *, with_tables: bool = True) -> float:
+        total = sum(self.unit_bytes.values())
+        if not with_tables:
+            total -= self.unit_bytes.get("tables", 0)
+        return 8 * total / self.duration
+
+
+def build_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[int], level: int) -> StreamLayout:
+    groups = []
+    for name, dofs, mode in zip(prepared.group_names, prepared.group_dofs, modes):
+        lag_bits = min(params.lag_bits, 6) if mode == MODE_HYBRID else params.lag_bits
+        groups.append(GroupLayout(
+            name=name, mode=mode, dofs=list(dofs), lag_bits=lag_bits,
+            blend_length=params.blend_length if mode != MODE_POSTURE else 0,
+            coeff_steps=quality_steps(params.quality, params.coefficients) if mode == MODE_HYBRID else []))
+    profile = min(p for p, (_, allowed) in PROFILES.items() if set(modes) <= allowed)
+    m = prepared.motion
+    return StreamLayout(
+        profile=profile, level=level,
+        frame_rate_num=prepared.frame_rate.numerator, frame_rate_den=prepared.frame_rate.denominator,
+        num_frames=None if params.live else prepared.num_frames, length_unit=m.length_unit,
+        dof_names=list(m.dof_names), dof_kinds=list(prepared.kinds), dof_steps=list(prepared.steps),
+        groups=groups, skeleton=m.skeleton if params.include_skeleton else None)
+
+
+def choose_level(prepared: PreparedMotion, layout: StreamLayout, tables: TableSet, params: EncoderParams) -> int:
+    """The lowest level whose limits the stream respects (A.2)."""
+    need = {
+        "MaxDofs": len(layout.dof_names), "MaxGroups": len(layout.groups),
+        "MaxLagBits": max(g.lag_bits for g in layout.groups),
+        "MaxFrames": prepared.num_frames,
+        "MaxCoeffs": max((len(g.coeff_steps) for g in layout.groups), default=0),
+        "MaxBlendLength": max(g.blend_length for g in layout.groups),
+        "MaxJoints": layout.skeleton.num_joints if layout.skeleton else 0,
+        "MaxPostureEntries": max((t.shape[0] for t in tables.posture.values()), default=0),
+        "MaxGestureEntries": max((t.shape[0] for t in tables.gesture.values()), default=0),
+        "MaxGestureLength": max((t.shape[1] for t in tables.gesture.values()), default=0),
+        "MaxTableSamples": max([t.size for t in tables.posture.values()] +
+                               [t.size for t in tables.gesture.values()] + [0]),
+    }
+    for level in sorted(LEVELS):
+        limits = LEVELS[level].limits()
+        if all(value <= limits[name] for name, value in need.items()):
+            if params.level is not None and params.level < level:
+                raise ParameterError(f"the stream does not fit level {params.level} (needs level {level})")
+            return max(level, params.level or 0)
+    worst = [n for n, v in need.items() if v > LEVELS[max(LEVELS)].limits()[n]]
+    raise ParameterError(f"the stream exceeds the highest level in {', '.join(worst)}")
+
+
+def encode(motion: Motion, params: EncoderParams | None = None, *, tables: TableSet | None = None,
+           prepared: PreparedMotion | None = None) -> EncodeResult:
+    params = params or EncoderParams()
+    params.check()
+    prepared = prepared or prepare(motion, frame_rate=params.frame_rate)
+    modes = [params.mode_of(n) for n in prepared.group_names]
+    signature = LayoutSignature.of(prepared)
+    if tables is None:
+        tables = train_tables([prepared], params, modes)
+    else:
+        tables.signature.check(signature, "the tables")
+        _check_tables_cover(tables, prepared, modes)
+    layout = build_layout(prepared, params, modes, 1)
+    layout.level = choose_level(prepared, layout, tables, params)
+    units, library = _units(prepared, params, layout, tables)
+    stream = STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)
+    decoded = decode_stream(stream, library=library)
+    unit_bytes: dict[str, int] = {}
+    for t, p in units:
+        kind = "tables" if t in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_TABLE_REF) else \
+            "segments" if t == UNIT_SEGMENT_DATA else "headers"
+        unit_bytes[kind] = unit_bytes.get(kind, 0) + len(build_unit(t, p))
+    unit_bytes["headers"] = unit_bytes.get("headers", 0) + len(STREAM_SIGNATURE)
+    return EncodeResult(stream, decoded.samples(), prepared, layout, unit_bytes, library)
+
+
+def _check_tables_cover(tables: TableSet, prepared: PreparedMotion, modes: list[int]) -> None:
+    for name, mode in zip(prepared.group_names, modes):
+        if mode in (MODE_POSTURE, MODE_GESTURE) and name not in tables.posture:
+            raise ParameterError(f"the tables have no posture table for group {name!r}")
+        if mode == MODE_GESTURE and name not in tables.gesture:
+            raise ParameterError(f"the tables have no gesture table for group {name!r} "
+                                 f"(train them with --mode gesture)")
+
+
+def _units(prepared, params, layout, tables):
+    level = layout.level
+    units = [(UNIT_SEQUENCE_HEADER, sequence_header_payload(layout))]
+    library = TableLibrary()
+    for g, group in enumerate(layout.groups):
+        for unit_type, store, build in ((UNIT_POSTURE_TABLE, tables.posture, posture_table_payload),
+                                        (UNIT_GESTURE_TABLE, tables.gesture, gesture_table_payload)):
+            needed = group.mode != MODE_HYBRID and (unit_type == UNIT_POSTURE_TABLE or group.mode == MODE_GESTURE)
+            if needed:
+                payload = build(g, store[group.name], level)
+                if params.reference_tables:
+                    units.append((UNIT_TABLE_REF, table_ref_payload(unit_type, library.add(unit_type, payload))))
+                else:
+                    units.append((unit_type, payload))
+    coded = [_code_group(prepared, params, layout, tables, g) for g in range(len(layout.groups))]
+    segment_units = []
+    for g, (initial, segments) in enumerate(coded):
+        group = layout.groups[g]
+        posture_n = tables.posture[group.name].shape[0] if group.name in tables.posture and group.mode != MODE_HYBRID else 0
+        gesture_n = tables.gesture[group.name].shape[0] if group.mode == MODE_GESTURE else 0
+        for first, end, chunk in _chunks(segments, params, LEVELS[level].MaxSegmentsPerUnit):
+            initial_index = initial if first == 0 and group.mode != MODE_HYBRID else None
+            initial_values = initial if first == 0 and group.mode == MODE_HYBRID else None
+            payload = segment_data_payload(g, group, first, level, chunk, posture_n, gesture_n,
+                                           initial_index=initial_index, initial_values=initial_values)
+            segment_units.append((end, g, payload))
+    segment_units.sort(key=lambda u: (u[0], u[1]))
+    units += [(UNIT_SEGMENT_DATA, p) for _, _, p in segment_units]
+    units.append((UNIT_END_OF_STREAM, b""))
+    return units, library
+
+
+def _chunks(segments, params, max_segments):
+    """(first frame, end frame, segments) of each segment_data unit of a group."""
+    out, start, frame, chunk = [], 0, 0, []
+    for s in segments:
+        chunk.append(s)
+        frame += s.lag
+        if len(chunk) == max_segments or (params.live and frame - start >= params.unit_frames):
+            out.append((start, frame, chunk))
+            start, chunk = frame, []
+    if chunk:
+        out.append((start, frame, chunk))
+    return out
+
+
+def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamLayout, tables: TableSet, g: int):
+    group = layout.groups[g]
+    dofs = group.dofs
+    values = prepared.motion.values[:, dofs]
+    steps = np.array([step_value(prepared.steps[d]) for d in dofs])
+    skeleton = prepared.motion.skeleton
+    max_lag = 1 << group.lag_bits
+    rate = float(prepared.frame_rate)
+    if group.mode == MODE_HYBRID:
+        seg = segmentation_params(rate, max_lag, params.segmentation)
+        from .gesture_segmentation import gesture_segment
+        boundaries = gesture_segment(values, seg)
+        kinds = [prepared.kinds[d] for d in dofs]
+        initial, segments, _ = code_hybrid_group(prepared.samples[:, dofs], boundaries, kinds,
+                                                 group.coeff_steps, group.blend_length)
+        return initial, segments
+    posture = tables.posture[group.name]
+    posture_values = posture * steps
+    if group.mode == MODE_POSTURE:
+        return code_posture_group(skeleton, values, posture, posture_values, dofs, params.distance, max_lag)
+    seg = segmentation_params(rate, max_lag, params.segmentation)
+    return code_gesture_group(skeleton, values, tables.gesture[group.name], steps, posture_values, dofs,
+                              seg, params.threshold)

@@ -1,0 +1,88 @@
+"""Binarizations: integers as sequences of coded bits (clause 9.7) - normative decode side.
+
+* tree: an nbits-bit unsigned symbol, most significant bit first, each bit
+  coded with the context of the node reached so far (one context per node of
+  a binary tree, so the whole symbol distribution is learnt, not just each
+  bit's marginal).
+* uvlc: adaptive Exp-Golomb for unsigned integers with no fixed range; the
+  prefix bit at each length, and each suffix bit position of each length,
+  have their own context.
+* svlc: a uvlc magnitude followed, when non-zero, by a sign bit.
+
+The models (sets of contexts) are defined here and used by both sides: the
+encoder (``binarization_encoder``) keeps its own instances, adapted in
+exactly the same order.
+"""
+
+from __future__ import annotations
+
+from ..errors import ParameterError
+from .context import Context, new_contexts
+from .range_decoder import RangeDecoder
+
+TREE_MAX_BITS = 16  # largest nbits of a tree symbol
+UVLC_MAX_PREFIX = 24  # a uvlc prefix of this many 1 bits is an error
+UVLC_MAX_VALUE = (1 << UVLC_MAX_PREFIX) - 2  # largest codable uvlc value: prefix 23, suffix all ones
+
+
+def new_tree_contexts(nbits: int) -> list[Context]:
+    # 9.7 Binarization: contexts of a tree symbol, one per node (index 0 unused)
+    check_tree_bits(nbits)
+    return new_contexts(1 << nbits)
+
+
+class UvlcModel:
+    """Contexts of one uvlc element: ``prefix[k]`` and ``suffix[k][i]``."""
+
+    def __init__(self) -> None:
+        # 9.7 Binarization: uvlc contexts in their initial state
+        self.prefix = new_contexts(UVLC_MAX_PREFIX)
+        self.suffix = [new_contexts(UVLC_MAX_PREFIX) for _ in range(UVLC_MAX_PREFIX)]
+
+
+class SvlcModel:
+    """Contexts of one svlc element: a uvlc magnitude model and a sign context."""
+
+    def __init__(self) -> None:
+        # 9.7 Binarization: svlc contexts in their initial state
+        self.magnitude = UvlcModel()
+        self.sign = Context()
+
+
+def decode_tree(dec: RangeDecoder, ctxs: list[Context], nbits: int) -> int:
+    # 9.7 Binarization: tree symbol of nbits bits, most significant bit first
+    check_tree_bits(nbits, ctxs)
+    m = 1
+    for _ in range(nbits):
+        m = 2 * m + dec.decode_bit(ctxs[m])
+    return m - (1 << nbits)
+
+
+def decode_uvlc(dec: RangeDecoder, model: UvlcModel) -> int:
+    # 9.7 Binarization: uvlc, adaptive Exp-Golomb code of an unsigned integer
+    k = 0
+    while dec.decode_bit(model.prefix[k]) == 1:
+        k = k + 1
+        if k == UVLC_MAX_PREFIX:
+            raise dec.error("range", f"uvlc prefix too long: {UVLC_MAX_PREFIX} one bits")
+    s = 0
+    for i in range(k):
+        s = 2 * s + dec.decode_bit(model.suffix[k][i])
+    return (1 << k) - 1 + s
+
+
+def decode_svlc(dec: RangeDecoder, model: SvlcModel) -> int:
+    # 9.7 Binarization: svlc, uvlc magnitude then a sign bit (1 = negative) if non-zero
+    m = decode_uvlc(dec, model.magnitude)
+    if m == 0:
+        return 0
+    sign = dec.decode_bit(model.sign)
+    return -m if sign else m
+
+
+def check_tree_bits(nbits: int, ctxs: list[Context] | None = None) -> None:
+    # 9.7 Binarization: tree arguments (a caller error, not a stream error)
+    if not 0 <= nbits <= TREE_MAX_BITS:
+        raise ParameterError(f"tree symbol width must be 0..{TREE_MAX_BITS} bits, got {nbits}")
+    if ctxs is not None and len(ctxs) < (1 << nbits):
+        raise ParameterError(f"a {nbits}-bit tree symbol needs {1 << nbits} contexts, got {len(ctxs)}")

@@ -178,7 +178,7 @@ def test_counting_shows_one_to_five_at_about_1_5_gestures_per_second():
         if held[i] and all(p == window[0] for p in window) and window[0] != last:
             changes, last = changes + (last is not None), window[0]
     rate = changes / (held.sum() / m.frame_rate)
-    assert 1.0 < rate < 2.0, rate
+    assert 1.2 < rate < 1.9, rate  # the seed: "about 1.5 symbols every second"
 
 
 def test_dance_moves_everything_and_turns():

@@ -221,7 +221,9 @@ def test_stroke_boundaries_are_found(seed, strokes, rule):
         if rule == "all":
             assert recalled.all(), (found, truth)
         else:
-            assert recalled.mean() >= 0.6, (found, truth)
+            # One boundary per window of interest: at least every other one is found
+            # (a fast stroke can hide the minimum before a short, slow one).
+            assert recalled.sum() >= inner_truth.size // 2, (found, truth)
     assert np.diff(found).max() <= p.max_length
 
 

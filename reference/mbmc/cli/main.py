@@ -21,6 +21,11 @@ from ..errors import MbmcError
 SUBCOMMANDS = [
     "demo",
     "info",
+    "train",
+    "encode",
+    "decode",
+    "trace",
+    "eval",
 ]
 
 
@@ -51,6 +56,9 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"mbmc: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # output piped into head and the like
+        sys.stderr.close()
+        return 0
     except OSError as exc:
         if args.debug:
             raise

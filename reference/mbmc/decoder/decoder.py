@@ -56,6 +56,18 @@ class TableLibrary:
         return digest
 
 
+def load_table_library(paths) -> TableLibrary:
+    """The table units of table files (streams of tables, as ``mbmc train`` writes)."""
+    from pathlib import Path
+    from ..syntax.units import split_units
+    library = TableLibrary()
+    for path in paths or []:
+        for unit in split_units(Path(path).read_bytes(), path=str(path)):
+            if unit.unit_type in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE):
+                library.add(unit.unit_type, unit.payload)
+    return library
+
+
 class StreamDecoder:
     def __init__(self, *, library: TableLibrary | None = None, trace: list | None = None,
                  path: str | None = None):

@@ -11,7 +11,7 @@ from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .conventions import Clip3, Round2, RoundDiv
 
 SLOPE_BITS = 8   # slopes are in units of 2^-8 sample per frame
-T_BITS = 15      # the Hermite parameter t is in units of 2^-15
+T_BITS = 20      # the Hermite parameter t is in units of 2^-20
 
 
 def key_slope(prev_value: int, value: int, next_value: int, lag_before: int, lag_after: int) -> int:

@@ -60,6 +60,8 @@ def posture_segment(values, distance: float, *, max_lag: int = DEFAULT_MAX_LAG) 
     if isinstance(max_lag, bool) or not isinstance(max_lag, (int, np.integer)) or max_lag < 1:
         raise ParameterError(f"{where}: max_lag must be an integer >= 1, got {max_lag!r}")
     frames = v.shape[0]
+    # The same frames as np.searchsorted(s, k d) over k = 1, 2, ..., but
+    # O(frames) whatever d: a tiny d would make the list of multiples huge.
     level = np.floor(_path_length(v) / d)
     crossings = np.nonzero(level[1:] > level[:-1])[0] + 1
     ends = np.array([0, frames - 1], dtype=np.int64)

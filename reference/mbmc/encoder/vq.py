@@ -124,21 +124,22 @@ class _Screen:
 
     def __init__(self, vectors: np.ndarray, weights: np.ndarray | None, origin: np.ndarray):
         moved = vectors - origin
-        self.scaled = moved if weights is None else moved * np.sqrt(weights)
-        self.norms = np.einsum("ij,ij->i", self.scaled, self.scaled)
+        scaled = moved if weights is None else moved * np.sqrt(weights)
+        self.norms = np.einsum("ij,ij->i", scaled, scaled)
+        # [x, |x|^2, 1] . [-2 y, 1, |y|^2] = |x|^2 + |y|^2 - 2 x.y: the whole
+        # expansion is one matrix product, with no full-size additions after it.
+        ones = np.ones((vectors.shape[0], 1))
+        self.left = np.hstack([scaled, self.norms[:, None], ones])
+        self.right = np.hstack([-2.0 * scaled, ones, self.norms[:, None]])
         self.factor = (8 * vectors.shape[1] + 64) * _EPS
 
     def approx(self, rows: np.ndarray, other: "_Screen", cols) -> tuple[np.ndarray, float]:
         """Screened distances for rows x cols, and one error bound for all of
-        them (from the largest norms: looser than per pair, but the band is
-        still far narrower than any useful threshold, and it saves two
-        full-size temporaries)."""
-        na = self.norms[rows]
-        nb = other.norms[cols]
-        value = self.scaled[rows] @ other.scaled[cols].T
-        value *= -2.0
-        value += na[:, None]
-        value += nb[None, :]
+        them, from the largest norms: looser than a bound per pair, but the
+        band stays far narrower than any useful threshold and no per-pair
+        bound matrix has to be built."""
+        value = self.left[rows] @ other.right[cols].T
+        na, nb = self.norms[rows], other.norms[cols]
         largest = (na.max() if na.shape[0] else 0.0) + (nb.max() if nb.shape[0] else 0.0)
         return value, float(largest * self.factor + np.finfo(np.float64).tiny)
 
@@ -251,12 +252,15 @@ class _Spread:
             return np.ones(rows.shape[0], dtype=bool)
         kept = self.kept[:self.count]
         value, bound = self.screen.approx(rows, self.screen, kept)
-        sure_close = value < self.t - bound
-        alive = ~sure_close.any(axis=1)
-        ri, ci = np.nonzero((value < self.t + bound) & alive[:, None])
-        if ri.shape[0]:
-            exact = _exact_pairs(self.x, rows[ri], self.x, kept[ci], self.w)
-            alive[ri[exact < self.t]] = False
+        # Decide rows on their nearest kept row first: one pass over the
+        # matrix. Only rows whose minimum falls in the error band need more.
+        nearest = value.min(axis=1)
+        alive = nearest >= self.t - bound
+        unsure = np.nonzero(alive & (nearest < self.t + bound))[0]
+        if unsure.shape[0]:
+            ri, ci = np.nonzero(value[unsure] < self.t + bound)
+            exact = _exact_pairs(self.x, rows[unsure[ri]], self.x, kept[ci], self.w)
+            alive[unsure[ri[exact < self.t]]] = False
         return alive
 
     def _scan_in_order(self, rows: np.ndarray) -> None:

@@ -359,7 +359,8 @@ def _standing(noise: _Noise, label: str) -> Pose:
     }
     for side, s in _SIDES:
         _limb(pose, side, "Hip", Z=2.0 + 2.0 * s * shift)
-        _limb(pose, side, "Knee", X=4.0 + 3.0 * ((1.0 - s * shift) / 2.0) ** 2)  # the unloaded knee bends
+        unloaded = ((1.0 - s * shift) / 2.0) ** 2  # 1 when the weight is on the other leg
+        _limb(pose, side, "Knee", X=4.0 + 3.0 * unloaded)
     return pose
 
 
@@ -400,8 +401,8 @@ def _count_fingers(noise: _Noise) -> dict[str, np.ndarray]:
                 start = when + 0.03 * k * (count == 0)  # a closing hand folds finger by finger
                 openness[finger] += (new[k] - targets[k]) * _smoothstep((t - start) / 0.28)
             targets = new
-            when += float(draw.uniform(0.5, 0.85))  # about 1.5 gestures per second
-        when += float(draw.uniform(0.3, 1.0))
+            when += float(draw.uniform(0.45, 0.75))
+        when += float(draw.uniform(0.2, 0.6))  # a pause: about 1.5 gestures per second overall
     return openness
 
 
@@ -502,7 +503,8 @@ def _dance_sway(noise: _Noise, beats: np.ndarray) -> Pose:
                   "Spine.Zrotation": 10.0 * sway, "Chest.Zrotation": 6.0 * sway,
                   "Head.Zrotation": -8.0 * sway, "Spine.Yrotation": 10.0 * np.cos(_TAU * beats / 4)}
     for side, s in _SIDES:
-        _limb(pose, side, "Shoulder", Z=105.0 + 12.0 * s * sway, Y=-15.0 + 10.0 * np.cos(_TAU * beats))
+        _limb(pose, side, "Shoulder", Z=105.0 + 12.0 * s * sway,
+              Y=-15.0 + 10.0 * np.cos(_TAU * beats))
         _limb(pose, side, "Elbow", Y=-(25.0 + 15.0 * np.sin(_TAU * beats)))
         _limb(pose, side, "Wrist", Z=20.0 * np.sin(_TAU * beats - 1.0))
         _limb(pose, side, "Hip", Z=3.0 + 4.0 * s * sway)

@@ -25,8 +25,8 @@ ASF-style names). The rules, in the order they are applied:
    descendant of a head joint is head unless it starts an arm chain (arms
    hung from the neck in some ASF conversions).
 3. A joint whose name says nothing, hanging from the torso, takes the kind of
-   what lies below it: arm if a hand/arm joint is below, leg if a leg joint is
-   below, torso if a head joint is below (the joints between root and neck).
+   what lies below it: torso if a head joint is below (the joints between root
+   and neck), else arm if a hand/arm joint is below, else leg if a leg joint is.
    Otherwise it goes to the group of its parent; an unplaceable root is torso.
 4. Kinds map to groups: torso -> ``torso``, head -> ``head``, arm and hand ->
    ``<side>_arm`` (the wrist/hand joint itself is arm), finger ->
@@ -229,12 +229,12 @@ def _kind_under(parent: str | None, word: str | None, below: set[str]) -> str:
         return word if word in ("arm", "hand", "finger") else "head"
     if word is not None:
         return word
+    if "head" in below:  # on the way from the root to the neck, even if arms hang below
+        return "torso"
     if below & {"arm", "hand"}:
         return "arm"
     if "leg" in below:
         return "leg"
-    if "head" in below:
-        return "torso"
     return parent or "torso"
 
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ParameterError
 from .skeleton import Skeleton
 
 
@@ -24,7 +25,7 @@ class Motion:
     def __post_init__(self) -> None:
         self.values = np.asarray(self.values, dtype=np.float64)
         if self.values.ndim != 2 or self.values.shape[1] != self.skeleton.num_dofs:
-            raise ValueError(f"values shape {self.values.shape} does not match "
+            raise ParameterError(f"values shape {self.values.shape} does not match "
                              f"{self.skeleton.num_dofs} DOFs")
 
     @property

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import ParameterError
+
 POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
 ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 ALL_CHANNELS = POSITION_CHANNELS + ROTATION_CHANNELS
@@ -40,7 +42,7 @@ class Skeleton:
     def __post_init__(self) -> None:
         for i, j in enumerate(self.joints):
             if not (-1 <= j.parent < i):
-                raise ValueError(f"joint {j.name!r}: parent index {j.parent} must precede it")
+                raise ParameterError(f"joint {j.name!r}: parent index {j.parent} must precede it")
 
     @property
     def num_joints(self) -> int:

@@ -13,6 +13,7 @@ Expressions see the current loop iteration first, then the enclosing ones.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from typing import Callable, Union
 
@@ -230,6 +231,7 @@ def build(syntax: Syntax, values: dict, writer: BitWriter | None = None, *,
           level_lookup: Callable[[int], dict[str, int]] | None = None) -> BitWriter:
     """Write ``values`` (the same shape :func:`parse` returns). Legal ranges
     are checked, so the encoder cannot write a non-conforming header."""
+    values = copy.deepcopy(values)  # building adds the loop arrays of _flatten
     writer = writer or BitWriter()
     ctx = _Ctx(dict(limits or {}), level_lookup, None)
     _build_body(syntax.body, writer, [values], ctx)

@@ -1,0 +1,105 @@
+"""Helpers shared by the subcommands: inputs, outputs, encoder options."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..errors import MbmcError, ParameterError
+
+BUILTIN_PREFIX = "builtin:"
+
+
+def load_motion(source: str):
+    """A BVH file, or ``builtin:NAME`` for a built-in motion (walk, wave, dance, counting)."""
+    if source.startswith(BUILTIN_PREFIX):
+        from ..motion.builtin import BUILTIN_MOTIONS, builtin_motion
+        name = source[len(BUILTIN_PREFIX):]
+        if name not in BUILTIN_MOTIONS:
+            raise ParameterError(f"unknown built-in motion {name!r}; choose one of {sorted(BUILTIN_MOTIONS)}")
+        return builtin_motion(name)
+    from ..io.bvh import read_bvh
+    return read_bvh(source)
+
+
+def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = False) -> None:
+    from ..encoder.params import EncoderParams
+    d = EncoderParams()
+    parser.add_argument("--mode", choices=["posture", "gesture", "hybrid"], default=d.mode,
+                        help=f"coding mode of every group (default {d.mode}; the root translation "
+                             f"group is always hybrid unless --group-modes names it)")
+    parser.add_argument("--frame-rate", type=float, default=d.frame_rate,
+                        help=f"coding frame rate in Hz (default {d.frame_rate:g}); 0 keeps the input rate")
+    parser.add_argument("--distance", type=float, default=d.distance,
+                        help=f"posture segmentation distance d of eq. (8-1), degrees (default {d.distance:g})")
+    parser.add_argument("--table-distance", type=float, default=d.table_distance,
+                        help=f"posture table entry spacing of eq. (8-11), length units, before fitting "
+                             f"to --max-entries (default {d.table_distance:g})")
+    parser.add_argument("--max-entries", type=int, default=d.max_posture_entries,
+                        help=f"largest posture table per group (default {d.max_posture_entries})")
+    parser.add_argument("--gesture-entries", type=int, default=d.max_gesture_entries,
+                        help=f"largest gesture table per group (default {d.max_gesture_entries})")
+    parser.add_argument("--lag-bits", type=int, default=d.lag_bits,
+                        help=f"longest segment is 2^N frames (default {d.lag_bits})")
+    if not training:
+        parser.add_argument("--threshold", type=float, default=d.threshold,
+                            help=f"gesture threshold e: mean weighted squared error (deg^2) above which "
+                                 f"a segment falls back to posture interpolation (default {d.threshold:g})")
+        parser.add_argument("--coefficients", type=int, default=d.coefficients,
+                            help=f"hybrid: DCT coefficients kept per DOF (default {d.coefficients})")
+        parser.add_argument("--quality", type=float, default=d.quality,
+                            help=f"hybrid: quality 0..100 (default {d.quality:g})")
+        parser.add_argument("--blend", type=int, default=d.blend_length,
+                            help=f"gesture/hybrid blend length in frames (default {d.blend_length})")
+        parser.add_argument("--group-modes", default="",
+                            help="per-group modes, e.g. torso=hybrid,default=gesture")
+        parser.add_argument("--level", type=int, choices=[1, 2, 3],
+                            help="level to declare (default: the lowest that fits)")
+        parser.add_argument("--live", action="store_true",
+                            help="open-ended stream: no frame count, one unit per group every --unit-frames")
+        parser.add_argument("--unit-frames", type=int, default=d.unit_frames,
+                            help=f"live streams: frames per segment_data unit (default {d.unit_frames})")
+        parser.add_argument("--reference-tables", action="store_true",
+                            help="reference the --tables by hash instead of embedding them")
+        parser.add_argument("--no-skeleton", action="store_true",
+                            help="leave the skeleton out of the sequence header")
+
+
+def encoder_params(args: argparse.Namespace):
+    from ..encoder.params import EncoderParams, parse_group_modes
+    p = EncoderParams(mode=args.mode, frame_rate=args.frame_rate or None, distance=args.distance,
+                      table_distance=args.table_distance, max_posture_entries=args.max_entries,
+                      max_gesture_entries=args.gesture_entries, lag_bits=args.lag_bits)
+    for name, attr in (("threshold", "threshold"), ("coefficients", "coefficients"), ("quality", "quality"),
+                       ("blend", "blend_length"), ("level", "level"), ("live", "live"),
+                       ("unit_frames", "unit_frames"), ("reference_tables", "reference_tables")):
+        if hasattr(args, name):
+            setattr(p, attr, getattr(args, name))
+    if getattr(args, "group_modes", ""):
+        p.group_modes = parse_group_modes(args.group_modes)
+    if getattr(args, "no_skeleton", False):
+        p.include_skeleton = False
+    p.check()
+    return p
+
+
+def print_result(data: dict, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(data, indent=2))
+    else:
+        width = max(len(k) for k in data)
+        for key, value in data.items():
+            print(f"{key:<{width}}  {value}")
+
+
+def check_output_suffix(path: str, allowed: tuple[str, ...]) -> str:
+    suffix = Path(path).suffix.lower()
+    if suffix not in allowed:
+        raise ParameterError(f"{path}: output must end in one of {', '.join(allowed)}")
+    return suffix
+
+
+def require_file(path: str) -> None:
+    if not Path(path).is_file():
+        raise MbmcError("no such file", path=path)

@@ -1,0 +1,51 @@
+"""``mbmc encode``: a BVH clip (or a built-in motion) to an MBMC stream."""
+
+from __future__ import annotations
+
+from ..io.atomic import write_bytes_atomic
+from .common import add_encoder_options, encoder_params, load_motion, print_result
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("encode", help="encode a BVH clip to an .mbmc stream",
+                              description="Encode a BVH clip (or builtin:walk|wave|dance|counting) in "
+                                          "posture, gesture or hybrid mode. Without --tables, tables "
+                                          "are trained on the input itself and embedded.")
+    p.add_argument("input", metavar="IN", help="BVH file or builtin:NAME")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.mbmc", help="stream to write")
+    p.add_argument("--tables", action="append", metavar="TABLES.mbmc",
+                   help="table file(s) from 'mbmc train' (repeatable)")
+    add_encoder_options(p)
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..encoder.encode import encode
+    from ..encoder.table_file import merge_table_files
+    params = encoder_params(args)
+    motion = load_motion(args.input)
+    tables, _ = merge_table_files(args.tables)
+    result = encode(motion, params, tables=tables)
+    write_bytes_atomic(args.output, result.stream)
+    print_result(summary(result, args.output), args.json)
+    return 0
+
+
+def summary(result, path: str) -> dict:
+    modes = sorted({g.mode for g in result.layout.groups})
+    from ..syntax.levels import MODE_NAMES
+    return {
+        "output": path,
+        "bytes": len(result.stream),
+        "frames": result.prepared.num_frames,
+        "frame_rate": float(result.prepared.frame_rate),
+        "duration_s": round(result.duration, 3),
+        "profile": result.layout.profile,
+        "level": result.layout.level,
+        "modes": ",".join(MODE_NAMES[m] for m in modes),
+        "bits_per_second": round(result.bits_per_second(), 1),
+        "bits_per_second_without_tables": round(result.bits_per_second(with_tables=False), 1),
+        "segment_bits_per_second": round(8 * result.unit_bytes.get("segments", 0) / result.duration, 1),
+        "unit_bytes": result.unit_bytes,
+    }

@@ -1,0 +1,85 @@
+"""Table files (informative packaging of normative units): a stream holding
+only a sequence header (the layout the tables belong to) and table units.
+
+Streams reference such tables by the SHA-256 of each table unit's payload
+(8.1.4), or the encoder embeds them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..decoder.decoder import TableLibrary
+from ..decoder.sequence import sequence_info
+from ..decoder.tables import check_table_group, gesture_table, posture_table
+from ..errors import MbmcError
+from ..syntax import dsl
+from ..syntax.bits import BitReader
+from ..syntax.structures import (CONSTANT_LIMITS, GESTURE_TABLE, POSTURE_TABLE, SEQUENCE_HEADER,
+                                 STREAM_SIGNATURE, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
+                                 UNIT_SEQUENCE_HEADER, level_limits)
+from ..syntax.units import build_unit, split_units
+from .encode import build_layout, choose_level
+from .stream_writer import gesture_table_payload, posture_table_payload, sequence_header_payload
+from .tableset import LayoutSignature, TableSet
+
+
+def table_file_bytes(tables: TableSet, prepared, params, modes) -> bytes:
+    p = type(params)(**{**params.__dict__, "live": True})  # no frame count in a table file's header
+    layout = build_layout(prepared, p, modes, 1)
+    layout.level = choose_level(prepared, layout, tables, p)
+    units = [(UNIT_SEQUENCE_HEADER, sequence_header_payload(layout))]
+    for g, group in enumerate(layout.groups):
+        if group.name in tables.posture:
+            units.append((UNIT_POSTURE_TABLE, posture_table_payload(g, tables.posture[group.name], layout.level)))
+        if group.name in tables.gesture:
+            units.append((UNIT_GESTURE_TABLE, gesture_table_payload(g, tables.gesture[group.name], layout.level)))
+    return STREAM_SIGNATURE + b"".join(build_unit(t, pl) for t, pl in units)
+
+
+def read_table_file(path: str | Path) -> tuple[TableSet, TableLibrary]:
+    """The tables of a table file, for the encoder (TableSet) and the decoder (library)."""
+    data = Path(path).read_bytes()
+    units = split_units(data, path=str(path))
+    if not units or units[0].unit_type != UNIT_SEQUENCE_HEADER:
+        raise MbmcError("not a table file: it does not start with a sequence header", path=str(path))
+    header = dsl.parse(SEQUENCE_HEADER, BitReader(units[0].payload, unit="sequence_header",
+                                                  base_offset=units[0].payload_offset),
+                       limits=CONSTANT_LIMITS, level_lookup=level_limits)
+    seq = sequence_info(header, units[0])
+    names = [g.name for g in seq.groups]
+    signature = LayoutSignature(tuple(seq.dof_names), tuple(seq.dof_kinds), tuple(seq.dof_steps),
+                                tuple(names), tuple(g.dofs for g in seq.groups))
+    tables, library = TableSet(signature), TableLibrary()
+    limits = level_limits(seq.level.level)
+    for unit in units[1:]:
+        if unit.unit_type not in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE):
+            continue
+        syntax = POSTURE_TABLE if unit.unit_type == UNIT_POSTURE_TABLE else GESTURE_TABLE
+        values = dsl.parse(syntax, BitReader(unit.payload, unit=unit.name, base_offset=unit.payload_offset),
+                           limits=limits)
+        g = check_table_group(values, seq, unit, unit.name)
+        library.add(unit.unit_type, unit.payload)
+        if unit.unit_type == UNIT_POSTURE_TABLE:
+            tables.posture[names[g]] = np.array(posture_table(values, unit).entries, dtype=np.int64)
+        else:
+            tables.gesture[names[g]] = np.array(gesture_table(values, unit).entries, dtype=np.int64)
+    if not tables.posture and not tables.gesture:
+        raise MbmcError("the file holds no table units", path=str(path))
+    return tables, library
+
+
+def merge_table_files(paths) -> tuple[TableSet | None, TableLibrary]:
+    merged, library = None, TableLibrary()
+    for path in paths or []:
+        tables, lib = read_table_file(path)
+        library.tables.update(lib.tables)
+        if merged is None:
+            merged = tables
+        else:
+            merged.signature.check(tables.signature, f"the tables of {path}")
+            merged.posture.update(tables.posture)
+            merged.gesture.update(tables.gesture)
+    return merged, library

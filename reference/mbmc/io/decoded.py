@@ -1,0 +1,68 @@
+"""Writing decoded streams: EXR (conformance form), raw (for MD5), BVH (to look at)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..motion.motion import Motion
+from ..motion.skeleton import Joint, Skeleton
+from ..syntax.structures import CHANNEL_TYPES, OFFSET_DECIMALS
+from .bvh import write_bvh
+from .exr import write_samples_exr
+from .raw import write_raw
+
+OUTPUT_SUFFIXES = (".exr", ".raw", ".bvh")
+
+
+def step_values(seq) -> list[float]:
+    return [m * 10.0 ** e for m, e in seq.dof_steps]
+
+
+def step_texts(seq) -> list[str]:
+    """Exact decimal text of each step (mantissa x 10^exponent)."""
+    out = []
+    for m, e in seq.dof_steps:
+        out.append(f"{m}e{e}" if e else str(m))
+    return out
+
+
+def dof_units(seq) -> list[str]:
+    return ["deg" if k == 0 else seq.length_unit for k in seq.dof_kinds]
+
+
+def skeleton_of(seq) -> Skeleton:
+    if seq.skeleton is None:
+        raise ParameterError("the stream carries no skeleton, so it cannot be written as BVH; "
+                             "write .exr or .raw instead")
+    scale = 10.0 ** -OFFSET_DECIMALS
+    joints = []
+    for j in seq.skeleton:
+        end = (j["end_site_x"] * scale, j["end_site_y"] * scale, j["end_site_z"] * scale) \
+            if j["end_site_present"] else None
+        joints.append(Joint(j["joint_name"], j["joint_parent_plus1"] - 1,
+                            (j["offset_x"] * scale, j["offset_y"] * scale, j["offset_z"] * scale),
+                            [CHANNEL_TYPES[c] for c in j["channel_type"]], end))
+    return Skeleton(joints)
+
+
+def decoded_motion(seq, samples: np.ndarray, name: str = "") -> Motion:
+    values = samples.astype(np.float64) * np.array(step_values(seq))
+    rate = seq.frame_rate_num / seq.frame_rate_den
+    return Motion(skeleton_of(seq), rate, values, seq.length_unit, name)
+
+
+def write_decoded(path: str, seq, samples: np.ndarray) -> None:
+    suffix = Path(path).suffix.lower()
+    if suffix == ".exr":
+        write_samples_exr(path, samples, dof_names=list(seq.dof_names), dof_units=dof_units(seq),
+                          dof_steps=step_values(seq), frame_rate_num=seq.frame_rate_num,
+                          frame_rate_den=seq.frame_rate_den)
+    elif suffix == ".raw":
+        write_raw(path, samples)
+    elif suffix == ".bvh":
+        write_bvh(decoded_motion(seq, samples, Path(path).stem), path)
+    else:
+        raise ParameterError(f"{path}: output must end in one of {', '.join(OUTPUT_SUFFIXES)}")

@@ -1,0 +1,149 @@
+"""Properties of the normative reconstruction processes (clauses 8.4 - 8.6)."""
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+from hypothesis import example, given, settings, strategies as st
+
+from mbmc.decoder.constant_tables import DCT_BASIS, RCOS
+from mbmc.decoder.conventions import CeilLog2, Clip3, Round2, RoundDiv
+from mbmc.decoder.gesture import fallback_segment, gesture_segment, warp_sample
+from mbmc.decoder.hybrid import hybrid_segment, inverse_dct
+from mbmc.decoder.posture import end_slope, hermite_sample, hermite_segment, key_slope
+from mbmc.decoder.window import WINDOW_ONE, mix, window_weight
+from mbmc.syntax.levels import MAX_TRANSFORM_SIZE, SAMPLE_MAX, SAMPLE_MIN
+
+REPO = Path(__file__).resolve().parents[1]
+SETTINGS = settings(max_examples=100, deadline=None)
+samples = st.integers(SAMPLE_MIN, SAMPLE_MAX)
+lags = st.integers(1, 1024)
+
+
+def test_conventions_by_hand():
+    assert Round2(5, 1) == 3 and Round2(-5, 1) == -2 and Round2(7, 0) == 7
+    assert RoundDiv(7, 2) == 4 and RoundDiv(-7, 2) == -4 and RoundDiv(5, 3) == 2
+    assert Clip3(0, 10, -1) == 0 and Clip3(0, 10, 11) == 10 and Clip3(0, 10, 5) == 5
+    assert [CeilLog2(x) for x in (1, 2, 3, 4, 5, 256, 257)] == [0, 1, 2, 2, 3, 8, 9]
+
+
+@SETTINGS
+@given(samples, samples, st.integers(-(1 << 32), 1 << 32), st.integers(-(1 << 32), 1 << 32), lags)
+@example(SAMPLE_MIN, SAMPLE_MAX, 1 << 32, -(1 << 32), 1024)
+def test_hermite_passes_through_both_keys(v0, v1, s0, s1, lag):
+    assert hermite_sample(v0, v1, s0, s1, 0, lag) == v0
+    assert hermite_sample(v0, v1, s0, s1, lag, lag) == v1
+
+
+@SETTINGS
+@given(samples, samples, lags)
+def test_hermite_with_secant_slopes_is_a_straight_line(v0, v1, lag):
+    # With both slopes equal to the secant the cubic terms vanish: w = v0 + D t.
+    # Errors: rounding of the slope (1/256 per frame of lag) and of t (2^-20 of D).
+    slope = end_slope(v0, v1, lag)
+    rows = hermite_segment([v0], [v1], [slope], [slope], lag)
+    bound = 1 + abs(slope * lag - ((v1 - v0) << 8)) / 256 + abs(v1 - v0) / (1 << 19)
+    for k, (value,) in enumerate(rows, start=1):
+        assert abs(value - (v0 + (v1 - v0) * k / lag)) <= bound
+
+
+@SETTINGS
+@given(st.integers(-1000, 1000), st.integers(-1000, 1000), st.integers(1, 50), st.integers(1, 50))
+def test_key_slope_is_exact_on_parabolas(a, b, r1, r2):
+    # The slope estimate is the derivative of the parabola through the keys (8.4.2).
+    f = lambda t: a * t * t + b * t  # noqa: E731
+    slope = key_slope(f(-r1), f(0), f(r2), r1, r2)
+    assert abs(slope - b * 256) <= 1
+
+
+def test_window_table_is_the_raised_cosine():
+    for i, w in enumerate(RCOS):
+        assert abs(w - 32768 * (1 + math.cos(math.pi * i / 256)) / 2) <= 0.5
+        assert RCOS[i] + RCOS[256 - i] == 32768
+
+
+@SETTINGS
+@given(st.integers(1, 2000), st.data())
+def test_window_endpoints_and_monotone(length, data):
+    assert window_weight(0, length) == WINDOW_ONE
+    assert window_weight(length, length) == 0
+    k = data.draw(st.integers(0, length - 1))
+    assert window_weight(k, length) >= window_weight(k + 1, length)
+
+
+@SETTINGS
+@given(samples, samples, st.integers(0, WINDOW_ONE))
+def test_window_weights_sum_to_unity(a, b, w):
+    # mix(a, b, w) = w a + (1 - w) b: the two weights are w and 2^15 - w exactly.
+    assert mix(a, a, w) == a
+    assert mix(a, b, WINDOW_ONE) == a and mix(a, b, 0) == b
+    assert min(a, b) <= mix(a, b, w) <= max(a, b)
+
+
+@SETTINGS
+@given(st.lists(samples, min_size=2, max_size=64), lags)
+def test_warp_endpoints_exact(column, lag):
+    assert warp_sample(column, 0, lag) == column[0]
+    assert warp_sample(column, lag, lag) == column[-1]
+
+
+@SETTINGS
+@given(st.lists(st.lists(st.integers(-10000, 10000), min_size=2, max_size=2), min_size=2, max_size=32),
+       st.lists(st.integers(-10000, 10000), min_size=2, max_size=2), st.integers(1, 64), st.integers(0, 16))
+def test_gesture_segment_ends_on_the_entry_and_starts_near_prev(entry, prev, lag, blend):
+    rows = gesture_segment(entry, prev, lag, blend)
+    assert len(rows) == lag
+    assert rows[-1] == entry[-1] or blend > lag
+    if blend >= 2 and lag >= 2:
+        # The first frame moves from prev by at most the blended step plus the entry's own step.
+        for j in range(2):
+            jump = abs(rows[0][j] - prev[j])
+            step = abs(warp_sample([e[j] for e in entry], 1, lag) - entry[0][j])
+            offset = abs(prev[j] - entry[0][j])
+            assert jump <= step + offset * (1 - window_weight(1, blend) / WINDOW_ONE) + 1
+
+
+@SETTINGS
+@given(st.lists(samples, min_size=1, max_size=4), st.data(), lags)
+def test_fallback_reaches_the_target(target, data, lag):
+    prev = [data.draw(samples) for _ in target]
+    rows = fallback_segment(target, prev, lag)
+    assert rows[-1] == target
+
+
+def test_dct_basis_equals_generator():
+    result = subprocess.run([sys.executable, str(REPO / "tools" / "gen_tables.py"), "--check"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, MAX_TRANSFORM_SIZE), st.data())
+def test_dct_round_trip_within_stated_error(n, data):
+    # A signal in the span of the first K basis functions comes back within
+    # 1 + K/2 samples after a float forward DCT, rounding, and the integer IDCT.
+    k = min(n, 8)
+    coeffs = [data.draw(st.integers(-5000, 5000)) for _ in range(k)]
+    signal = [sum(coeffs[c] * DCT_BASIS[n][c][i] for c in range(k)) / (1 << 14) for i in range(n)]
+    forward = [round(sum(signal[i] * DCT_BASIS[n][c][i] for i in range(n)) / (1 << 14)) for c in range(k)]
+    back = inverse_dct(forward, n)
+    for i in range(n):
+        assert abs(back[i] - signal[i]) <= 1 + k / 2
+
+
+@SETTINGS
+@given(st.lists(st.integers(-100000, 100000), min_size=1, max_size=3), st.integers(1, 64), st.integers(0, 16),
+       st.data())
+def test_hybrid_without_coefficients_holds_prev(prev, lag, blend, data):
+    rows = hybrid_segment(prev, [[0] * min(3, lag + 1) for _ in prev], lag, blend)
+    assert all(row == prev for row in rows)
+
+
+@SETTINGS
+@given(st.integers(-100000, 100000), st.integers(-3000, 3000), st.integers(2, 64), st.integers(2, 16))
+def test_hybrid_blend_is_continuous_at_the_start(prev, dc, lag, blend):
+    # A pure DC residual is faded in from prev: the first frame stays close to prev.
+    rows = hybrid_segment([prev], [[dc * (1 << 14)]], lag, blend)
+    residual = inverse_dct([dc * (1 << 14)], lag + 1)[0]
+    assert abs(rows[0][0] - prev) <= abs(residual) * (1 - window_weight(1, blend) / WINDOW_ONE) + 1

@@ -64,7 +64,7 @@ DISPLAY_EQ_RE = re.compile(r"^\$\$(.*?)\$\$\s*(?:\{#eq:([\w.-]+)\})?\s*$")
 BIB_RE = re.compile(r"^\[(\d+)\]\s*\{#bib:([\w.-]+)\}\s*(.*)$")
 # A clause citation in code: a full-line comment "# 8.4.4 Title", a trailing
 # "# 7.3.3: note" after code, or a docstring opening with the number.
-CITE_LINE_RE = re.compile(rf"^\s*#\s*({CLAUSE_RE}\.[0-9]+)\s+\S")
+CITE_LINE_RE = re.compile(rf"^\s*#\s*(?:--\s*)?({CLAUSE_RE}\.[0-9]+)\s+\S")
 CITE_TRAIL_RE = re.compile(rf"\S\s+#\s*({CLAUSE_RE}\.[0-9]+):\s")
 CITE_DOC_RE = re.compile(rf'^\s*"""({CLAUSE_RE}\.[0-9]+)\s+\S')
 
@@ -209,7 +209,7 @@ def resolve_object(dotted: str):
             continue
         for name in parts[cut:]:
             obj = getattr(obj, name)
-        return obj
+        return obj.fget if isinstance(obj, property) else obj
     raise ImportError(dotted)
 
 

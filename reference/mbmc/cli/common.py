@@ -27,8 +27,8 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
     from ..encoder.params import EncoderParams
     d = EncoderParams()
     parser.add_argument("--mode", choices=["posture", "gesture", "hybrid"], default=d.mode,
-                        help=f"coding mode of every group (default {d.mode}; the root translation "
-                             f"group is always hybrid unless --group-modes names it)")
+                        help=f"coding mode of every group (default {d.mode}; the 'root' group, the root "
+                             f"joint's position and orientation, is hybrid unless --group-modes names it)")
     parser.add_argument("--frame-rate", type=float, default=d.frame_rate,
                         help=f"coding frame rate in Hz (default {d.frame_rate:g}); 0 keeps the input rate")
     parser.add_argument("--distance", type=float, default=d.distance,

@@ -59,8 +59,6 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
         if gh["group_mode"] not in allowed_modes:
             raise _fail(f"group {g} uses mode {gh['group_mode']}, not allowed in profile {h['profile']}",
                         unit, "group_mode", "profile")
-        if gh["group_num_dofs"] < 1:
-            raise _fail(f"group {g} has no DOFs", unit, "group_num_dofs", "range")
         if gh["group_mode"] == MODE_HYBRID and gh["lag_bits"] > MAX_HYBRID_LAG_BITS:
             raise _fail(f"hybrid group {g} has lag_bits {gh['lag_bits']} > {MAX_HYBRID_LAG_BITS}",
                         unit, "lag_bits", "level")
@@ -83,9 +81,16 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
         frame_rate_num=h["frame_rate_num"], frame_rate_den=h["frame_rate_den"],
         num_frames=h["num_frames"] if h["frame_count_present"] else None,
         length_unit=h["length_unit"],
-        dof_names=tuple(h["dof_name"]), dof_kinds=tuple(h["dof_kind"]),
+        dof_names=tuple(_dof_names(h)), dof_kinds=tuple(h["dof_kind"]),
         dof_steps=tuple(zip(h["dof_step_mantissa"], h["dof_step_exponent"])),
         groups=tuple(groups), skeleton=skeleton, header=h)
+
+
+def _dof_names(h: dict) -> list[str]:
+    # 7.3.4 With a skeleton, DOF i is named joint_name.channel of the i-th channel in joint order
+    if not h["skeleton_present"]:
+        return h["dof_name"]
+    return [f"{joint['joint_name']}.{CHANNEL_TYPES[c]}" for joint in h["joints"] for c in joint["channel_type"]]
 
 
 def _check_skeleton(h: dict, unit) -> None:

@@ -74,12 +74,12 @@ class EncoderParams:
                 raise bad(msg)
 
     def mode_of(self, group_name: str) -> int:
-        from .prepare import ROOT_POSITION
+        from .prepare import ROOT_GROUP
         if group_name in self.group_modes:
             return MODES[self.group_modes[group_name]]
         default = MODES[self.group_modes.get("default", self.mode)]
-        # A table of joint positions cannot hold where the figure walks to.
-        if group_name == ROOT_POSITION and default != MODE_HYBRID:
+        # A table of joint positions cannot hold where the figure walks to (prepare.py).
+        if group_name == ROOT_GROUP and default != MODE_HYBRID:
             return MODE_HYBRID
         return default
 

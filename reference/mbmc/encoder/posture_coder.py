@@ -17,7 +17,7 @@ from .stream_writer import CodedSegment
 from .vq import nearest_entries
 
 DEFAULT_DISTANCE = 20.0        # seed Fig. 8-6b: d = 20 for the dance sequence
-DEFAULT_TABLE_DISTANCE = 1.0   # length units between table entries (8-11), before fitting
+DEFAULT_TABLE_DISTANCE = 0.25  # length units between table entries (8-11), before fitting
 
 
 def train_posture_entries(skeleton, values: np.ndarray, samples: np.ndarray, group_dofs: list[int],

@@ -4,10 +4,12 @@ DOF samples and the group layout the stream describes.
 1. resample to the coding frame rate (the seed codes at 30 Hz);
 2. unwrap Euler angles, so a wrap at +-180 degrees is not coded as motion;
 3. quantise every DOF to an integer multiple of its step;
-4. group the DOFs: the default humanoid map, with the root translation
-   split into a group of its own (``root_position``): a posture table of
-   joint positions cannot hold where the figure walks to, so that group is
-   coded in hybrid mode unless told otherwise.
+4. group the DOFs: the default humanoid map, with the root's DOFs (its
+   translation and orientation) split into a group of their own
+   (``root``): a posture table of joint positions can hold neither where
+   the figure walks to nor every heading it faces, and the seed (8.5)
+   advises accurate coding of the root, whose errors propagate through the
+   whole figure. So that group is coded in hybrid mode unless told otherwise.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from ..motion.motion import Motion
 from ..motion.signal import resample, unwrap_angles
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 
-ROOT_POSITION = "root_position"
+ROOT_GROUP = "root"
 DEFAULT_ROTATION_STEP = (1, -2)     # 0.01 degree
 DEFAULT_TRANSLATION_STEP = (1, -3)  # 0.001 length unit
 
@@ -77,15 +79,13 @@ def root_chain(skeleton) -> set[int]:
 
 
 def coding_group_map(motion: Motion, group_map: GroupMap | None = None) -> tuple[list[str], list[list[int]]]:
-    """Non-empty groups in canonical order, root translation split out."""
+    """Non-empty groups in canonical order, the root's DOFs split out."""
     gm = group_map or default_group_map(motion.skeleton, side_hint=side_hint_from_name(motion.name))
-    rotation = motion.skeleton.dof_is_rotation
     chain = root_chain(motion.skeleton)
-    root_dofs = [d for d in range(motion.skeleton.num_dofs)
-                 if int(motion.skeleton.dof_joint[d]) in chain and not rotation[d]]
+    root_dofs = [d for d in range(motion.skeleton.num_dofs) if int(motion.skeleton.dof_joint[d]) in chain]
     names, dofs = [], []
     if root_dofs:
-        names.append(ROOT_POSITION)
+        names.append(ROOT_GROUP)
         dofs.append(root_dofs)
     for name, members in zip(gm.names, gm.dofs):
         members = [d for d in members if d not in root_dofs]

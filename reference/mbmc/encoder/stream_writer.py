@@ -83,6 +83,7 @@ def sequence_header_payload(layout: StreamLayout) -> bytes:
         "length_unit": layout.length_unit, "num_dofs": len(layout.dof_names),
         "dofs": [{"dof_name": n, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e}
                  for n, k, (m, e) in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps)],
+        # With a skeleton the DOF names are those of its channels (7.3.4) and are not coded.
         "num_groups": len(groups), "groups": groups,
         "skeleton_present": int(layout.skeleton is not None),
     }

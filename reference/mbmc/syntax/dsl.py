@@ -182,9 +182,17 @@ def _parse_body(body, reader: BitReader, frames: list[dict], ctx: _Ctx) -> None:
 def _flatten(loop: Loop, frame: dict, items: list[dict]) -> None:
     # The fields directly inside a loop are also visible as arrays named
     # after the field (``column_bits[j]``), as the spec's expressions write them.
-    for element in loop.body:
+    for element in _direct_fields(loop.body):
+        frame[element.name] = [item.get(element.name) for item in items]
+
+
+def _direct_fields(body):
+    """The fields of a body, looking into its conditions but not its loops."""
+    for element in body:
         if isinstance(element, Field):
-            frame[element.name] = [item.get(element.name) for item in items]
+            yield element
+        elif isinstance(element, If):
+            yield from _direct_fields(element.body)
 
 
 def _read_descriptor(desc, reader: BitReader, scope: Scope, name: str):

@@ -58,33 +58,6 @@ SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
         Field("num_frames", UE, (1, "MaxFrames"), error_class="level"),
     )),
     Field("length_unit", STRING),
-    Field("num_dofs", UE, (1, "MaxDofs"), error_class="level"),
-    Loop("dofs", "num_dofs", "i", (
-        Field("dof_name", STRING),
-        Field("dof_kind", U(1)),
-        Field("dof_step_mantissa", UE, (1, 1 << 20)),
-        Field("dof_step_exponent", SE, (-12, 6)),
-    )),
-    Field("num_groups", UE, (1, "MaxGroups"), error_class="level"),
-    Loop("groups", "num_groups", "g", (
-        Field("group_name", STRING),
-        Field("group_mode", U(2), (0, 2), error_class="profile"),
-        Field("group_num_dofs", UE, (0, "num_dofs")),
-        Loop("group_dofs", "group_num_dofs", "j", (
-            Field("group_dof", UE, (0, "num_dofs - 1")),
-        )),
-        Field("lag_bits", U(4), (0, "MaxLagBits"), error_class="level"),
-        If("group_mode >= 1", (
-            Field("blend_length", UE, (0, "MaxBlendLength"), error_class="level"),
-        )),
-        If("group_mode == 2", (
-            Field("num_coeffs", U(4), (1, "MaxCoeffs"), error_class="level"),
-            Loop("coeff_steps", "num_coeffs", "k", (
-                Field("rotation_coeff_step", UE, (1, 1 << 20)),
-                Field("translation_coeff_step", UE, (1, 1 << 20)),
-            )),
-        )),
-    )),
     Field("skeleton_present", U(1)),
     If("skeleton_present", (
         Field("num_joints", UE, (1, "MaxJoints"), error_class="level"),
@@ -98,6 +71,35 @@ SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
             )),
             Field("end_site_present", U(1)),
             If("end_site_present", _xyz("end_site")),
+        )),
+    )),
+    Field("num_dofs", UE, (1, "MaxDofs"), error_class="level"),
+    Loop("dofs", "num_dofs", "i", (
+        If("skeleton_present == 0", (
+            Field("dof_name", STRING),
+        )),
+        Field("dof_kind", U(1)),
+        Field("dof_step_mantissa", UE, (1, 1 << 20)),
+        Field("dof_step_exponent", SE, (-12, 6)),
+    )),
+    Field("num_groups", UE, (1, "MaxGroups"), error_class="level"),
+    Loop("groups", "num_groups", "g", (
+        Field("group_name", STRING),
+        Field("group_mode", U(2), (0, 2), error_class="profile"),
+        Field("group_num_dofs", UE, (1, "num_dofs")),
+        Loop("group_dofs", "group_num_dofs", "j", (
+            Field("group_dof", UE, (0, "num_dofs - 1")),
+        )),
+        Field("lag_bits", U(4), (0, "MaxLagBits"), error_class="level"),
+        If("group_mode >= 1", (
+            Field("blend_length", UE, (0, "MaxBlendLength"), error_class="level"),
+        )),
+        If("group_mode == 2", (
+            Field("num_coeffs", U(4), (1, "MaxCoeffs"), error_class="level"),
+            Loop("coeff_steps", "num_coeffs", "k", (
+                Field("rotation_coeff_step", UE, (1, 1 << 20)),
+                Field("translation_coeff_step", UE, (1, 1 << 20)),
+            )),
         )),
     )),
 ))

@@ -25,7 +25,6 @@ SUBCOMMANDS = [
     "encode",
     "decode",
     "trace",
-    "eval",
 ]
 
 

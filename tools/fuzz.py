@@ -295,9 +295,6 @@ def fuzz_with_atheris(args, checker: Checker, seeds: list[bytes]) -> None:
     argv = [sys.argv[0], str(workdir), f"-max_total_time={int(args.minutes * 60) + 120}",
             f"-max_len={max_len}", "-print_final_stats=1", f"-seed={args.seed}",
             "-timeout=60", "-rss_limit_mb=0"]
-    import mbmc.decoder.decoder  # noqa: F401 - loaded, so that instrument_all covers them
-    import mbmc.io.bvh  # noqa: F401
-    atheris.instrument_all()   # the seeds have imported mbmc already: instrument what is loaded
     atheris.Setup(argv, test_one, custom_mutator=custom_mutator)
     try:
         atheris.Fuzz()
@@ -340,15 +337,21 @@ def main(argv: list[str] | None = None) -> int:
         for path in args.replay:
             print(f"{path}: {checker.check(path.read_bytes()) or 'ok'}")
         return 0
-    seeds = TARGETS[args.target][1]()
-    checker.started = time.monotonic()
     engine = "random"
     if not args.no_atheris:
         try:
-            import atheris  # noqa: F401
+            import atheris
             engine = "atheris"
         except ImportError:
             print("atheris is not installed: using the random mutator", file=sys.stderr)
+    if engine == "atheris":
+        # Coverage needs the code under test instrumented as it is imported,
+        # so this comes before anything (the seeds) imports mbmc.
+        with atheris.instrument_imports(include=["mbmc"]):
+            import mbmc.decoder.decoder  # noqa: F401
+            import mbmc.io.bvh  # noqa: F401
+    seeds = TARGETS[args.target][1]()
+    checker.started = time.monotonic()
     if engine == "atheris":
         fuzz_with_atheris(args, checker, seeds)
     else:

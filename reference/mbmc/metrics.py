@@ -27,14 +27,17 @@ the measures are
 Sums run over every frame and every DOF together (angles and positions in
 one sum, as the definition says).
 
-Whole turns. Rotation errors are taken modulo 360 degrees, into
-[-180, 180): a decoded angle of 181 for an original -179 is a 2 degree
-error, not 360 (the same rotation; it happens when tables trained on other
-clips hold angles unwrapped onto another branch). Pass ``rotation`` (a
-per-DOF mask; :func:`evaluate` takes it from the reference skeleton) to get
-this; without it every DOF is compared as a plain number. An interpolation
-that really sweeps a joint through a turn still shows, in the intermediate
-frames and in the joint position error.
+Whole turns. A rotation error is taken modulo 360 degrees, into
+[-180, 180), and so is its first difference before the higher ones are
+formed from it (``D^k e = D^(k-1) wrap(D e)``): a decoded angle of 181 for
+an original -179 is a 2 degree error, not 360 (the same rotation; it
+happens when tables trained on other clips hold angles unwrapped onto
+another branch), and a decoded angle that changes branch between two frames
+has not moved. Pass ``rotation`` (a per-DOF mask; :func:`evaluate` takes it
+from the reference skeleton) to get this; without it every DOF is compared
+as a plain number. An interpolation that really sweeps a joint through a
+turn still shows, in the intermediate frames and in the joint position
+error.
 
 Infinite values. When ``e`` is zero the ratios are ``inf``; when the
 original does not move and ``e`` is not zero they are ``-inf``; when both
@@ -76,9 +79,11 @@ def snr_db(original: np.ndarray, decoded: np.ndarray, rotation=None) -> float:
 def vpsnr_db(original: np.ndarray, decoded: np.ndarray, rotation=None,
              weights: tuple[float, ...] = VPSNR_WEIGHTS) -> float:
     x, e = _signal_and_error(original, decoded, rotation)
+    velocity = angle_error(backward_difference(e, 1), rotation)
     signal = error = 0.0
     for k, a in enumerate(weights):
-        dx, de = backward_difference(x, k), backward_difference(e, k)
+        dx = backward_difference(x, k)
+        de = backward_difference(velocity, k - 1) if k else e
         signal += a * float(np.sum(dx * dx))
         error += a * float(np.sum(de * de))
     return ratio_db(signal, error)

@@ -25,6 +25,7 @@ SUBCOMMANDS = [
     "encode",
     "decode",
     "trace",
+    "eval",
 ]
 
 

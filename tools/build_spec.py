@@ -218,8 +218,8 @@ def html_table(table_id: str, caption: str, header: list[str], rows: list[list[s
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
     body = "\n".join("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>" for row in rows)
     cls = f' class="{css}"' if css else ""
-    return (f'<table id="{table_id}"{cls}>\n<caption>{caption}</caption>\n'
-            f"<thead><tr>{head}</tr></thead>\n<tbody>\n{body}\n</tbody>\n</table>")
+    return (f'<div class="tablewrap"><table id="{table_id}"{cls}>\n<caption>{caption}</caption>\n'
+            f"<thead><tr>{head}</tr></thead>\n<tbody>\n{body}\n</tbody>\n</table></div>")
 
 
 def syntax_rows(name: str):
@@ -675,6 +675,7 @@ h2 { border-bottom: 2px solid #335; padding-bottom: .2em; margin-top: 2.2em; }
 .num { color: #335; margin-right: .4em; }
 a.self { visibility: hidden; margin-left: .3em; color: #999; text-decoration: none; }
 h2:hover a.self, h3:hover a.self, h4:hover a.self, h5:hover a.self { visibility: visible; }
+.tablewrap { overflow-x: auto; max-width: 100%; }
 table { border-collapse: collapse; margin: 1em 0; font-size: 92%; }
 th, td { border: 1px solid #99a; padding: .2em .6em; vertical-align: top; }
 th { background: #e8e8f0; }

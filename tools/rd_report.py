@@ -38,6 +38,7 @@ with everything.
 from __future__ import annotations
 
 import argparse
+import fnmatch
 import json
 import math
 import os
@@ -80,14 +81,19 @@ CLIP_TYPES = {
 QUICK_CLIPS = ["bandai_call_normal", "bandai_wave_right_hand_normal", "cmu_60_04_salsa",
                "manipnet_cup1_right_hand", "bandai_run_normal", "bandai_punch_normal"]
 
-# Skeleton families (tables only apply within one) by file-name prefix, the
-# first match wins, and centimetres per file length unit for joint errors.
-FAMILIES = [("bandai", "bandai_"), ("cmu_131", "cmu_131_"), ("cmu_daz", "cmu_"), ("manipnet", "manipnet_")]
+# Skeleton families (tables only apply within one: same DOF layout and group
+# map) by file-name prefix, the first match wins, and centimetres per file
+# length unit for joint errors. The ManipNet hands split by side: the group
+# map names the hand (left_hand / right_hand), so a left hand's tables do not
+# fit a right hand; each side has two clips, so each is trained on the other.
+FAMILIES = [("bandai", "bandai_"), ("cmu_131", "cmu_131_"), ("cmu_daz", "cmu_"),
+            ("manipnet_left", "manipnet_*_left"), ("manipnet_right", "manipnet_*_right")]
 LENGTH_UNIT_CM = {
     "bandai": (1.0, "cm (mocap README)"),
     "cmu_131": (5.64, "CMU units, 1 unit = 0.0564 m (mocap README)"),
     "cmu_daz": (1.0, "assumed cm: README says 'about cm'; the rest-pose figure is about 153 units tall"),
-    "manipnet": (10.0, "assumed dm: README says '~dm'; the hand spans about 1.4 units"),
+    "manipnet_left": (10.0, "assumed dm: README says '~dm'; the hand spans about 1.4 units"),
+    "manipnet_right": (10.0, "as manipnet_left"),
 }
 
 SWEEPS = {"posture": ("distance", (5, 10, 20, 40)),
@@ -131,7 +137,7 @@ def mocap_dir() -> Path:
 
 
 def family_of(name: str) -> str:
-    return next(f for f, prefix in FAMILIES if name.startswith(prefix))
+    return next((f for f, pattern in FAMILIES if fnmatch.fnmatch(name, pattern + "*")), name)
 
 
 def type_of(name: str) -> str:
@@ -143,8 +149,9 @@ def load_clip(path: Path, max_seconds: float) -> Clip:
     keep = min(motion.num_frames, max(2, int(round(max_seconds * motion.frame_rate))))
     cut = Motion(motion.skeleton, motion.frame_rate, motion.values[:keep], motion.length_unit, motion.name)
     family = family_of(path.stem)
+    unit_cm = LENGTH_UNIT_CM.get(family, (1.0, ""))[0]
     return Clip(path.stem, type_of(path.stem), family, prepare(cut, frame_rate=FRAME_RATE),
-                LENGTH_UNIT_CM[family][0], motion.duration)
+                unit_cm, motion.duration)
 
 
 # -- measuring ---------------------------------------------------------------------

@@ -47,7 +47,13 @@ class Scope:
     def eval(self, expr: Expr):
         if isinstance(expr, int):
             return expr
-        return eval(expr, {"__builtins__": {}}, _ScopeMapping(self))  # noqa: S307 - our own constant text
+        code = _COMPILED.get(expr)
+        if code is None:
+            code = _COMPILED[expr] = compile(expr, expr, "eval")
+        return eval(code, {"__builtins__": {}}, _ScopeMapping(self))  # noqa: S307 - our own constant text
+
+
+_COMPILED: dict[str, object] = {}
 
 
 class _ScopeMapping(dict):
@@ -154,8 +160,8 @@ def parse(syntax: Syntax, reader: BitReader, *, limits: dict[str, int] | None = 
 
 
 def _parse_body(body, reader: BitReader, frames: list[dict], ctx: _Ctx) -> None:
+    scope = Scope(frames, ctx.limits)
     for element in body:
-        scope = Scope(frames, ctx.limits)
         if isinstance(element, Field):
             _parse_field(element, reader, frames, scope, ctx)
         elif isinstance(element, If):

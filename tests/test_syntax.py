@@ -85,7 +85,7 @@ def sequence_headers(draw):
          "num_dofs": num_dofs, "dofs": dofs, "num_groups": len(groups), "groups": groups,
          "skeleton_present": 0}
     if h["frame_count_present"]:
-        h["num_frames"] = draw(st.integers(1, limits["MaxFrames"]))
+        h["num_frames"] = draw(st.integers(2, limits["MaxFrames"]))
     return h
 
 

@@ -46,18 +46,40 @@ SIGNATURE = b"MBMC"
 
 # -- seeds --------------------------------------------------------------------
 
+TINY_BVH = ("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n"
+            "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+            "\tJOINT Chest\n\t{\n\t\tOFFSET 0 10 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            "\t\tJOINT Head\n\t\t{\n\t\t\tOFFSET 0 5 0\n\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            "\t\t\tEnd Site\n\t\t\t{\n\t\t\t\tOFFSET 0 3 0\n\t\t\t}\n\t\t}\n\t}\n}\n"
+            "MOTION\nFrames: 2\nFrame Time: 0.0333333\n" + " ".join(["0"] * 12) + "\n"
+            + " ".join(["1.5"] * 12) + "\n")
+
+
+def tiny_motion(frames: int = 20):
+    """A 3-joint, 12-DOF motion: streams of a few hundred bytes that decode
+    in milliseconds, so the fuzzer runs thousands of inputs a minute."""
+    import numpy as np
+    from mbmc.io.bvh import parse_bvh_text
+    from mbmc.motion.motion import Motion
+    skeleton = parse_bvh_text(TINY_BVH).skeleton
+    t = np.arange(frames) / 30.0
+    values = np.stack([20 * np.sin(t * (i + 1)) for i in range(skeleton.num_dofs)], axis=1)
+    return Motion(skeleton, 30.0, values, length_unit="cm")
+
+
 def decoder_seeds() -> list[bytes]:
-    """Small valid streams of every mode, a live stream and a mixed one."""
+    """Small valid streams of every mode, live and mixed ones, for a tiny
+    skeleton and for the built-in one."""
     from mbmc.encoder.encode import encode
     from mbmc.encoder.params import EncoderParams
     from mbmc.motion.builtin import builtin_motion
-    motion = builtin_motion("walk", seconds=0.5)
-    wave = builtin_motion("wave", seconds=0.5)
     params = [EncoderParams(mode="posture"), EncoderParams(mode="gesture"), EncoderParams(mode="hybrid"),
               EncoderParams(mode="posture", group_modes={"torso": "gesture", "left_arm": "hybrid"}),
               EncoderParams(mode="posture", live=True, unit_frames=4),
-              EncoderParams(mode="hybrid", live=True, unit_frames=4)]
-    seeds = [encode(m, p).stream for p in params for m in (motion, wave)]
+              EncoderParams(mode="gesture", live=True, unit_frames=4)]
+    seeds = [encode(tiny_motion(), p).stream for p in params]
+    walk = builtin_motion("walk", seconds=0.5)
+    seeds += [encode(walk, p).stream for p in params[:4]]
     return seeds
 
 
@@ -67,11 +89,8 @@ def bvh_seeds() -> list[bytes]:
     from mbmc.motion.motion import Motion
     m = builtin_motion("walk", seconds=0.1)
     small = Motion(m.skeleton, m.frame_rate, m.values[:2])
-    tiny = ("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Xposition Yposition Zrotation\n"
-            "\tJOINT Leg\n\t{\n\t\tOFFSET 0 -1.5 0\n\t\tCHANNELS 1 Xrotation\n\t\tEnd Site\n\t\t{\n"
-            "\t\t\tOFFSET 0 -1 0\n\t\t}\n\t}\n}\nMOTION\nFrames: 2\nFrame Time: 0.0333333\n"
-            "0 1 2 3\n-0.5 1e-3 .25 4\n")
-    return [format_bvh(small, precision=2).encode(), tiny.encode(), tiny.replace("\n", "\r\n").encode()]
+    return [format_bvh(small, precision=2).encode(), TINY_BVH.encode(),
+            TINY_BVH.replace("\n", "\r\n").encode()]
 
 
 # -- targets ------------------------------------------------------------------
@@ -289,7 +308,7 @@ def fuzz_with_atheris(args, checker: Checker, seeds: list[bytes]) -> None:
 
     def custom_mutator(data: bytes, max_size: int, seed: int) -> bytes:
         rng.seed(seed)
-        return mutate(data, rng, atheris.Mutate, max_size)
+        return mutate(data, rng, atheris.Mutate, max_size)[:max_size]  # libFuzzer insists
 
     max_len = max(len(s) for s in seeds) * 2
     argv = [sys.argv[0], str(workdir), f"-max_total_time={int(args.minutes * 60) + 120}",

@@ -50,12 +50,12 @@ from pathlib import Path
 
 import numpy as np
 
-from mbmc.baselines import (WaveformParams, compressed_sizes, delta_code, encode_waveform,
-                            general_sizes, quantise, quantised_bytes)
+from mbmc.baselines import (WaveformParams, compressed_sizes, encode_waveform, general_sizes, quantise,
+                            quantised_bytes)
 from mbmc.decoder.decoder import decode_stream
 from mbmc.encoder.encode import encode
 from mbmc.encoder.params import EncoderParams
-from mbmc.encoder.prepare import prepare, step_value
+from mbmc.encoder.prepare import prepare
 from mbmc.encoder.training import train_tables
 from mbmc.errors import MbmcError
 from mbmc.io.atomic import write_text_atomic
@@ -96,17 +96,26 @@ LENGTH_UNIT_CM = {
     "manipnet_right": (10.0, "as manipnet_left"),
 }
 
-SWEEPS = {"posture": ("distance", (5, 10, 20, 40)),
-          "gesture": ("threshold", (1, 5, 20, 100)),
-          "hybrid": ("quality", (20, 40, 60, 80))}
-QUICK_SWEEPS = {"posture": ("distance", (20,)), "gesture": ("threshold", (5,)), "hybrid": ("quality", (50,))}
+# EncoderParams settings of every point. Hybrid's error at the seed's K = 3
+# coefficients is mostly truncation, which quality does not touch, so its
+# sweep also raises K.
+SWEEPS = {"posture": [{"distance": d} for d in (5, 10, 20, 40)],
+          "gesture": [{"threshold": e} for e in (1, 5, 20, 100)],
+          "hybrid": [{"quality": q} for q in (20, 40, 60, 80)] +
+                    [{"quality": 80, "coefficients": k} for k in (5, 8)]}
+QUICK_SWEEPS = {"posture": [{"distance": 20}], "gesture": [{"threshold": 5}], "hybrid": [{"quality": 50}]}
+ABBREVIATIONS = {"distance": "d", "threshold": "e", "quality": "Q", "coefficients": "K"}
 MODES = tuple(SWEEPS)
-WAVEFORM_Q = (0.5, 1, 2, 4, 8, 16, 32, 64)      # degrees (and cm for translations)
+WAVEFORM_Q = (0.5, 1, 2, 4, 8, 16, 32, 64, 128)  # degrees (and cm for translations)
 XZ_STEPS = (0.1, 0.5, 1, 2, 4, 8, 16)            # degrees (and cm for translations)
 QUICK_WAVEFORM_Q, QUICK_XZ_STEPS = (8,), (1,)
 CODERS = (*MODES, "waveform", "xz")
+SELF_TRAINED_DISTANCE = 20
 TARGETS = [("vpsnr_db", 15.0, "VPSNR >= 15 dB"), ("vpsnr_db", 20.0, "VPSNR >= 20 dB"),
            ("joint_rms_cm", 2.0, "joint RMS <= 2 cm"), ("joint_rms_cm", 5.0, "joint RMS <= 5 cm")]
+# VPSNR levels of the waveform / MBMC rate ratio: the targets, and lower
+# levels that the model-based modes may reach when they miss the targets.
+RATIO_VPSNR = (5.0, 10.0, 15.0, 20.0)
 # The seed's operating points (chapter 8 and 9) and the published MPEG-4 ranges.
 SEED_POINTS = {"dance": [("seed posture d = 20", 450.0), ("seed gesture e = 5", 220.0)],
                "hand gesture": [("seed: finger-counting entropy", 7.5)]}
@@ -129,6 +138,25 @@ class Clip:
     @property
     def duration(self) -> float:
         return self.prepared.num_frames / float(self.prepared.frame_rate)
+
+
+@dataclass
+class Coded:
+    """One coded clip's results, as a worker process returns them."""
+    name: str
+    results: dict
+
+    @property
+    def kind(self) -> str:
+        return self.results["type"]
+
+    @property
+    def duration(self) -> float:
+        return self.results["duration_s"]
+
+    @property
+    def frames(self) -> int:
+        return self.results["frames"]
 
 
 # -- clips -----------------------------------------------------------------------
@@ -159,8 +187,21 @@ def rates(bits: float, clip: Clip) -> dict:
     return {"payload_bps": bits / clip.duration, "bits_per_frame": bits / clip.prepared.num_frames}
 
 
-def code_point(clip: Clip, mode: str, name: str, value: float, tables) -> dict:
-    params = EncoderParams(mode=mode, **{name: value})
+def label_of(settings: dict) -> str:
+    return " ".join(f"{ABBREVIATIONS.get(k, k)}={v:g}" for k, v in settings.items())
+
+
+def code_point(clip: Clip, mode: str, settings: dict, tables) -> dict:
+    """One MBMC point; a failure of the encoder or decoder is recorded, not raised."""
+    head = {"coder": mode, "settings": settings, "label": label_of(settings)}
+    try:
+        return {**head, **_code_point(clip, mode, settings, tables)}
+    except MbmcError as exc:
+        return {**head, "error": f"{type(exc).__name__}: {exc}"}
+
+
+def _code_point(clip: Clip, mode: str, settings: dict, tables) -> dict:
+    params = EncoderParams(mode=mode, **settings)
     start = time.perf_counter()
     result = encode(clip.prepared.motion, params, tables=tables, prepared=clip.prepared)
     encode_s = time.perf_counter() - start
@@ -168,10 +209,9 @@ def code_point(clip: Clip, mode: str, name: str, value: float, tables) -> dict:
     decoded = decode_stream(result.stream, library=result.library)
     decode_s = time.perf_counter() - start
     if not np.array_equal(decoded.samples(), result.reconstruction):
-        raise MbmcError(f"{clip.name} {mode} {name}={value}: decoder output differs from the "
-                        f"encoder's reconstruction")
+        raise MbmcError("decoder output differs from the encoder's reconstruction")
     segments = 8 * result.unit_bytes.get("segments", 0)
-    point = {"coder": mode, "param": name, "value": value, **rates(segments, clip),
+    point = {**rates(segments, clip),
              "bps_without_tables": result.bits_per_second(with_tables=False),
              "bps_total": result.bits_per_second(), "unit_bytes": dict(result.unit_bytes),
              "encode_x_realtime": clip.duration / encode_s, "decode_x_realtime": clip.duration / decode_s}
@@ -185,7 +225,7 @@ def waveform_point(clip: Clip, q: float) -> dict:
     start = time.perf_counter()
     coded = encode_waveform(clip.prepared.motion.values, rotation, params)
     elapsed = time.perf_counter() - start
-    point = {"coder": "waveform", "param": "q", "value": q, **rates(coded.bits, clip),
+    point = {"coder": "waveform", "settings": {"q": q}, "label": f"q={q:g}", **rates(coded.bits, clip),
              "encode_x_realtime": clip.duration / elapsed}
     point.update(_metrics(evaluate(coded.reconstruction, clip.prepared, length_unit_cm=clip.length_unit_cm)))
     return point
@@ -197,7 +237,7 @@ def xz_point(clip: Clip, step: float) -> dict:
     steps = np.where(rotation, step, step / clip.length_unit_cm)
     samples = quantise(clip.prepared.motion.values, steps)
     size = compressed_sizes(quantised_bytes(samples, delta=True))["xz"]
-    point = {"coder": "xz", "param": "step", "value": step, **rates(8 * size, clip)}
+    point = {"coder": "xz", "settings": {"step": step}, "label": f"step={step:g}", **rates(8 * size, clip)}
     point.update(_metrics(evaluate(samples * steps, clip.prepared, length_unit_cm=clip.length_unit_cm)))
     return point
 
@@ -219,11 +259,16 @@ def run_clip(clip: Clip, family_clips: list[Clip], sweeps: dict, waveform_q, xz_
         start = time.perf_counter()
         tables = train_tables([c.prepared for c in train], params, modes)  # posture + gesture tables
         clip.results["train_s"] = time.perf_counter() - start
-        for mode, (name, values) in sweeps.items():
-            for value in values:
-                points.append(code_point(clip, mode, name, value, tables))
-                log(f"  {clip.name} {mode} {name}={value}: {points[-1]['payload_bps']:.0f} bit/s, "
-                    f"VPSNR {points[-1]['vpsnr_db']:.1f} dB")
+        for mode, settings_list in sweeps.items():
+            for settings in settings_list:
+                p = code_point(clip, mode, settings, tables)
+                points.append(p)
+                log(f"  {clip.name} {mode} {p['label']}: " + (f"FAILED {p['error']}" if "error" in p else
+                    f"{p['payload_bps']:.0f} bit/s, VPSNR {p['vpsnr_db']:.1f} dB"))
+        # Diagnostic, not leave-one-out: tables trained on the coded clip itself
+        # (what `mbmc encode` does without --tables), to show what table mismatch costs.
+        self_point = code_point(clip, "posture", {"distance": SELF_TRAINED_DISTANCE}, None)
+        points.append({**self_point, "coder": "posture_self"})
     else:
         clip.results["note"] = "no other clip of its skeleton family: model-based modes not run"
     points += [waveform_point(clip, q) for q in waveform_q]
@@ -234,7 +279,20 @@ def run_clip(clip: Clip, family_clips: list[Clip], sweeps: dict, waveform_q, xz_
 
 
 # -- aggregation ---------------------------------------------------------------------
-def aggregate(clips: list[Clip]) -> dict:
+def code_clip(job: tuple) -> tuple[str, dict]:
+    """Worker: load the clip's skeleton family, code the clip, return its results."""
+    name, source, max_seconds, sweeps, waveform_q, xz_steps = job
+    family = family_of(name)
+    family_clips = [load_clip(p, max_seconds) for p in sorted(Path(source).glob("*.bvh"))
+                    if family_of(p.stem) == family]
+    clip = next(c for c in family_clips if c.name == name)
+    log = (lambda msg: print(msg, file=sys.stderr, flush=True))
+    log(f"{clip.name} ({clip.kind}, {clip.duration:.1f} s, {len(family_clips) - 1} training clip(s))")
+    run_clip(clip, family_clips, sweeps, waveform_q, xz_steps, log)
+    return name, clip.results
+
+
+def aggregate(clips: list[Coded]) -> dict:
     """Per motion type, coder and parameter value: rates pooled over the type's clips
     (total bits / total time), VPSNR and SNR the mean of the clips' dB values, joint RMS
     pooled over frames, joint max the largest. Only values every clip of the type has."""
@@ -248,8 +306,8 @@ def aggregate(clips: list[Clip]) -> dict:
             groups: dict = {}
             for c in members:
                 for p in c.results["points"]:
-                    if p["coder"] == coder:
-                        groups.setdefault(p["value"], []).append((c, p))
+                    if p["coder"] == coder and "error" not in p:
+                        groups.setdefault(p["label"], []).append((c, p))
             rows = [_pool(v, pairs) for v, pairs in sorted(groups.items()) if len(pairs) == len(members)]
             if rows:
                 out[kind][coder] = rows
@@ -258,12 +316,12 @@ def aggregate(clips: list[Clip]) -> dict:
 
 def _pool(value, pairs) -> dict:
     seconds = sum(c.duration for c, _ in pairs)
-    frames = sum(c.prepared.num_frames for c, _ in pairs)
-    row = {"value": value, "clips": len(pairs),
+    frames = sum(c.frames for c, _ in pairs)
+    row = {"label": value, "clips": len(pairs),
            "payload_bps": sum(p["payload_bps"] * c.duration for c, p in pairs) / seconds,
            "vpsnr_db": _mean_db([p["vpsnr_db"] for _, p in pairs]),
            "snr_db": _mean_db([p["snr_db"] for _, p in pairs]),
-           "joint_rms_cm": math.sqrt(sum(p["joint_rms_cm"] ** 2 * c.prepared.num_frames
+           "joint_rms_cm": math.sqrt(sum(p["joint_rms_cm"] ** 2 * c.frames
                                          for c, p in pairs) / frames),
            "joint_max_cm": max(p["joint_max_cm"] for _, p in pairs)}
     for key in ("encode_x_realtime", "decode_x_realtime"):
@@ -309,7 +367,8 @@ def headline(aggregated: dict) -> dict:
         out[kind] = {"lowest": {}, "ratio": {}}
         for coder, rows in coders.items():
             out[kind]["lowest"][coder] = {label: lowest_rate(rows, key, t) for key, t, label in TARGETS}
-        for key, target, label in TARGETS[:2]:
+        for target in RATIO_VPSNR:
+            key, label = "vpsnr_db", f"VPSNR {target:g} dB"
             wave = rate_at(coders.get("waveform", []), key, target)
             model = [(rate_at(coders[m], key, target), m) for m in MODES if m in coders]
             model = [(r, m) for r, m in model if r is not None]
@@ -324,12 +383,15 @@ def headline(aggregated: dict) -> dict:
 
 
 # -- checks -------------------------------------------------------------------------
-def sanity_problems(clips: list[Clip]) -> list[str]:
+def sanity_problems(clips: list[Coded]) -> list[str]:
     """Numbers outside sane ranges: what --quick exists to catch."""
     problems = []
     for c in clips:
         for p in c.results["points"]:
-            where = f"{c.name} {p['coder']} {p['param']}={p['value']}"
+            where = f"{c.name} {p['coder']} {p['label']}"
+            if "error" in p:
+                problems.append(f"{where}: {p['error']}")
+                continue
             if not (0 < p["payload_bps"] < 1e7):
                 problems.append(f"{where}: payload rate {p['payload_bps']}")
             if not (-30 < p["vpsnr_db"] < 200) and p["vpsnr_db"] != math.inf:
@@ -370,16 +432,14 @@ def fmt_db(v) -> str:
     return "inf" if v == math.inf else f"{v:.1f}"
 
 
-def fmt_value(v) -> str:
-    return f"{v:g}"
 
 
-def report_markdown(clips, aggregated, heads, settings, figure_prefix: str) -> str:
+def report_markdown(clips, aggregated, heads, settings, problems, figure_prefix: str) -> str:
     lines = [
         "## Rate-distortion results (generated)",
         "",
         f"Generated by `{settings['command']}` on {settings['machine']} "
-        f"in {settings['elapsed_s']:.0f} s. Clips are coded at {FRAME_RATE:g} Hz"
+        f"in {settings['elapsed_s']:.0f} s with {settings['jobs']} worker process(es). Clips are coded at {FRAME_RATE:g} Hz"
         f"{', cut to the first %g s' % settings['max_seconds']}; tables are trained leave-one-out on the "
         "other clips of the coded clip's skeleton family, never on the clip itself.",
         "",
@@ -409,7 +469,7 @@ def report_markdown(clips, aggregated, heads, settings, figure_prefix: str) -> s
             cells = []
             for _, _, label in TARGETS:
                 row = head["lowest"][coder][label]
-                cells.append("-" if row is None else f"{fmt_rate(row['payload_bps'])} ({fmt_value(row['value'])})")
+                cells.append("-" if row is None else f"{fmt_rate(row['payload_bps'])} ({row['label']})")
             lines.append(f"| {kind} | {coder} | " + " | ".join(cells) + " |")
     lines += ["", "### Waveform baseline rate over best MBMC rate at equal VPSNR", "",
               "Rates where each curve first reaches the VPSNR (log-rate interpolated between sweep "
@@ -424,12 +484,20 @@ def report_markdown(clips, aggregated, heads, settings, figure_prefix: str) -> s
             mb = ("<= " if r["model_upper_bound"] else "") + fmt_rate(r["model_bps"])
             wb = ("<= " if r["waveform_upper_bound"] else "") + fmt_rate(r["waveform_bps"])
             lines.append(f"| {kind} | {label} | {r['mode']} | {mb} | {wb} | {r['ratio']:.2f} |")
+    if problems:
+        lines += ["", "### Failures and out-of-range numbers", "",
+                  "Points that failed are left out of the pooled figures (a motion type's point is "
+                  "pooled only when every clip of the type has it).", ""]
+        lines += [f"- {p}" for p in problems]
     lines += _speed_section(clips)
     lines += ["", "### Figures", ""]
     for kind in aggregated:
         slug = slug_of(kind)
-        lines += [f"![VPSNR against bit rate, {kind}]({figure_prefix}rd_vpsnr_{slug}.png)",
-                  f"![Joint RMS error against bit rate, {kind}]({figure_prefix}rd_joint_{slug}.png)", ""]
+        for name, caption in (("vpsnr", "VPSNR"), ("joint", "Joint RMS error")):
+            # In the spec, figures carry an ID so the build numbers and embeds them.
+            label = f"{{#fig:rd_{name}_{slug}}}" if figure_prefix else ""
+            lines += [f"![{caption} against payload bit rate, {kind}]({figure_prefix}rd_{name}_{slug}.png){label}", ""]
+    lines += _self_trained_table(clips)
     lines += _per_type_tables(clips, aggregated)
     lines += _general_table(clips)
     return "\n".join(lines) + "\n"
@@ -443,7 +511,7 @@ def _speed_section(clips) -> list[str]:
              "| mode | encode x RT (pooled) | encode x RT (slowest) | decode x RT (pooled) | decode x RT (slowest) |",
              "|---|---|---|---|---|"]
     for mode in MODES:
-        pts = [(c, p) for c in clips for p in c.results["points"] if p["coder"] == mode]
+        pts = [(c, p) for c in clips for p in c.results["points"] if p["coder"] == mode and "error" not in p]
         if not pts:
             continue
         cells = []
@@ -458,6 +526,22 @@ def _speed_section(clips) -> list[str]:
     return lines
 
 
+def _self_trained_table(clips) -> list[str]:
+    lines = ["", f"### What table mismatch costs (posture, d = {SELF_TRAINED_DISTANCE})", "",
+             "Leave-one-out (tables from the other clips of the family, as everywhere above) against "
+             "tables trained on the coded clip itself (`posture_self`, what `mbmc encode` does without "
+             "`--tables`; a diagnostic, never used in the headline). Payload bit/s / VPSNR dB / joint RMS cm.",
+             "", "| clip | leave-one-out | self-trained |", "|---|---|---|"]
+    for c in clips:
+        pts = {p["coder"]: p for p in c.results["points"]
+               if p["coder"] == "posture_self" or (p["coder"] == "posture" and p["label"] == f"d={SELF_TRAINED_DISTANCE}")}
+        if len(pts) == 2 and not any("error" in p for p in pts.values()):
+            cells = [f"{fmt_rate(p['payload_bps'])} / {fmt_db(p['vpsnr_db'])} / {p['joint_rms_cm']:.2f}"
+                     for p in (pts["posture"], pts["posture_self"])]
+            lines.append(f"| {c.name} | {cells[0]} | {cells[1]} |")
+    return lines + [""]
+
+
 def _per_type_tables(clips, aggregated) -> list[str]:
     lines = ["### Per clip", "",
              "payload / no-tables / total: bit/s of segment data; of everything but table units; of "
@@ -469,10 +553,13 @@ def _per_type_tables(clips, aggregated) -> list[str]:
                   "joint max cm | enc x RT | dec x RT |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for c in members:
             for p in c.results["points"]:
-                if p["coder"] not in MODES:
+                if p["coder"] not in (*MODES, "posture_self"):
+                    continue
+                if "error" in p:
+                    lines.append(f"| {c.name} | {p['coder']} | {p['label']} | failed: {p['error']} |||||||||")
                     continue
                 lines.append(
-                    f"| {c.name} | {p['coder']} | {p['param']}={fmt_value(p['value'])} | "
+                    f"| {c.name} | {p['coder']} | {p['label']} | "
                     f"{fmt_rate(p['payload_bps'])} | {fmt_rate(p['bps_without_tables'])} | "
                     f"{fmt_rate(p['bps_total'])} | {p['bits_per_frame']:.1f} | {fmt_db(p['snr_db'])} | "
                     f"{fmt_db(p['vpsnr_db'])} | {p['joint_rms_cm']:.2f} | {p['joint_max_cm']:.1f} | "
@@ -484,7 +571,7 @@ def _per_type_tables(clips, aggregated) -> list[str]:
                   "|---|---|---|---|---|---|---|"]
         for coder, rows in aggregated[kind].items():
             for r in rows:
-                lines.append(f"| {coder} | {fmt_value(r['value'])} | {fmt_rate(r['payload_bps'])} | "
+                lines.append(f"| {coder} | {r['label']} | {fmt_rate(r['payload_bps'])} | "
                              f"{fmt_db(r['snr_db'])} | {fmt_db(r['vpsnr_db'])} | {r['joint_rms_cm']:.2f} | "
                              f"{r['joint_max_cm']:.1f} |")
         lines.append("")
@@ -597,18 +684,22 @@ def main(argv: list[str] | None = None) -> int:
     waveform_q = QUICK_WAVEFORM_Q if args.quick else WAVEFORM_Q
     xz_steps = QUICK_XZ_STEPS if args.quick else XZ_STEPS
     log = (lambda msg: print(msg, file=sys.stderr, flush=True))
-    families = {family_of(n) for n in wanted}
-    loaded = {n: load_clip(source / f"{n}.bvh", max_seconds) for n in available if family_of(n) in families}
-    coded = [loaded[n] for n in wanted]
-    for clip in coded:
-        log(f"{clip.name} ({clip.kind}, {clip.duration:.1f} s)")
-        run_clip(clip, [c for c in loaded.values() if c.family == clip.family], sweeps, waveform_q, xz_steps, log)
+    jobs = [(n, str(source), max_seconds, sweeps, waveform_q, xz_steps) for n in wanted]
+    # Longest clips first, so that the workers finish together.
+    jobs.sort(key=lambda j: -(source / f"{j[0]}.bvh").stat().st_size)
+    if args.jobs > 1:
+        import multiprocessing
+        with multiprocessing.get_context("spawn").Pool(args.jobs) as pool:
+            done = dict(pool.imap_unordered(code_clip, jobs))
+    else:
+        done = dict(map(code_clip, jobs))
+    coded = [Coded(n, done[n]) for n in wanted]
     aggregated = aggregate(coded)
     heads = headline(aggregated)
     problems = sanity_problems(coded)
     full = not args.quick and not args.clips and args.max_seconds is None
     command = "python tools/rd_report.py" + ("" if full else " " + " ".join(argv if argv is not None else sys.argv[1:]))
-    settings = {"command": command.strip(), "machine": machine(), "frame_rate": FRAME_RATE,
+    settings = {"command": command.strip(), "machine": machine(), "jobs": args.jobs, "frame_rate": FRAME_RATE,
                 "max_seconds": max_seconds, "quick": args.quick, "sweeps": sweeps,
                 "waveform_q": waveform_q, "xz_steps": xz_steps,
                 "length_unit_cm": {k: v for k, (v, _) in LENGTH_UNIT_CM.items()},
@@ -620,9 +711,9 @@ def main(argv: list[str] | None = None) -> int:
     results = {"settings": settings, "clips": {c.name: c.results for c in coded},
                "by_type": aggregated, "headline": heads, "problems": problems}
     write_text_atomic(out / "rd_results.json", json.dumps(json_safe(results), indent=1) + "\n")
-    write_text_atomic(out / "rd_report.md", report_markdown(coded, aggregated, heads, settings, ""))
+    write_text_atomic(out / "rd_report.md", report_markdown(coded, aggregated, heads, settings, problems, ""))
     if full and not args.no_spec:
-        update_spec(report_markdown(coded, aggregated, heads, settings, "figures/"), figures)
+        update_spec(report_markdown(coded, aggregated, heads, settings, problems, "figures/"), figures)
         log(f"updated {SPEC_FILE.relative_to(REPO)} and spec/figures/rd_*.png")
     log(f"wrote {out / 'rd_report.md'}, {out / 'rd_results.json'} and {len(figures)} figures "
         f"in {settings['elapsed_s']:.0f} s")
@@ -640,6 +731,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--max-seconds", type=float, default=None,
                    help="cut every clip to its first S seconds (default 60, 10 with --quick)")
     p.add_argument("--no-spec", action="store_true", help="do not update spec/ after a full run")
+    p.add_argument("--jobs", type=int, default=2,
+                   help="worker processes, one clip each at a time (default 2: the cores here)")
     return p
 
 

@@ -26,6 +26,8 @@ SUBCOMMANDS = [
     "decode",
     "trace",
     "eval",
+    "conform",
+    "vectors",
 ]
 
 

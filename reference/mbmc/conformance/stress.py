@@ -219,7 +219,7 @@ class _Generator:
         if extreme:
             names = [("\u00e9" * 32) if i % 2 else f"d{i}" for i in range(num_dofs)]
             rate = rng.choice([(1 << 20, 1), (1, 1 << 20)])
-            unit = "\u00b5m" * 21 + "xx"   # 64 bytes of UTF-8
+            unit = "\u00b5" * 31 + "xx"   # 64 bytes of UTF-8
         else:
             names, rate, unit = None, (rng.choice([24, 30, 60, 120]), 1), "cm"
         return header_values(

@@ -14,7 +14,7 @@ from ..errors import BitstreamError
 from ..syntax import dsl
 from ..syntax.bits import BitReader
 from ..syntax.levels import MODE_GESTURE, MODE_HYBRID
-from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM, GESTURE_TABLE, POSTURE_TABLE,
+from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM,
                                  SEGMENT_DATA_HEADER, SEQUENCE_HEADER, TABLE_REF,
                                  UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF,
@@ -24,7 +24,7 @@ from ..entropy.range_decoder import RangeDecoder
 from .reconstruct import GroupReconstruction
 from .segments import decode_segment_payload
 from .sequence import SequenceInfo, sequence_info
-from .tables import check_table_group, gesture_table, posture_table
+from .tables import parse_table
 
 
 @dataclass(frozen=True)
@@ -85,6 +85,7 @@ class StreamDecoder:
 
     # -- input -----------------------------------------------------------
     def feed(self, data: bytes) -> list[list[int]]:
+        # 8.1 Decoding process: units in stream order, frames out as soon as complete
         frames: list[list[int]] = []
         for unit in self.units.feed(data):
             self._decode_unit(unit)
@@ -92,13 +93,13 @@ class StreamDecoder:
         return frames
 
     def finish(self) -> list[list[int]]:
+        # 8.1.6 The end of the input: a stream ends with end_of_stream
         self.units.finish()
         if not self.ended:
             raise BitstreamError("stream has no end_of_stream unit", error_class="truncated",
                                  path=self.path, byte_offset=self.units.consumed)
         return []
 
-    # -- 8.1 unit dispatch ---------------------------------------------------
     def _decode_unit(self, unit: Unit) -> None:
         # 8.1.1 Unit order: sequence header first, nothing after end_of_stream
         if self.ended:
@@ -124,15 +125,11 @@ class StreamDecoder:
         reader = BitReader(unit.payload if payload is None else payload, unit=unit.name,
                            base_offset=unit.payload_offset)
         limits = level_limits(self.seq.level.level) if self.seq else CONSTANT_LIMITS
-        trace = None
-        if self.trace is not None:
-            base = unit.payload_offset * 8
-            trace = lambda pos, name, value: self._trace(unit, base + pos, name, value)  # noqa: E731
-        values = dsl.parse(syntax, reader, limits=limits, level_lookup=level_limits, trace=trace)
+        values = dsl.parse(syntax, reader, limits=limits, level_lookup=level_limits, trace=self._trace_fn(unit))
         return values, reader
 
-    # -- 8.1.3 sequence header -------------------------------------------
     def _sequence_header(self, unit: Unit) -> None:
+        # 8.1.3 Sequence header
         if self.seq is not None:
             raise self._error(unit, "a second sequence_header", "syntax")
         values, reader = self._parse(SEQUENCE_HEADER, unit)
@@ -141,20 +138,16 @@ class StreamDecoder:
         self.units.max_unit_size = self.seq.level.MaxUnitSize
         self.groups = [GroupReconstruction(g) for g in self.seq.groups]
 
-    # -- 8.1.4 tables ------------------------------------------------------
     def _table(self, unit: Unit, unit_type: int | None = None, payload: bytes | None = None) -> None:
+        # 8.1.4 Table units: parse, check, replace the group's table
         unit_type = unit.unit_type if unit_type is None else unit_type
-        syntax = POSTURE_TABLE if unit_type == UNIT_POSTURE_TABLE else GESTURE_TABLE
-        values, reader = self._parse(syntax, unit, payload)
-        self._expect_end(reader, unit)
-        name = unit_name(unit_type)
-        g = check_table_group(values, self.seq, unit, name)
-        if unit_type == UNIT_POSTURE_TABLE:
-            self.posture_tables[g] = posture_table(values, unit)
-        else:
-            self.gesture_tables[g] = gesture_table(values, unit)
+        posture = unit_type == UNIT_POSTURE_TABLE
+        g, table = parse_table(posture, unit.payload if payload is None else payload, self.seq, unit,
+                               unit_name(unit_type), self._trace_fn(unit))
+        (self.posture_tables if posture else self.gesture_tables)[g] = table
 
     def _table_ref(self, unit: Unit) -> None:
+        # 8.1.4 Table references: a table named by the SHA-256 of its payload
         values, reader = self._parse(TABLE_REF, unit)
         self._expect_end(reader, unit)
         found = self.library.tables.get(values["ref_hash"])
@@ -163,8 +156,8 @@ class StreamDecoder:
                               "missing_table")
         self._table(unit, found[0], found[1])
 
-    # -- 8.1.5 segment data --------------------------------------------------
     def _segment_data(self, unit: Unit) -> None:
+        # 8.1.5 Segment data
         header, reader = self._parse(SEGMENT_DATA_HEADER, unit)
         g = header["seg_group"]
         if g >= len(self.groups):
@@ -186,13 +179,10 @@ class StreamDecoder:
         start = reader.pos // 8
         dec = RangeDecoder(reader.remaining_bytes(), unit_name=unit.name,
                            base_offset=unit.payload_offset + start)
-        trace = None
-        if self.trace is not None:
-            base = (unit.payload_offset + start) * 8
-            trace = lambda pos, name, value: self._trace(unit, base + 8 * pos, name, value)  # noqa: E731
         payload = decode_segment_payload(
             dec, info, header["num_segments"], group.next_frame == 0,
-            len(posture.entries) if posture else 0, len(gesture.entries) if gesture else 0, trace)
+            len(posture.entries) if posture else 0, len(gesture.entries) if gesture else 0,
+            self._trace_fn(unit, start, 8))
         self._check_frames(unit, group, payload)
         if payload.initial_index is not None:
             group.start(list(posture.entries[payload.initial_index]))
@@ -208,8 +198,8 @@ class StreamDecoder:
         if end > limit:
             raise self._error(unit, f"segments reach frame {end}, past the last frame {limit}", "range")
 
-    # -- 8.1.6 end of stream -----------------------------------------------
     def _end_of_stream(self, unit: Unit) -> None:
+        # 8.1.6 End of stream: finish every group; all end at the same frame
         values, reader = self._parse(END_OF_STREAM, unit)
         if reader.bits_left:
             raise self._error(unit, "end_of_stream payload is not empty", "syntax")
@@ -225,7 +215,6 @@ class StreamDecoder:
                               "syntax")
         self.ended = True
 
-    # -- 8.7 output ---------------------------------------------------------
     def _take_frames(self) -> list[list[int]]:
         # 8.7 A frame is output once every group has reconstructed it
         if not self.groups:
@@ -252,6 +241,13 @@ class StreamDecoder:
     def _error(self, unit: Unit, message: str, error_class: str) -> BitstreamError:
         return BitstreamError(message, error_class=error_class, path=self.path,
                               byte_offset=unit.offset, unit=unit.name)
+
+    def _trace_fn(self, unit: Unit, byte_start: int = 0, scale: int = 1):
+        """A trace callback for positions counted from the payload (bits, or bytes x scale)."""
+        if self.trace is None:
+            return None
+        base = (unit.payload_offset + byte_start) * 8
+        return lambda pos, name, value: self._trace(unit, base + scale * pos, name, value)
 
     def _trace(self, unit: Unit, bit_offset: int, name: str, value) -> None:
         if self.trace is not None:

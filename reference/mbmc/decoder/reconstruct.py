@@ -29,16 +29,16 @@ class GroupReconstruction:
         self.pending_slope: list[int] | None = None
         self.finished = False
 
-    # 8.2.1 Initial sample (frame 0)
     def start(self, values: list[int]) -> None:
+        # 8.2.1 Initial sample (frame 0)
         self.last = values
         self.next_frame = 1
         self.ready.append(values)
         if self.group.mode == MODE_POSTURE:
             self.keys = [(0, values)]
 
-    # 8.2.2 Segment reconstruction, by segment kind
     def add_segment(self, segment, posture_table, gesture_table) -> None:
+        # 8.2.2 Segment reconstruction, by segment kind
         lag = segment.lag
         if segment.kind == KIND_POSTURE:
             self._add_key(self.next_frame - 1 + lag, posture_table.entries[segment.index])
@@ -56,8 +56,8 @@ class GroupReconstruction:
         self.ready.extend(rows)
         self.last = rows[-1]
 
-    # 8.4.1 Posture keys: a segment is reconstructed once the key after its end is known
     def _add_key(self, frame: int, values: list[int]) -> None:
+        # 8.4.1 Posture keys: a segment is reconstructed once the key after its end is known
         self.keys.append((frame, values))
         if len(self.keys) == 3:
             (f0, v0), (f1, v1), (f2, v2) = self.keys
@@ -74,8 +74,8 @@ class GroupReconstruction:
         self.ready.extend(hermite_segment(v0, v1, self.pending_slope, slope_end, f1 - f0))
         self.pending_slope = slope_end
 
-    # 8.4.3 The last posture segment uses the one-sided slope at the last key
     def finish(self) -> None:
+        # 8.4.3 The last posture segment uses the one-sided slope at the last key
         if self.group.mode == MODE_POSTURE and len(self.keys) == 2:
             (f0, v0), (f1, v1) = self.keys
             self._posture_segment([end_slope(v0[j], v1[j], f1 - f0) for j in range(len(v0))])

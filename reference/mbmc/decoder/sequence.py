@@ -71,6 +71,9 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
         groups.append(GroupInfo(g, gh["group_name"], gh["group_mode"], tuple(gh["group_dof"]),
                                 gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), steps,
                                 tuple(h["dof_kind"][d] for d in gh["group_dof"])))
+    for i, name in enumerate(_dof_names(h)):
+        if not name or "\n" in name:
+            raise _fail(f"DOF {i} has an empty name or one with a line feed", unit, "dof_name")
     if -1 in owner:
         raise _fail(f"DOF {owner.index(-1)} is in no group", unit, "group_dof", "range")
     skeleton = h["joints"] if h["skeleton_present"] else None

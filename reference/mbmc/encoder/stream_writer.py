@@ -20,7 +20,8 @@ from ..entropy.context import Context
 from ..entropy.range_encoder import RangeEncoder
 from ..motion.skeleton import Skeleton
 from ..syntax import dsl
-from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE
+from ..errors import ParameterError
+from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, SAMPLE_MAX
 from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, MBMC_VERSION,
                                  OFFSET_DECIMALS, POSTURE_TABLE, SEGMENT_DATA_HEADER, SEQUENCE_HEADER,
                                  TABLE_REF, level_limits)
@@ -118,6 +119,9 @@ def _columns(values: np.ndarray) -> tuple[list[dict], np.ndarray]:
     mins = flat.min(axis=0)
     spans = flat.max(axis=0) - mins
     cols = [{"column_min": int(m), "column_bits": int(s).bit_length()} for m, s in zip(mins, spans)]
+    for c in cols:  # 7.4: every value a column can code is a sample
+        if c["column_min"] + (1 << c["column_bits"]) - 1 > SAMPLE_MAX:
+            raise ParameterError("a table column reaches too close to SampleMax; use a larger DOF step")
     return cols, flat - mins
 
 

@@ -13,13 +13,12 @@ import numpy as np
 
 from ..decoder.decoder import TableLibrary
 from ..decoder.sequence import sequence_info
-from ..decoder.tables import check_table_group, gesture_table, posture_table
+from ..decoder.tables import parse_table
 from ..errors import MbmcError
 from ..syntax import dsl
 from ..syntax.bits import BitReader
-from ..syntax.structures import (CONSTANT_LIMITS, GESTURE_TABLE, POSTURE_TABLE, SEQUENCE_HEADER,
-                                 STREAM_SIGNATURE, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
-                                 UNIT_SEQUENCE_HEADER, level_limits)
+from ..syntax.structures import (CONSTANT_LIMITS, SEQUENCE_HEADER, STREAM_SIGNATURE, UNIT_GESTURE_TABLE,
+                                 UNIT_POSTURE_TABLE, UNIT_SEQUENCE_HEADER, level_limits)
 from ..syntax.units import build_unit, split_units
 from .encode import build_layout, choose_level
 from .stream_writer import gesture_table_payload, posture_table_payload, sequence_header_payload
@@ -53,19 +52,15 @@ def read_table_file(path: str | Path) -> tuple[TableSet, TableLibrary]:
     signature = LayoutSignature(tuple(seq.dof_names), tuple(seq.dof_kinds), tuple(seq.dof_steps),
                                 tuple(names), tuple(g.dofs for g in seq.groups))
     tables, library = TableSet(signature), TableLibrary()
-    limits = level_limits(seq.level.level)
     for unit in units[1:]:
         if unit.unit_type not in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE):
             continue
-        syntax = POSTURE_TABLE if unit.unit_type == UNIT_POSTURE_TABLE else GESTURE_TABLE
-        values = dsl.parse(syntax, BitReader(unit.payload, unit=unit.name, base_offset=unit.payload_offset),
-                           limits=limits)
-        g = check_table_group(values, seq, unit, unit.name)
+        posture = unit.unit_type == UNIT_POSTURE_TABLE
+        g, table = parse_table(posture, unit.payload, seq, unit, unit.name)
         library.add(unit.unit_type, unit.payload)
-        if unit.unit_type == UNIT_POSTURE_TABLE:
-            tables.posture[names[g]] = np.array(posture_table(values, unit).entries, dtype=np.int64)
-        else:
-            tables.gesture[names[g]] = np.array(gesture_table(values, unit).entries, dtype=np.int64)
+        (tables.posture if posture else tables.gesture)[names[g]] = np.array(
+            [list(e) for e in table.entries] if posture else [[list(r) for r in e] for e in table.entries],
+            dtype=np.int64)
     if not tables.posture and not tables.gesture:
         raise MbmcError("the file holds no table units", path=str(path))
     return tables, library

@@ -100,6 +100,11 @@ def _last_content_line(lines: list[str]) -> int:
     return 1
 
 
+def _is_count(token: str) -> bool:
+    # str.isdigit() also accepts digits such as '\u00b2' that int() refuses.
+    return token.isascii() and token.isdigit()
+
+
 def _parse_number(token: str, what: str, path: str | None, line: int) -> float:
     if not _NUMBER.fullmatch(token):
         raise BvhError(f"{what}: expected a number, found {token!r}", path=path, line=line)
@@ -247,7 +252,7 @@ class _HierarchyParser:
 
     def channels(self, keyword: _Token) -> list[str]:
         args = self.rest_of_line(keyword.line)
-        if not args or not args[0].text.isdigit():
+        if not args or not _is_count(args[0].text):
             found = repr(args[0].text) if args else "nothing"
             raise self.error(f"CHANNELS: expected a channel count, found {found}", keyword.line)
         count, names = int(args[0].text), [a.text for a in args[1:]]
@@ -307,7 +312,7 @@ def _read_motion_header(lines: list[str], motion_index: int | None,
             if line.strip()]
     eof_line = rest[-1][0] if rest else motion_index + 1
     frames_text, frames_line = _header_field(rest, 0, _FRAMES, "Frames:", eof_line, path)
-    if not frames_text.isdigit():
+    if not _is_count(frames_text):
         raise BvhError(f"Frames: expected a whole number, found {frames_text!r}",
                        path=path, line=frames_line)
     time_text, time_line = _header_field(rest, 1, _FRAME_TIME, "Frame Time:", eof_line, path)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ..errors import BitstreamError
 
-# Longest Exp-Golomb prefix accepted: values up to 2^32 - 2.
+# Longest Exp-Golomb prefix accepted: 32 leading zero bits, so values up to 2^33 - 2.
 UE_MAX_LEADING_ZEROS = 32
 
 
@@ -41,10 +41,13 @@ class BitReader:
         # 4.10.1 u(n): unsigned n-bit integer, most significant bit first
         if n > self.bits_left:
             raise self.error(f"u({n}) needs {n} bits, {self.bits_left} left", element, "truncated")
-        value = 0
-        for _ in range(n):
-            value = (value << 1) | self.read_bit(element)
-        return value
+        if n == 0:
+            return 0
+        end = self.pos + n
+        first, last = self.pos >> 3, (end + 7) >> 3
+        chunk = int.from_bytes(self.data[first:last], "big")
+        self.pos = end
+        return (chunk >> (8 * last - end)) & ((1 << n) - 1)
 
     def ue(self, element: str | None = None) -> int:
         # 4.10.2 ue(v): Exp-Golomb code of order 0

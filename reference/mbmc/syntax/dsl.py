@@ -150,6 +150,7 @@ class _Ctx:
 def parse(syntax: Syntax, reader: BitReader, *, limits: dict[str, int] | None = None,
           level_lookup: Callable[[int], dict[str, int]] | None = None,
           trace: TraceFn | None = None) -> dict:
+    # 6 Syntax structures: elements read in table order, ranges checked as read
     ctx = _Ctx(dict(limits or {}), level_lookup, trace)
     values: dict = {}
     _parse_body(syntax.body, reader, [values], ctx)
@@ -160,6 +161,7 @@ def parse(syntax: Syntax, reader: BitReader, *, limits: dict[str, int] | None = 
 
 
 def _parse_body(body, reader: BitReader, frames: list[dict], ctx: _Ctx) -> None:
+    # 6 Syntax structures: fields, conditions and loops (a loop's count is checked first)
     scope = Scope(frames, ctx.limits)
     for element in body:
         if isinstance(element, Field):
@@ -202,6 +204,7 @@ def _direct_fields(body):
 
 
 def _read_descriptor(desc, reader: BitReader, scope: Scope, name: str):
+    # 4.10 Descriptors
     if isinstance(desc, U):
         return reader.u(scope.eval(desc.bits), name)
     if desc is UE:
@@ -223,6 +226,7 @@ def _read_descriptor(desc, reader: BitReader, scope: Scope, name: str):
 
 
 def _parse_field(f: Field, reader: BitReader, frames: list[dict], scope: Scope, ctx: _Ctx) -> None:
+    # 7.1 A syntax element outside its legal range makes the stream non-conforming
     start = reader.pos
     value = _read_descriptor(f.descriptor, reader, scope, f.name)
     if f.legal is not None:

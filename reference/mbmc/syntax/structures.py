@@ -55,7 +55,7 @@ SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
     Field("frame_rate_den", UE, (1, 1 << 20)),
     Field("frame_count_present", U(1)),
     If("frame_count_present", (
-        Field("num_frames", UE, (1, "MaxFrames"), error_class="level"),
+        Field("num_frames", UE, (2, "MaxFrames"), error_class="level"),
     )),
     Field("length_unit", STRING),
     Field("skeleton_present", U(1)),
@@ -109,32 +109,41 @@ _TABLE_COLUMNS = Loop("columns", "table_num_dofs", "j", (
     Field("column_bits", U(5), (0, 24)),
 ))
 
-POSTURE_TABLE = Syntax("posture_table_unit", "6.4", (
+_POSTURE_TABLE_HEADER = (
     Field("table_group", UE, (0, "MaxGroups - 1")),
-    Field("table_num_dofs", UE, (0, "MaxDofs")),
+    Field("table_num_dofs", UE, (1, "MaxDofs")),
     Field("num_entries", UE, (1, "MaxPostureEntries"), error_class="level"),
     _TABLE_COLUMNS,
-    Loop("entries", "num_entries", "m", (
-        Loop("values", "table_num_dofs", "j", (
-            Field("entry_value", U("column_bits[j]")),
-        )),
-    ), max_count="MaxTableSamples // Max(1, table_num_dofs)"),
-))
+)
+_POSTURE_TABLE_ENTRIES = Loop("entries", "num_entries", "m", (
+    Loop("values", "table_num_dofs", "j", (
+        Field("entry_value", U("column_bits[j]")),
+    )),
+), max_count="MaxTableSamples // table_num_dofs")
 
-GESTURE_TABLE = Syntax("gesture_table_unit", "6.5", (
+_GESTURE_TABLE_HEADER = (
     Field("table_group", UE, (0, "MaxGroups - 1")),
-    Field("table_num_dofs", UE, (0, "MaxDofs")),
+    Field("table_num_dofs", UE, (1, "MaxDofs")),
     Field("num_entries", UE, (1, "MaxGestureEntries"), error_class="level"),
     Field("entry_length", UE, (2, "MaxGestureLength"), error_class="level"),
     _TABLE_COLUMNS,
-    Loop("entries", "num_entries", "m", (
-        Loop("samples", "entry_length", "t", (
-            Loop("values", "table_num_dofs", "j", (
-                Field("entry_value", U("column_bits[j]")),
-            )),
+)
+_GESTURE_TABLE_ENTRIES = Loop("entries", "num_entries", "m", (
+    Loop("samples", "entry_length", "t", (
+        Loop("values", "table_num_dofs", "j", (
+            Field("entry_value", U("column_bits[j]")),
         )),
-    ), max_count="MaxTableSamples // Max(1, table_num_dofs * entry_length)"),
-))
+    )),
+), max_count="MaxTableSamples // (table_num_dofs * entry_length)")
+
+POSTURE_TABLE = Syntax("posture_table_unit", "6.4", _POSTURE_TABLE_HEADER + (_POSTURE_TABLE_ENTRIES,))
+GESTURE_TABLE = Syntax("gesture_table_unit", "6.5", _GESTURE_TABLE_HEADER + (_GESTURE_TABLE_ENTRIES,))
+
+# The decoder parses the fields before the entries with these and the entries
+# themselves, the bulk of a table, with mbmc.decoder.tables.read_table_rows
+# (8.3.1), which reads exactly the bits the entries loops above describe.
+POSTURE_TABLE_HEADER = Syntax("posture_table_unit", "6.4", _POSTURE_TABLE_HEADER, byte_aligned_end=False)
+GESTURE_TABLE_HEADER = Syntax("gesture_table_unit", "6.5", _GESTURE_TABLE_HEADER, byte_aligned_end=False)
 
 TABLE_REF = Syntax("table_ref_unit", "6.6", (
     Field("ref_unit_type", U(8), (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE)),

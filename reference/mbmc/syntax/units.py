@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import zlib
 from dataclasses import dataclass
+from typing import Iterator
 
 import construct as cs
 
@@ -59,6 +60,7 @@ def unit_name(unit_type: int) -> str:
 
 
 def unit_crc(header: bytes, payload: bytes) -> int:
+    # 6.1 unit_crc: CRC-32 (ISO-HDLC) of unit_type, the unit_size code and the payload
     return zlib.crc32(payload, zlib.crc32(header)) & 0xFFFFFFFF
 
 
@@ -68,8 +70,11 @@ def build_unit(unit_type: int, payload: bytes) -> bytes:
                              "unit_crc": unit_crc(header, payload)})
 
 
-def _read_header(data: bytes, pos: int) -> tuple[int, int, int] | None:
-    """(unit_type, unit_size, header length) or None when more bytes are needed."""
+def _read_header(data: bytes, pos: int, stream_offset: int = 0,
+                 path: str | None = None) -> tuple[int, int, int] | None:
+    """(unit_type, unit_size, header length) or None when more bytes are needed;
+    ``stream_offset`` is the stream offset of ``data[0]``, for errors."""
+    # 6.1 Unit header: unit_type, then unit_size in at most 4 LEB128 bytes
     if pos >= len(data):
         return None
     for n in range(1, MAX_SIZE_CODE_BYTES + 1):
@@ -79,8 +84,8 @@ def _read_header(data: bytes, pos: int) -> tuple[int, int, int] | None:
             header = UnitHeader.parse(data[pos:pos + 1 + n])
             return header.unit_type, header.unit_size, 1 + n
     raise BitstreamError(f"unit_size code is longer than {MAX_SIZE_CODE_BYTES} bytes",
-                         error_class="syntax", byte_offset=pos + 1, unit=unit_name(data[pos]),
-                         element="unit_size")
+                         error_class="syntax", byte_offset=stream_offset + pos + 1, path=path,
+                         unit=unit_name(data[pos]), element="unit_size")
 
 
 class UnitReader:
@@ -92,18 +97,28 @@ class UnitReader:
 
     def __init__(self, *, path: str | None = None):
         self.buffer = bytearray()
-        self.consumed = 0           # stream offset of buffer[0]
+        self.start = 0              # buffer[start:] is not yet split into units
+        self.consumed = 0           # stream offset of buffer[start]
         self.signature_seen = False
         self.max_unit_size = ABSOLUTE_MAX_UNIT_SIZE
         self.path = path
 
-    def feed(self, data: bytes) -> list[Unit]:
+    def feed(self, data: bytes) -> Iterator[Unit]:
+        """Add ``data``; yield the units it completes, one at a time, so that
+        each unit is decoded (and may lower ``max_unit_size``) before the next
+        is split off: errors come in stream order however the input is chunked."""
+        # 6.2 Stream: the signature, then units
+        if self.start:  # drop what earlier units used, once per feed (not per unit)
+            del self.buffer[:self.start]
+            self.start = 0
         self.buffer.extend(data)
-        units = []
+        return self._units()
+
+    def _units(self) -> Iterator[Unit]:
         if not self.signature_seen:
             if len(self.buffer) < len(STREAM_SIGNATURE):
-                return units
-            if bytes(self.buffer[:4]) != STREAM_SIGNATURE:
+                return
+            if bytes(self.buffer[:len(STREAM_SIGNATURE)]) != STREAM_SIGNATURE:
                 raise BitstreamError("stream does not start with the signature 'MBMC'",
                                      error_class="syntax", path=self.path, byte_offset=0,
                                      element="signature")
@@ -112,16 +127,17 @@ class UnitReader:
         while True:
             unit = self._next_unit()
             if unit is None:
-                return units
-            units.append(unit)
+                return
+            yield unit
 
     def _drop(self, n: int) -> None:
-        del self.buffer[:n]
+        self.start += n
         self.consumed += n
 
     def _next_unit(self) -> Unit | None:
-        data = bytes(self.buffer)
-        head = _read_header(data, 0)
+        # 6.1 One unit: header, size limit, payload, CRC check
+        base = self.start
+        head = _read_header(bytes(self.buffer[base:base + 2 + MAX_SIZE_CODE_BYTES]), 0, self.consumed, self.path)
         if head is None:
             return None
         unit_type, size, head_len = head
@@ -131,11 +147,12 @@ class UnitReader:
                                  error_class="level", path=self.path, byte_offset=offset + 1,
                                  unit=unit_name(unit_type), element="unit_size")
         total = head_len + size + 4
-        if len(data) < total:
+        if len(self.buffer) - base < total:
             return None
-        payload = data[head_len:head_len + size]
-        stored = int.from_bytes(data[head_len + size:total], "big")
-        if stored != unit_crc(data[:head_len], payload):
+        header = bytes(self.buffer[base:base + head_len])
+        payload = bytes(self.buffer[base + head_len:base + head_len + size])
+        stored = int.from_bytes(self.buffer[base + head_len + size:base + total], "big")
+        if stored != unit_crc(header, payload):
             raise BitstreamError(f"unit_crc mismatch (stored 0x{stored:08x})", error_class="crc",
                                  path=self.path, byte_offset=offset + head_len + size,
                                  unit=unit_name(unit_type), element="unit_crc")
@@ -144,19 +161,21 @@ class UnitReader:
 
     def finish(self) -> None:
         """Call at the end of the input: leftover bytes are a truncated unit."""
+        # 6.2 A stream ends at a unit boundary
         if not self.signature_seen:
             raise BitstreamError("stream is shorter than its signature", error_class="truncated",
                                  path=self.path, byte_offset=self.consumed)
-        if self.buffer:
-            name = unit_name(self.buffer[0])
-            raise BitstreamError(f"stream ends inside a unit ({len(self.buffer)} bytes left over)",
+        left = len(self.buffer) - self.start
+        if left:
+            name = unit_name(self.buffer[self.start])
+            raise BitstreamError(f"stream ends inside a unit ({left} bytes left over)",
                                  error_class="truncated", path=self.path, byte_offset=self.consumed,
                                  unit=name)
 
 
 def split_units(data: bytes, *, path: str | None = None) -> list[Unit]:
     reader = UnitReader(path=path)
-    units = reader.feed(data)
+    units = list(reader.feed(data))
     reader.finish()
     return units
 

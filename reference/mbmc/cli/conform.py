@@ -1,0 +1,42 @@
+"""``mbmc conform``: run a decoder over the conformance package, bit for bit."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+DEFAULT_SUITE = Path(__file__).resolve().parents[3] / "bitstreams"
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "conform", help="check a decoder against the conformance package",
+        description="Run DECODER on every case of the package with a time limit and compare its output "
+                    "with the expected samples bit for bit; invalid streams must be rejected. {input}, "
+                    "{output} and a token {tables} (the case's table files, each after --tables) are "
+                    "replaced in the command. Exit status 1 if any case fails.")
+    p.add_argument("--decoder", required=True, metavar="'CMD {input} {output}'",
+                   help="decoder command template, e.g. 'mbmc decode {input} -o {output} {tables} --quiet'")
+    p.add_argument("--output-format", choices=("raw", "exr"), default="raw",
+                   help="what the decoder writes to {output} (default raw)")
+    p.add_argument("--suite", default=str(DEFAULT_SUITE), metavar="DIR", help="package folder (default bitstreams/)")
+    p.add_argument("--junit", metavar="FILE", help="also write the results as JUnit XML")
+    p.add_argument("--timeout", type=float, default=60.0, metavar="S", help="time limit per case (default 60 s)")
+    p.add_argument("--jobs", type=int, default=1, metavar="N", help="cases run in parallel (default 1)")
+    p.add_argument("--case", action="append", metavar="ID", help="run only this case (repeatable)")
+    p.add_argument("--tables-flag", default="--tables", metavar="FLAG",
+                   help="option put before each table file where {tables} stands ('' for bare paths)")
+    p.add_argument("--stop-on-fail", action="store_true", help="stop after the first failing case")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..conformance.checker import format_table, run_suite, write_junit
+    results = run_suite(Path(args.suite), args.decoder, output_format=args.output_format, timeout=args.timeout,
+                        jobs=args.jobs, only=args.case, stop_on_fail=args.stop_on_fail,
+                        tables_flag=args.tables_flag)
+    print(format_table(results))
+    if args.junit:
+        write_junit(Path(args.junit), results)
+    sys.stdout.flush()
+    return 1 if any(r.status == "fail" for r in results) else 0

@@ -1,0 +1,268 @@
+"""Every case of the conformance package: id, kind, what it exercises, recipe.
+
+Three kinds (issue 7): ``encoder`` streams of the built-in motions,
+``stress`` streams of the syntax-level generator (:mod:`.stress`), and
+``invalid`` streams (:mod:`.invalid`) with the error class a conforming
+decoder must report. The expected output of a case is never written here:
+the package writer (:mod:`.package`) runs the reference decoder.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..encoder.prepare import ROOT_GROUP
+
+
+@dataclass(frozen=True)
+class Case:
+    id: str
+    kind: str                 # encoder | stress | invalid
+    exercises: tuple[str, ...]
+    recipe: dict
+    error_class: str | None = None   # invalid cases: the class a decoder must report
+    notes: str = field(default="")
+
+
+# Smaller tables than the encoder's defaults keep the traces (one line per
+# table value) and so the package small; enc_gesture_walk keeps the defaults.
+SMALL_TABLES = {"max_posture_entries": 48, "max_gesture_entries": 12, "gesture_length": 16}
+
+
+def _enc(case_id, exercises, motion, seconds, train_on=None, **params) -> Case:
+    if case_id != "enc_gesture_walk":
+        params = {**SMALL_TABLES, **params}
+    recipe = {"generator": "encoder", "motion": motion, "seconds": seconds, "params": params}
+    if train_on:
+        recipe["train_on"] = train_on
+    return Case(case_id, "encoder", tuple(exercises), recipe)
+
+
+ROOT_POSTURE = {ROOT_GROUP: "posture"}
+
+ENCODER_CASES = [
+    _enc("enc_posture_walk", ["posture mode", "hybrid root group", "profile 2", "embedded tables"],
+         "walk", 4.0, mode="posture"),
+    _enc("enc_profile0_wave", ["profile 0", "posture mode in every group"], "wave", 4.0,
+         mode="posture", group_modes=ROOT_POSTURE),
+    _enc("enc_profile1_gesture_wave", ["profile 1", "gesture mode", "posture root group"], "wave", 4.0,
+         mode="gesture", group_modes=ROOT_POSTURE),
+    _enc("enc_gesture_walk", ["gesture mode", "gesture fallback segments", "profile 2"], "walk", 4.0,
+         mode="gesture"),
+    _enc("enc_hybrid_dance", ["hybrid mode", "inverse DCT", "blend window"], "dance", 4.0, mode="hybrid"),
+    _enc("enc_mixed_counting", ["mixed per-group modes", "finger groups"], "counting", 4.0,
+         mode="gesture", group_modes={"torso": "hybrid", "default": "gesture"}),
+    _enc("enc_tables_referenced", ["table_ref units", "tables by SHA-256", "tables trained on other motions"],
+         "walk", 3.0, train_on=["wave", "dance"], mode="gesture", reference_tables=True),
+    _enc("enc_tables_trained_embedded", ["tables trained on other motions, embedded"], "dance", 3.0,
+         train_on=["walk", "counting"], mode="posture"),
+    _enc("enc_short_2_frames", ["shortest clip (2 frames)", "single segment"], "walk", 2 / 30,
+         mode="posture", group_modes=ROOT_POSTURE),
+    _enc("enc_long_walk_60s", ["long clip (60 s, 1800 frames)", "many segment_data units"], "walk", 60.0,
+         mode="posture"),
+    _enc("enc_live_walk", ["open-ended (live) stream: no frame count", "segment_data every 15 frames"],
+         "walk", 4.0, mode="gesture", live=True, unit_frames=15),
+    _enc("enc_live_hybrid", ["live hybrid stream"], "dance", 3.0, mode="hybrid", live=True, unit_frames=10),
+    _enc("enc_no_skeleton", ["skeleton_present = 0"], "wave", 3.0, mode="hybrid", include_skeleton=False),
+    _enc("enc_lag_bits_2", ["lag_bits 2 (short segments)"], "walk", 3.0, mode="posture", lag_bits=2),
+    _enc("enc_level_3", ["level 3 declared above the level needed"], "wave", 2.0, mode="posture", level=3),
+]
+
+
+def _st(case_id, exercises, **recipe) -> Case:
+    recipe.setdefault("seed", sum(map(ord, case_id)))
+    return Case(case_id, "stress", tuple(exercises), {"generator": "stress", **recipe})
+
+
+STRESS_CASES = [
+    _st("st_empty_payloads", ["lag_bits 0 (every lag 1)", "1-entry table (0-bit index)",
+                              "empty arithmetic-coded payload"],
+        profile=0, level=1, num_dofs=3, num_groups=1, lag_bits=0, frames=40, posture_entries=1),
+    _st("st_posture_table_max_l1", ["largest posture table at level 1 (256 entries)", "8-bit index"],
+        profile=0, level=1, num_dofs=4, num_groups=1, posture_entries="max", frames=200, values="random"),
+    _st("st_posture_table_max_l3", ["largest posture table at level 3 (4096 entries)", "12-bit index"],
+        profile=0, level=3, num_dofs=2, num_groups=1, posture_entries="max", frames=300, lag_bits=2),
+    _st("st_gesture_table_max_l1", ["largest gesture table at level 1 (64 entries x 32 samples)",
+                                    "gesture_length MaxGestureLength"],
+        profile=1, level=1, num_dofs=2, num_groups=1, modes=[1], gesture_entries="max",
+        gesture_length="max", frames=300, lag_bits=6),
+    _st("st_gesture_smallest", ["1-entry gesture table, length 2", "1-entry posture table"],
+        profile=1, level=1, num_dofs=3, num_groups=1, modes=[1], gesture_entries=1, gesture_length=2,
+        posture_entries=1, frames=60),
+    _st("st_lag_max_l3", ["lag_bits 10 (MaxLagBits, level 3)", "lag 1024"],
+        profile=0, level=3, num_dofs=2, num_groups=1, lag_bits="max", lags="max", frames=3073),
+    _st("st_lag_sweep_posture", ["every lag 1..64 in posture mode", "Hermite with unequal lags"],
+        profile=0, level=1, num_dofs=2, num_groups=1, lag_bits=6, lags="sweep", frames=2081),
+    _st("st_lag_sweep_gesture", ["every lag 1..64 in gesture mode", "time warp of every ratio"],
+        profile=1, level=1, num_dofs=2, num_groups=1, modes=[1], lag_bits=6, lags="sweep", frames=2081,
+        gesture_length=32),
+    _st("st_hybrid_every_size", ["every hybrid transform size N = 2..65", "coefficient counts 2..8",
+                                 "MaxCoeffs at level 2"],
+        profile=2, level=2, num_dofs=2, num_groups=1, modes=[2], lag_bits=6, lags="sweep", frames=2081,
+        num_coeffs="max"),
+    _st("st_hybrid_one_coeff", ["num_coeffs 1"],
+        profile=2, level=1, num_dofs=3, num_groups=1, modes=[2], num_coeffs=1, frames=120),
+    _st("st_hybrid_coeff_extremes", ["coefficients at |q x step| = 2^30", "coeff steps 1 and 2^20",
+                                     "initial values at SampleMin/SampleMax", "output clipping"],
+        profile=2, level=1, num_dofs=4, num_groups=2, modes=[2], coeffs="max", dof_steps="extreme",
+        values="extreme", num_coeffs="max", frames=120),
+    _st("st_hybrid_blend_max", ["hybrid blend_length MaxBlendLength (16)"],
+        profile=2, level=1, num_dofs=3, num_groups=1, modes=[2], blend="max", lag_bits=5, frames=150),
+    _st("st_hybrid_blend_0", ["hybrid blend_length 0", "zero coefficients"],
+        profile=2, level=1, num_dofs=3, num_groups=1, modes=[2], blend=0, coeffs="zero", frames=60),
+    _st("st_gesture_blend_max", ["gesture blend_length MaxBlendLength (32, level 2)"],
+        profile=1, level=2, num_dofs=3, num_groups=1, modes=[1], blend="max", lag_bits=6, frames=200,
+        fallback="never"),
+    _st("st_gesture_blend_0", ["gesture blend_length 0"],
+        profile=1, level=1, num_dofs=3, num_groups=1, modes=[1], blend=0, frames=80),
+    _st("st_gesture_all_fallback", ["every gesture segment a posture fallback"],
+        profile=1, level=1, num_dofs=3, num_groups=1, modes=[1], fallback="always", frames=80),
+    _st("st_clip_posture", ["Hermite overshoot clipped at SampleMin/SampleMax", "24-bit table columns"],
+        profile=0, level=1, num_dofs=4, num_groups=2, values="extreme", lag_bits=4, frames=200),
+    _st("st_clip_gesture", ["gesture blend offsets clipped at SampleMin/SampleMax"],
+        profile=1, level=1, num_dofs=4, num_groups=1, modes=[1], values="extreme", blend="max", frames=200),
+    _st("st_constant_tables", ["column_bits 0 (constant columns)"],
+        profile=1, level=1, num_dofs=4, num_groups=2, values="constant", frames=60),
+    _st("st_adapt_run_zeros", ["arithmetic coder: long runs of 0 bits (probability near its maximum)"],
+        profile=0, level=2, num_dofs=1, num_groups=1, lag_bits=8, lags="min", indices="run0",
+        posture_entries=16, frames=4000, units_per_group=1),
+    _st("st_adapt_run_ones", ["arithmetic coder: long runs of 1 bits (probability near its minimum)"],
+        profile=0, level=1, num_dofs=1, num_groups=1, lag_bits=3, lags="max", indices="runmax",
+        posture_entries=16, frames=8001, units_per_group=1),
+    _st("st_segments_per_unit_max", ["MaxSegmentsPerUnit segments in one unit (4096, level 1)"],
+        profile=0, level=1, num_dofs=1, num_groups=1, lag_bits=0, posture_entries=2, frames=4097,
+        units_per_group=1),
+    _st("st_frames_max_l1", ["MaxFrames frames (65536, level 1)", "num_frames at its limit"],
+        profile=0, level=1, num_dofs=1, num_groups=1, lag_bits=6, lags="max", posture_entries=1,
+        frames=65536, units_per_group=1),
+    _st("st_dofs_groups_max_l1", ["MaxDofs (64) and MaxGroups (8) at level 1", "every mode"],
+        profile=2, level=1, num_dofs="max", num_groups="max", frames=12),
+    _st("st_dofs_groups_max_l3", ["MaxDofs (512) and MaxGroups (32) at level 3"],
+        profile=2, level=3, num_dofs="max", num_groups="max", frames=4, lag_bits=1,
+        posture_entries=2, gesture_entries=1, gesture_length=2),
+    _st("st_unknown_units", ["unknown unit types skipped (0x00, 0x05, 0x0f, 0x11, 0x1e, 0x20, 0x7f, 0xff)",
+                             "empty unknown payloads"],
+        profile=2, level=1, num_dofs=4, num_groups=2, frames=40,
+        unknown_units=[[0x00, 0], [0x05, 3], [0x0F, 0], [0x11, 10], [0x1E, 1], [0x20, 0], [0x7F, 300],
+                       [0xFF, 0]]),
+    _st("st_tables_replaced", ["tables replaced mid-stream (new sizes)", "unused table for a hybrid group"],
+        profile=2, level=1, num_dofs=6, num_groups=3, modes=[0, 1, 2], units_per_group=4,
+        replace_tables=True, table_for_hybrid=True, frames=120),
+    _st("st_tables_referenced_replaced", ["table_ref units", "referenced tables replaced mid-stream"],
+        profile=1, level=1, num_dofs=4, num_groups=2, modes=[0, 1], units_per_group=3,
+        replace_tables=True, reference_tables=True, frames=90),
+    _st("st_many_units_interleaved", ["many segment_data units per group, interleaved across groups"],
+        profile=2, level=1, num_dofs=6, num_groups=3, modes=[0, 1, 2], units_per_group=25, lag_bits=2,
+        frames=160),
+    _st("st_skeleton_all_channels", ["skeleton: every channel type, 0..6 channels", "end sites",
+                                     "offsets at +-2^31"],
+        profile=0, level=1, num_dofs=40, num_groups=3, skeleton="all_channels", frames=30),
+    _st("st_header_extremes", ["frame rate 2^20 / 1 or 1 / 2^20", "DOF steps at their limits",
+                               "64-byte UTF-8 strings", "open-ended stream"],
+        profile=2, level=1, num_dofs=5, header="extreme", dof_steps="extreme", live=True, frames=30),
+    _st("st_live_posture", ["open-ended posture stream (delayed last segment)"],
+        profile=0, level=1, num_dofs=3, live=True, frames=70, units_per_group=5),
+]
+
+for _p in (0, 1, 2):
+    for _l in (1, 2, 3):
+        STRESS_CASES.append(_st(f"st_random_p{_p}_l{_l}", [f"random stream, profile {_p}, level {_l}"],
+                                profile=_p, level=_l, seed=100 * _p + _l, values="random",
+                                replace_tables=_l == 2, skeleton="random" if _l == 3 else "none"))
+
+
+def _inv(mutation: str, error_class: str, exercises: str) -> Case:
+    return Case(f"inv_{mutation}", "invalid", (exercises,), {"generator": "invalid", "mutation": mutation},
+                error_class)
+
+
+INVALID_CASES = [
+    _inv("crc_payload", "crc", "a payload bit flipped (unit_crc mismatch)"),
+    _inv("crc_field", "crc", "a unit_crc bit flipped"),
+    _inv("crc_unknown_unit", "crc", "CRC mismatch in a unit of unknown type (CRC is checked before skipping)"),
+    _inv("truncated_in_unit", "truncated", "stream ends inside a unit's payload"),
+    _inv("truncated_in_unit_header", "truncated", "stream ends inside a unit header"),
+    _inv("truncated_signature", "truncated", "stream shorter than the signature"),
+    _inv("bad_signature", "syntax", "signature is not 'MBMC'"),
+    _inv("missing_end_of_stream", "truncated", "no end_of_stream unit"),
+    _inv("unit_after_end", "syntax", "a unit after end_of_stream"),
+    _inv("unknown_unit_after_end", "syntax", "an unknown unit after end_of_stream"),
+    _inv("first_unit_not_header", "syntax", "first unit is not a sequence_header"),
+    _inv("unknown_unit_before_header", "syntax", "an unknown unit before the sequence_header"),
+    _inv("second_header", "syntax", "a second sequence_header"),
+    _inv("unit_size_over_level_limit", "level", "a CRC-correct unit of MaxUnitSize + 1 bytes after a level 1 header"),
+    _inv("unit_size_code_too_long", "syntax", "unit_size code of 5 bytes"),
+    _inv("eos_payload_not_empty", "syntax", "end_of_stream with a payload"),
+    _inv("unknown_version", "profile", "mbmc_version 2"),
+    _inv("unknown_profile", "profile", "profile 3"),
+    _inv("unknown_level_0", "level", "level 0"),
+    _inv("unknown_level_4", "level", "level 4"),
+    _inv("mode_not_in_profile_0", "profile", "gesture group in a profile 0 stream"),
+    _inv("mode_not_in_profile_1", "profile", "hybrid group in a profile 1 stream"),
+    _inv("group_mode_3", "profile", "group_mode 3"),
+    _inv("level_num_dofs", "level", "num_dofs = MaxDofs + 1"),
+    _inv("level_num_groups", "level", "num_groups = MaxGroups + 1"),
+    _inv("level_lag_bits", "level", "lag_bits = MaxLagBits + 1"),
+    _inv("hybrid_lag_bits_over_6", "level", "hybrid group with lag_bits 7 (transform size over 65)"),
+    _inv("level_blend_length", "level", "blend_length = MaxBlendLength + 1"),
+    _inv("level_num_coeffs", "level", "num_coeffs = MaxCoeffs + 1"),
+    _inv("level_num_frames", "level", "num_frames = MaxFrames + 1"),
+    _inv("level_num_joints", "level", "num_joints = MaxJoints + 1"),
+    _inv("skeleton_channel_mismatch", "syntax", "skeleton channels do not match the DOF kinds"),
+    _inv("joint_parent_forward", "range", "a joint whose parent does not precede it"),
+    _inv("dof_in_two_groups", "range", "a DOF in two groups"),
+    _inv("dof_in_no_group", "range", "a DOF in no group"),
+    _inv("group_without_dofs", "range", "group_num_dofs 0"),
+    _inv("group_dof_out_of_range", "range", "group_dof = num_dofs"),
+    _inv("string_too_long", "range", "a string of 65 bytes"),
+    _inv("string_not_utf8", "syntax", "a string that is not UTF-8"),
+    _inv("ue_prefix_too_long", "range", "ue(v) with 40 leading zeros"),
+    _inv("header_truncated", "truncated", "sequence_header payload cut short (valid CRC)"),
+    _inv("header_trailing_bytes", "syntax", "a byte after the sequence_header syntax"),
+    _inv("header_trailing_one_bit_zero", "syntax", "trailing_one_bit is 0"),
+    _inv("header_trailing_zero_bit_one", "syntax", "a trailing zero bit is 1"),
+    _inv("missing_table_ref", "missing_table", "table_ref to a table the decoder is not given"),
+    _inv("table_ref_wrong_type", "missing_table", "table_ref naming a posture table as a gesture table"),
+    _inv("table_ref_type_out_of_range", "range", "ref_unit_type 0x10"),
+    _inv("missing_posture_table", "missing_table", "posture/gesture group with no posture table"),
+    _inv("missing_gesture_table", "missing_table", "gesture group with no gesture table"),
+    _inv("table_trailing_bytes", "syntax", "a byte after the end of a posture table's syntax"),
+    _inv("table_wrong_dof_count", "range", "a table with a DOF count other than its group's"),
+    _inv("table_group_out_of_range", "range", "table_group = num_groups"),
+    _inv("table_value_over_sample_max", "range", "column_min + entry_value > SampleMax"),
+    _inv("level_posture_entries", "level", "num_entries = MaxPostureEntries + 1"),
+    _inv("level_gesture_length", "level", "entry_length = MaxGestureLength + 1"),
+    _inv("level_table_samples", "level", "a gesture table over MaxTableSamples (level 2)"),
+    _inv("posture_index_out_of_range", "range", "posture_index >= num_entries"),
+    _inv("initial_index_out_of_range", "range", "initial_posture_index >= num_entries"),
+    _inv("gesture_index_out_of_range", "range", "gesture_index >= num_entries"),
+    _inv("seg_group_out_of_range", "range", "seg_group = num_groups"),
+    _inv("first_frame_discontinuity", "syntax", "first_frame does not continue the group"),
+    _inv("first_unit_first_frame_nonzero", "syntax", "a group's first unit does not start at frame 0"),
+    _inv("num_segments_zero", "level", "num_segments 0"),
+    _inv("level_segments_per_unit", "level", "num_segments = MaxSegmentsPerUnit + 1"),
+    _inv("level_first_frame", "level", "first_frame = MaxFrames"),
+    _inv("segments_past_num_frames", "range", "segments past num_frames - 1"),
+    _inv("frames_short_of_num_frames", "syntax", "groups end before num_frames"),
+    _inv("groups_end_at_different_frames", "syntax", "groups end at different frames"),
+    _inv("group_never_started", "syntax", "a group with no segment_data at end_of_stream"),
+    _inv("range_decoder_initial_ff", "syntax", "arithmetic-coded payload starting FF FF FF FF"),
+    _inv("range_payload_truncated", "truncated", "arithmetic decoder reads more than 4 bytes past the payload"),
+    _inv("uvlc_prefix_too_long", "range", "uvlc prefix of 24 one bits"),
+    _inv("coefficient_over_2_30", "range", "|coefficient x step| > 2^30"),
+    _inv("initial_value_out_of_range", "range", "hybrid initial value SampleMax + 1"),
+    _inv("segment_unit_empty", "truncated", "segment_data with an empty payload"),
+]
+
+# Cases whose required behaviour the reference decoder does not show yet; kept
+# out of the package until it is fixed (see conformance/README.md).
+PENDING_CASES: list[Case] = []
+
+ALL_CASES = ENCODER_CASES + STRESS_CASES + INVALID_CASES
+
+
+def case_by_id(case_id: str) -> Case:
+    for case in ALL_CASES + PENDING_CASES:
+        if case.id == case_id:
+            return case
+    raise KeyError(case_id)

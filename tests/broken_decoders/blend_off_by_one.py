@@ -1,0 +1,12 @@
+"""Broken: gesture segments blend over blend_length + 1 frames."""
+from _harness import run
+
+
+def patch():
+    from mbmc.decoder import gesture, reconstruct
+    original = gesture.gesture_segment
+    reconstruct.gesture_segment = lambda entry, prev, lag, blend: original(entry, prev, lag, blend + 1)
+
+
+if __name__ == "__main__":
+    run(patch)

@@ -268,11 +268,16 @@ def test_performance_annex_keeps_its_generated_region():
 def test_sources_have_one_sentence_per_line():
     offenders = []
     for path in build_spec.spec_files(SPEC):
-        in_code = False
+        in_code = in_generated = False
         for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             if line.startswith("```"):
                 in_code = not in_code
-            if in_code or line.startswith("|") or "$" in line:
+            if line.startswith("<!-- BEGIN GENERATED"):
+                in_generated = True
+            elif line.startswith("<!-- END GENERATED"):
+                in_generated = False
+            # Generated regions are rewritten by their tool, never edited in review.
+            if in_code or in_generated or line.startswith("|") or "$" in line:
                 continue
             if re.search(r"[a-z)\]*]\. [A-Z]", line):
                 offenders.append(f"{path.name}:{i}")

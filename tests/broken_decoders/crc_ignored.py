@@ -8,7 +8,7 @@ def patch():
     original = units.UnitReader._next_unit
 
     def next_unit(self):
-        _CURRENT[0] = bytes(self.buffer)
+        _CURRENT[0] = bytes(self.buffer[self.start:])
         return original(self)
     units.UnitReader._next_unit = next_unit
 

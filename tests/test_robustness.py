@@ -325,12 +325,11 @@ def test_unit_size_is_lowered_to_the_level_once_the_header_is_known(split):
 
 
 def test_splitting_many_small_units_is_not_quadratic():
-    """BUG (reported): UnitReader._next_unit copies the whole input buffer
-    (``bytes(self.buffer)``) for every unit, so one feed of n units costs
-    O(n x stream size): 40000 units of 36 bytes (1.8 MB) take about 10 s,
-    a 16 MB stream of small units many minutes. Proposed fix (3 lines in
-    syntax/units.py): parse from ``self.buffer`` itself and copy only the
-    payload and header slices (measured 2 s here, most of it construct)."""
+    """Found in the issue-8 audit: UnitReader._next_unit copied the whole
+    input buffer for every unit, so one feed of n units cost O(n x stream
+    size): 40000 units of 36 bytes (1.8 MB) took about 10 s, a 16 MB stream
+    of small units many minutes. (Fixed: the reader keeps a start offset and
+    copies only each unit's header and payload.)"""
     from mbmc.syntax.units import UnitReader
     stream = STREAM_SIGNATURE + build_unit(0x20, b"x" * 36) * 40000
     with timed(5.0):   # tracemalloc would slow the fixed version down too

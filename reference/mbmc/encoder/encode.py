@@ -6,7 +6,7 @@ stream it wrote (never a parallel float computation).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -18,6 +18,7 @@ from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_PO
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..syntax.units import build_unit
 from ..syntax.structures import STREAM_SIGNATURE
+from .angles import canonical, circular_centres
 from .gesture_coder import code_gesture_group, segmentation_params
 from .hybrid_coder import code_hybrid_group, quality_steps
 from .params import EncoderParams
@@ -107,6 +108,13 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
     layout = build_layout(prepared, params, modes, 1)
     layout.level = choose_level(prepared, layout, tables, params)
     units, library = _units(prepared, params, layout, tables)
+    while max(len(p) for _, p in units) > LEVELS[layout.level].MaxUnitSize:
+        # A.2 MaxUnitSize: a table unit can outgrow the level its counts fit
+        if layout.level == max(LEVELS) or (params.level is not None):
+            raise ParameterError(f"a unit of {max(len(p) for _, p in units)} bytes exceeds MaxUnitSize of "
+                                 f"level {layout.level}; use smaller tables")
+        layout.level += 1
+        units, library = _units(prepared, params, layout, tables)
     stream = STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)
     decoded = decode_stream(stream, library=library)
     unit_bytes: dict[str, int] = {}
@@ -182,7 +190,10 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
     max_lag = 1 << group.lag_bits
     rate = float(prepared.frame_rate)
     if group.mode == MODE_HYBRID:
-        seg = segmentation_params(rate, max_lag, params.segmentation)
+        base = params.segmentation
+        base = replace(base, max_length=min(base.max_length, params.hybrid_max_length),
+                       min_length=min(base.min_length, params.hybrid_max_length))
+        seg = segmentation_params(rate, max_lag, base)
         from .gesture_segmentation import gesture_segment
         boundaries = gesture_segment(values, seg)
         kinds = [prepared.kinds[d] for d in dofs]
@@ -191,6 +202,9 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
         return initial, segments
     posture = tables.posture[group.name]
     posture_values = posture * steps
+    # The table's branch of every angle (angles.py), found from its own entries.
+    values = canonical(values, prepared.samples[:, dofs], skeleton.dof_is_rotation[dofs], steps,
+                       circular_centres(posture_values))[0]
     if group.mode == MODE_POSTURE:
         return code_posture_group(skeleton, values, posture, posture_values, dofs, params.distance, max_lag)
     seg = segmentation_params(rate, max_lag, params.segmentation)

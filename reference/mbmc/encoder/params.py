@@ -33,6 +33,9 @@ class EncoderParams:
     max_gesture_entries: int = 64
     gesture_length: int = 30
     segmentation: GestureSegmentationParams = field(default_factory=GestureSegmentationParams)
+    #: Hybrid groups cut their gesture segments at most this long (frames at 30 Hz): three DCT
+    #: coefficients follow half a second of motion, not a whole one.
+    hybrid_max_length: int = 16
     #: Largest lag is 2^lag_bits frames.
     lag_bits: int = 6
     #: Hybrid: coefficients kept per DOF, quality 0..100, blend length in frames.
@@ -67,6 +70,7 @@ class EncoderParams:
             (0 <= self.blend_length <= 64, f"--blend must be 0..64, got {self.blend_length}"),
             (self.level is None or self.level in LEVELS, f"--level must be one of {sorted(LEVELS)}"),
             (self.unit_frames >= 1, "--unit-frames must be >= 1"),
+            (2 <= self.hybrid_max_length <= 64, "hybrid segment length must be 2..64"),
             (self.frame_rate is None or self.frame_rate > 0, "--frame-rate must be > 0"),
         ]
         for ok, msg in checks:

@@ -8,6 +8,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..syntax.levels import MODE_GESTURE, MODE_HYBRID
+from .angles import canonical
 from .gesture_coder import segmentation_params, train_gesture_entries
 from .params import EncoderParams
 from .posture_coder import train_posture_entries
@@ -31,14 +32,18 @@ def train_tables(prepared_list: list[PreparedMotion], params: EncoderParams, mod
     for name, dofs, mode in zip(first.group_names, first.group_dofs, modes):
         if mode == MODE_HYBRID:
             continue
-        values = np.concatenate([p.motion.values[:, dofs] for p in prepared_list])
-        samples = np.concatenate([p.samples[:, dofs] for p in prepared_list])
+        steps = np.array([step_value(first.steps[d]) for d in dofs])
+        rotation = skeleton.dof_is_rotation[dofs]
+        values, samples, centres = canonical(
+            np.concatenate([p.motion.values[:, dofs] for p in prepared_list]),
+            np.concatenate([p.samples[:, dofs] for p in prepared_list]), rotation, steps)
         tables.posture[name] = train_posture_entries(skeleton, values, samples, dofs,
                                                      params.table_distance, params.max_posture_entries)
         if mode == MODE_GESTURE:
-            steps = np.array([step_value(first.steps[d]) for d in dofs])
             seg = segmentation_params(rate, 1 << params.lag_bits, params.segmentation)
+            clips = [canonical(p.motion.values[:, dofs], p.samples[:, dofs], rotation, steps, centres)[0]
+                     for p in prepared_list]
             tables.gesture[name] = train_gesture_entries(
-                [p.motion.values[:, dofs] for p in prepared_list], steps, seg, params.gesture_length,
+                clips, steps, seg, params.gesture_length,
                 params.gesture_table_threshold, params.max_gesture_entries, 1 << params.lag_bits)
     return tables

@@ -179,24 +179,26 @@ class StreamDecoder:
         start = reader.pos // 8
         dec = RangeDecoder(reader.remaining_bytes(), unit_name=unit.name,
                            base_offset=unit.payload_offset + start)
+        last = (self.seq.num_frames if self.seq.num_frames is not None else self.seq.level.MaxFrames) - 1
         payload = decode_segment_payload(
             dec, info, header["num_segments"], group.next_frame == 0,
             len(posture.entries) if posture else 0, len(gesture.entries) if gesture else 0,
-            self._trace_fn(unit, start, 8))
-        self._check_frames(unit, group, payload)
+            last - expected, self._trace_fn(unit, start, 8))
         if payload.initial_index is not None:
             group.start(list(posture.entries[payload.initial_index]))
         elif payload.initial_values is not None:
             group.start(payload.initial_values)
         for segment in payload.segments:
             group.add_segment(segment, posture, gesture)
+        self._check_skew(unit)
 
-    def _check_frames(self, unit: Unit, group: GroupReconstruction, payload) -> None:
-        # 8.1.5 Segments shall not run past the last frame
-        end = max(group.next_frame, 1) - 1 + sum(s.lag for s in payload.segments)
-        limit = (self.seq.num_frames if self.seq.num_frames is not None else self.seq.level.MaxFrames) - 1
-        if end > limit:
-            raise self._error(unit, f"segments reach frame {end}, past the last frame {limit}", "range")
+    def _check_skew(self, unit: Unit) -> None:
+        # 8.1.5 No group's coded frames run more than MaxGroupSkew ahead of another's,
+        # which bounds the frames a decoder holds before it can output them
+        coded = [g.next_frame for g in self.groups]
+        if max(coded) - min(coded) > self.seq.level.MaxGroupSkew:
+            raise self._error(unit, f"group frames differ by {max(coded) - min(coded)}, more than "
+                                    f"MaxGroupSkew {self.seq.level.MaxGroupSkew}", "level")
 
     def _end_of_stream(self, unit: Unit) -> None:
         # 8.1.6 End of stream: finish every group; all end at the same frame

@@ -54,8 +54,10 @@ class _Models:
 
 
 def decode_segment_payload(dec: RangeDecoder, group, num_segments: int, has_initial: bool,
-                           posture_entries: int, gesture_entries: int, trace=None) -> SegmentPayload:
-    # 9.8.2 Segment data: the initial sample, then num_segments segments
+                           posture_entries: int, gesture_entries: int, frames_left: int,
+                           trace=None) -> SegmentPayload:
+    # 9.8.2 Segment data: the initial sample, then num_segments segments; the lags
+    # together shall not run past the last frame (frames_left frames after first_frame)
     models = _Models(group, posture_entries, gesture_entries)
     out = SegmentPayload(segments=[])
     if has_initial:
@@ -65,7 +67,11 @@ def decode_segment_payload(dec: RangeDecoder, group, num_segments: int, has_init
             out.initial_index = _entry_index(dec, models.posture_index, models.posture_bits,
                                              posture_entries, "initial_posture_index", trace)
     for s in range(num_segments):
-        out.segments.append(_segment(dec, group, models, posture_entries, gesture_entries, s, trace))
+        segment = _segment(dec, group, models, posture_entries, gesture_entries, s, trace)
+        frames_left -= segment.lag
+        if frames_left < 0:
+            raise dec.error("range", f"segment {s} runs past the last frame")
+        out.segments.append(segment)
     return out
 
 

@@ -98,6 +98,10 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
     params = params or EncoderParams()
     params.check()
     prepared = prepared or prepare(motion, frame_rate=params.frame_rate)
+    unknown = set(params.group_modes) - set(prepared.group_names) - {"default"}
+    if unknown:
+        raise ParameterError(f"--group-modes names unknown groups {sorted(unknown)}; "
+                             f"the groups are {', '.join(prepared.group_names)}")
     modes = [params.mode_of(n) for n in prepared.group_names]
     signature = LayoutSignature.of(prepared)
     if tables is None:
@@ -173,7 +177,8 @@ def _chunks(segments, params, max_segments):
     for s in segments:
         chunk.append(s)
         frame += s.lag
-        if len(chunk) == max_segments or (params.live and frame - start >= params.unit_frames):
+        limit = params.unit_frames if params.live else params.file_unit_frames
+        if len(chunk) == max_segments or frame - start >= limit:
             out.append((start, frame, chunk))
             start, chunk = frame, []
     if chunk:
@@ -188,6 +193,8 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
     steps = np.array([step_value(prepared.steps[d]) for d in dofs])
     skeleton = prepared.motion.skeleton
     max_lag = 1 << group.lag_bits
+    if params.live:  # a live unit ends within unit_frames; so does every segment
+        max_lag = min(max_lag, params.unit_frames)
     rate = float(prepared.frame_rate)
     if group.mode == MODE_HYBRID:
         base = params.segmentation

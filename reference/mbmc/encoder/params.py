@@ -47,6 +47,8 @@ class EncoderParams:
     #: Open-ended (live) stream: no frame count, units of at most unit_frames frames.
     live: bool = False
     unit_frames: int = 30
+    #: File streams: frames per segment_data unit, so groups stay within MaxGroupSkew.
+    file_unit_frames: int = 512
     #: Reference given tables by hash instead of embedding them.
     reference_tables: bool = False
     include_skeleton: bool = True

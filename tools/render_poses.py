@@ -148,12 +148,7 @@ def draw_strip(original, decoded, parents, args, title: str) -> None:
     for col, f in enumerate(frames):
         for row, (pts, colour, label) in enumerate(((o2, "black", "original"), (d2, "tab:red", "decoded"))):
             ax = axes[row][col]
-            _draw_pose(ax, pts[f], parents, colour)
-            ax.set_xlim(-half, half)
-            ax.set_ylim(-half, half)
-            ax.set_aspect("equal")
-            ax.set_xticks([])
-            ax.set_yticks([])
+            _pose_panel(ax, pts[f], parents, colour, half)
             if row == 0:
                 ax.set_title(f"{f / 30.0:.1f} s", fontsize=8)
             if col == 0:
@@ -163,6 +158,16 @@ def draw_strip(original, decoded, parents, args, title: str) -> None:
     with atomic_path(args.output) as tmp:
         fig.savefig(tmp, dpi=110, format="png")
     plt.close(fig)
+
+
+def _pose_panel(ax, points, parents, colour, half: float) -> None:
+    """One pose on square, unmarked axes of half-width ``half``."""
+    _draw_pose(ax, points, parents, colour)
+    ax.set_xlim(-half, half)
+    ax.set_ylim(-half, half)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
 
 
 def write_gif(original, decoded, parents, args, title: str) -> bool:
@@ -185,12 +190,7 @@ def write_gif(original, decoded, parents, args, title: str) -> bool:
         f = shown[i]
         for ax, pts, colour, label in ((axes[0], o2, "black", "original"), (axes[1], d2, "tab:red", "decoded")):
             ax.clear()
-            _draw_pose(ax, pts[f], parents, colour)
-            ax.set_xlim(-half, half)
-            ax.set_ylim(-half, half)
-            ax.set_aspect("equal")
-            ax.set_xticks([])
-            ax.set_yticks([])
+            _pose_panel(ax, pts[f], parents, colour, half)
             ax.set_title(f"{label}  {f / 30.0:.1f} s", fontsize=8)
         return []
 

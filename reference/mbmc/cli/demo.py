@@ -1,11 +1,12 @@
 """``mbmc demo``: the main job on built-in data, end to end.
 
 For every built-in motion: write it as BVH and as the EXR of its quantised
-samples; train tables on the *other* built-in motions; encode it in each
-mode (posture, gesture, hybrid, and a mixed stream); decode every stream
-with the reference decoder, check the decoder's output equals the
-encoder's reconstruction, write the decoded EXR and BVH, and print bit
-rates and errors.
+samples; train tables on the motion itself (as ``mbmc encode`` does
+without ``--tables``) or, with ``--tables others``, on the other built-in
+motions only; encode it in each mode (posture, gesture, hybrid, and a
+mixed stream); decode every stream with the reference decoder, check the
+decoder's output equals the encoder's reconstruction, write the decoded
+EXR and BVH, and print bit rates and errors.
 """
 
 from __future__ import annotations
@@ -31,6 +32,9 @@ def register(subparsers) -> None:
     p.add_argument("--motions", default="walk,wave,dance,counting",
                    help="comma-separated built-in motions (default all)")
     p.add_argument("--modes", default=",".join(DEMO_MODES), help="comma-separated modes (default all)")
+    p.add_argument("--tables", choices=["own", "others"], default="own",
+                   help="train tables on the motion itself (default) or only on the other built-in "
+                        "motions (how tables generalise)")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.set_defaults(func=run)
 
@@ -73,12 +77,12 @@ def run(args) -> int:
                           dof_units=["deg" if k == 0 else p.motion.length_unit for k in p.kinds],
                           dof_steps=[m * 10.0 ** e for m, e in p.steps],
                           frame_rate_num=p.frame_rate.numerator, frame_rate_den=p.frame_rate.denominator)
-        others = [prepared[n] for n in BUILTIN_MOTIONS if n != name]
+        training = [p] if args.tables == "own" else [prepared[n] for n in BUILTIN_MOTIONS if n != name]
         for mode in modes:
             params = EncoderParams(**DEMO_MODES[mode])
             group_modes = [params.mode_of(g) for g in p.group_names]
             start = time.perf_counter()
-            tables = train_tables(others, params, group_modes)
+            tables = train_tables(training, params, group_modes)
             result = encode(motions[name], params, tables=tables, prepared=p)
             encode_s = time.perf_counter() - start
             stream_path = out / f"{name}.{mode}.mbmc"
@@ -105,7 +109,7 @@ def run(args) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
     else:
-        _print_table(rows, out)
+        _print_table(rows, out, args.tables)
     return 0
 
 
@@ -113,7 +117,7 @@ def _r(x):
     return None if x is None or not np.isfinite(x) else round(float(x), 2)
 
 
-def _print_table(rows: list[dict], out: Path) -> None:
+def _print_table(rows: list[dict], out: Path, tables: str) -> None:
     head = f"{'motion':<9} {'mode':<8} {'bytes':>7} {'bit/s':>8} {'w/o tab':>8} {'segm.':>7} " \
            f"{'VPSNR':>6} {'SNR':>6} {'jointRMS':>8} {'enc x':>6} {'dec x':>6}"
     print(head)
@@ -125,7 +129,8 @@ def _print_table(rows: list[dict], out: Path) -> None:
               f"{r['encode_x_realtime']:>6} {r['decode_x_realtime']:>6}")
     print(f"\nbit/s: whole stream; w/o tab: without table units; segm.: segment data only. "
           f"VPSNR/SNR in dB, joint RMS in cm; enc/dec x: speed as multiples of real time.\n"
-          f"Tables were trained on the other built-in motions. Files are in {out}/.")
+          f"Tables were trained on {'each motion itself' if tables == 'own' else 'the other built-in motions'}"
+          f" and embedded. Files are in {out}/.")
 
 
 def _f(x) -> str:

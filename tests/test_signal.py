@@ -179,3 +179,20 @@ def test_real_clip_root_angles_unwrap(real_clips):
         unwrapped = unwrap_angles(motion.values, mask)
         assert_whole_turns_apart(unwrapped, motion.values)
         assert np.abs(np.diff(unwrapped[:, mask], axis=0)).max(initial=0) <= 180.0
+
+
+def test_continuous_euler_keeps_the_pose_and_removes_flips():
+    # A joint switching to the equivalent solution (a+180, 180-b, c+180) mid-clip
+    # is switched back; forward kinematics is unchanged.
+    from mbmc.motion.euler import continuous_euler
+    from mbmc.motion.fk import forward_kinematics
+    from mbmc.motion.skeleton import Joint, Skeleton
+    sk = Skeleton([Joint("root", -1, (0, 0, 0), ["Zrotation", "Xrotation", "Yrotation"]),
+                   Joint("tip", 0, (0, 10, 3), [])])
+    t = np.linspace(0, 1, 20)
+    values = np.stack([30 * t, 20 * t + 10, -40 * t], axis=1)
+    flipped = values.copy()
+    flipped[10:] = np.stack([values[10:, 0] + 180, 180 - values[10:, 1], values[10:, 2] + 180], axis=1)
+    fixed = continuous_euler(sk, flipped)
+    assert np.allclose(forward_kinematics(sk, fixed), forward_kinematics(sk, flipped))
+    assert np.allclose(((fixed - values) + 180) % 360 - 180, 0)

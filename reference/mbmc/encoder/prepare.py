@@ -1,8 +1,12 @@
 """Input preparation (informative, Annex C.1): from a Motion to the integer
 DOF samples and the group layout the stream describes.
 
-1. resample to the coding frame rate (the seed codes at 30 Hz);
-2. unwrap Euler angles, so a wrap at +-180 degrees is not coded as motion;
+1. make Euler angles continuous: where capture switches between the two
+   equivalent Euler solutions of a joint (near gimbal lock), take the one
+   nearest the previous frame (``mbmc.motion.euler``), so the pose, not its
+   representation, is what gets coded;
+2. resample to the coding frame rate (the seed codes at 30 Hz) and unwrap
+   Euler angles, so a wrap at +-180 degrees is not coded as motion;
 3. quantise every DOF to an integer multiple of its step;
 4. group the DOFs: the default humanoid map, with the root's DOFs (its
    translation and orientation) split into a group of their own
@@ -21,6 +25,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..errors import ParameterError
+from ..motion.euler import continuous_euler
 from ..motion.groups import GroupMap, default_group_map
 from ..motion.motion import Motion
 from ..motion.signal import resample, unwrap_angles
@@ -106,6 +111,8 @@ def prepare(motion: Motion, *, frame_rate: float | None = 30.0, group_map: Group
             translation_step: tuple[int, int] = DEFAULT_TRANSLATION_STEP) -> PreparedMotion:
     if motion.num_frames < 2:
         raise ParameterError(f"{motion.name or 'motion'}: {motion.num_frames} frames; at least 2 are needed")
+    motion = Motion(motion.skeleton, motion.frame_rate, continuous_euler(motion.skeleton, motion.values),
+                    motion.length_unit, motion.name)
     if frame_rate is not None and abs(frame_rate - motion.frame_rate) > 1e-6 * frame_rate:
         motion = resample(motion, frame_rate)
     rotation = motion.skeleton.dof_is_rotation

@@ -382,15 +382,15 @@ class Runner:
         return sorted(self.cases, key=lambda c: (-self.kills.get(c.id, 0), c.seconds))
 
     def baseline(self) -> None:
-        """Every case passes unmutated; measures each case's time for the ordering."""
-        _fresh_mbmc(None, None)
+        """Every case passes unmutated; measures each case's time for the ordering.
+        Runs on the modules already imported here (unmutated: only the forked
+        children import mutants), leaving sys.modules alone for the caller."""
         for case in self.cases:
             start = time.monotonic()
             problem = check_case(case)
             case.seconds = time.monotonic() - start
             if problem is not None:
                 raise SystemExit(f"baseline: case {case.id} fails unmutated: {problem}")
-        _fresh_mbmc(None, None)
 
     def run(self, mutants: list[Mutant], deadline: float | None = None, progress=None) -> list[Outcome]:
         pending = list(mutants)

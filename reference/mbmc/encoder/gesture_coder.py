@@ -17,9 +17,8 @@ import numpy as np
 from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE
 from .gesture_segmentation import GestureSegmentationParams, gesture_segment, normalise_segment
 from .gesture_table import nearest_gestures, select_gestures
-from .group_positions import group_positions
+from .posture_coder import nearest_postures
 from .stream_writer import CodedSegment
-from .vq import nearest_entries
 
 DEFAULT_THRESHOLD = 5.0       # e, mean weighted squared error per sample and DOF (deg^2)
 DEFAULT_TABLE_THRESHOLD = 2.0  # spacing of gesture table entries, same units
@@ -67,9 +66,7 @@ def code_gesture_group(skeleton, values: np.ndarray, gesture_entries: np.ndarray
     table = gesture_entries * steps
     queries = normalised_segments(values, boundaries, table.shape[1])
     indices, errors = nearest_gestures(queries, table, WINDOW_A, WINDOW_B, measure=MEASURE)
-    posture_pos = group_positions(skeleton, posture_entry_values, group_dofs)
-    ends = group_positions(skeleton, values[boundaries], group_dofs)
-    posture_idx, _ = nearest_entries(ends, posture_pos)
+    posture_idx = nearest_postures(skeleton, values[boundaries], posture_entry_values, group_dofs)
     segments = []
     for s, (a, b) in enumerate(zip(boundaries[:-1], boundaries[1:])):
         lag = int(b - a)

@@ -144,7 +144,7 @@ STRESS_CASES = [
                              "empty unknown payloads"],
         profile=2, level=1, num_dofs=4, num_groups=2, frames=40,
         unknown_units=[[0x00, 0], [0x05, 3], [0x0F, 0], [0x11, 10], [0x1E, 1], [0x20, 0], [0x7F, 300],
-                       [0xFF, 0]]),
+                       [0xFF, 0], [0x05, 127]]),
     _st("st_tables_replaced", ["tables replaced mid-stream (new sizes)", "unused table for a hybrid group"],
         profile=2, level=1, num_dofs=6, num_groups=3, modes=[0, 1, 2], units_per_group=4,
         replace_tables=True, table_for_hybrid=True, frames=120),
@@ -211,7 +211,7 @@ INVALID_CASES = [
     _inv("skeleton_channel_mismatch", "syntax", "skeleton channels do not match the DOF kinds"),
     _inv("joint_parent_forward", "range", "a joint whose parent does not precede it"),
     _inv("dof_in_two_groups", "range", "a DOF in two groups"),
-    _inv("dof_in_no_group", "range", "a DOF in no group"),
+    _inv("dof_in_no_group", "range", "a DOF in no group (a complete stream otherwise valid)"),
     _inv("group_without_dofs", "range", "group_num_dofs 0"),
     _inv("group_dof_out_of_range", "range", "group_dof = num_dofs"),
     _inv("string_too_long", "range", "a string of 65 bytes"),
@@ -252,6 +252,43 @@ INVALID_CASES = [
     _inv("coefficient_over_2_30", "range", "|coefficient x step| > 2^30"),
     _inv("initial_value_out_of_range", "range", "hybrid initial value SampleMax + 1"),
     _inv("segment_unit_empty", "truncated", "segment_data with an empty payload"),
+]
+
+
+
+def _edge_cases() -> list[Case]:
+    """Cases exactly at each level limit and legal bound, and just past it (see invalid.py)."""
+    from ..syntax.levels import LEVELS
+    from .invalid import HEADER_EDGES, LIMIT_NAMES, SKELETON_EDGES, TABLE_EDGES, UNREACHABLE_LIMITS
+    # what a stream exactly at the limit breaks later
+    at_class = {"MaxSegmentsPerUnit": ("range", "then its second segment runs past num_frames")}
+    out = []
+    for limit in LIMIT_NAMES:
+        for level, L in LEVELS.items():
+            if (limit, level) in UNREACHABLE_LIMITS:
+                continue
+            value = getattr(L, limit)
+            cls, then = at_class.get(limit, ("truncated", "then the stream ends"))
+            out.append(_inv(f"limit_{limit}_l{level}_at", cls, f"{limit} = {value} exactly at level {level}, {then}"))
+            out.append(_inv(f"limit_{limit}_l{level}_past", "level", f"{limit} + 1 = {value + 1} at level {level}"))
+    for name, changes, cls in HEADER_EDGES + SKELETON_EDGES:
+        what = ", ".join(f"{k} = {v!r}" for k, v in changes.items() if not isinstance(v, list))
+        then = " (at its bound), then the stream ends" if cls == "truncated" else ""
+        out.append(_inv(f"edge_{name}", cls, f"sequence_header {what}{then}"))
+    for name, cls in TABLE_EDGES:
+        out.append(_inv(f"edge_{name}", cls, name.replace("_", " ").replace(" 0", " = 0").replace(" 1", " = 1")))
+    return out
+
+
+INVALID_CASES += _edge_cases() + [
+    _inv("table_column_overflow", "range", "column_min + 2^column_bits - 1 = SampleMax + 1, entries in range"),
+    _inv("live_no_segment_data", "syntax", "a live stream: header, then end_of_stream"),
+    _inv("posture_group_never_started", "syntax", "a posture group with no segment_data at end_of_stream"),
+    _inv("ue_prefix_33_in_num_frames", "range", "ue(v) with exactly 33 leading zeros (num_frames)"),
+    _inv("header_truncated_in_ue", "truncated", "sequence_header payload ends inside a ue(v) code"),
+    _inv("first_unit_size_over_2_24", "level", "first unit header claims 2^24 + 1 bytes"),
+    _inv("first_unit_size_2_24_truncated", "truncated",
+         "first unit header claims 2^24 bytes (4-byte unit_size code), the stream ends"),
 ]
 
 # Cases whose required behaviour the reference decoder does not show yet; kept

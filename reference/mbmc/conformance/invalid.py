@@ -292,11 +292,12 @@ def dof_in_two_groups():
 
 
 def dof_in_no_group():
-    hv = _base_header_values()
-    g = max(hv["groups"], key=lambda gv: len(gv["group_dofs"]))
-    g["group_dofs"] = g["group_dofs"][:-1]
-    g["group_num_dofs"] -= 1
-    return join(_replace(_base(), 0, UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False)))
+    # A complete, otherwise valid stream (tables, segment data, end_of_stream) whose
+    # header has a third DOF that no group lists: only 8.1.3's "every DOF in one
+    # group" rule is broken, so a decoder without it would decode the stream.
+    hv = header_values(profile=0, level=1, dof_kinds=[0] * 3, dof_steps=[(1, -2)] * 3,
+                       groups=[{"name": "g0", "mode": 0, "dofs": [0, 1], "lag_bits": 2}], num_frames=4)
+    return _posture_stream([CodedSegment(KIND_POSTURE, 3, 1)], header=hv)
 
 
 def group_without_dofs():
@@ -676,3 +677,310 @@ def build_invalid(mutation: str) -> tuple[bytes, bytes | None]:
 
 __all__ = ["MUTATIONS", "build_invalid", "BASE", "TableLibrary", "KIND_GESTURE", "build_unit", "table_hash",
            "UNIT_SEQUENCE_HEADER"]
+
+
+# -- edges: a value exactly at a limit or legal bound, and one just past it ------------
+#
+# A mutation-testing run (conformance/mutation.md) showed that a decoder with a
+# level limit or a legal-range bound moved by one passes every case unless some
+# case sits exactly on that edge and another just past it. A stream at a limit
+# that the package can afford only in part (MaxFrames, MaxUnitSize,
+# MaxTableSamples, MaxSegmentsPerUnit, ...) is written up to the element at the
+# limit and then breaks a later rule with another error class (most often: it
+# just ends, [truncated]); a decoder whose limit is one lower reports [level]
+# there instead. Its partner one past the limit reports [level] (or the
+# element's class), where a decoder whose limit is one higher reports the later
+# class. Every table here has 0-bit columns, so a table of 2^23 samples is a few
+# hundred bytes.
+
+LIMIT_NAMES = ("MaxDofs", "MaxGroups", "MaxPostureEntries", "MaxGestureEntries", "MaxGestureLength",
+               "MaxLagBits", "MaxFrames", "MaxUnitSize", "MaxSegmentsPerUnit", "MaxCoeffs", "MaxBlendLength",
+               "MaxTableSamples", "MaxJoints", "MaxGroupSkew")
+
+# Level 1's MaxTableSamples (2^18) exceeds the largest table its other limits allow
+# (64 gesture entries x 32 samples x 64 DOFs = 2^17): no stream can reach it.
+UNREACHABLE_LIMITS = {("MaxTableSamples", 1)}
+
+
+def _plain_header(level: int, profile: int = 0, dofs: int = 1, mode: int = 0, lag_bits: int = 1,
+                  num_frames: int | None = 2, groups: list | None = None, joints: list | None = None,
+                  **group) -> bytes:
+    """A header-only unit payload: ``dofs`` rotation DOFs in one group (or ``groups``)."""
+    g = {"name": "g", "mode": mode, "dofs": list(range(dofs)), "lag_bits": lag_bits, **group}
+    hv = header_values(profile=profile, level=level, dof_kinds=[0] * dofs, dof_steps=[(1, 0)] * dofs,
+                       groups=groups or [g], num_frames=num_frames, joints=joints)
+    return sequence_header(hv, check=False)
+
+
+def _zero_bit_table(group: int, dofs: int, entries: int, length: int | None = None) -> bytes:
+    """A table payload whose columns are all 0 bits wide: its entries take no bits."""
+    w = BitWriter()
+    w.ue(group)
+    w.ue(dofs)
+    w.ue(entries)
+    if length is not None:
+        w.ue(length)
+    for _ in range(dofs):
+        w.se(0)
+        w.u(5, 0)
+    w.byte_align()
+    return w.to_bytes()
+
+
+def _leb128(n: int) -> bytes:
+    out = bytearray()
+    while True:
+        b = n & 0x7F
+        n >>= 7
+        out.append(b | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
+
+
+def _limit_stream(limit: str, level: int, past: bool) -> bytes:
+    """A stream with ``limit`` of ``level`` exactly reached (past=False) or exceeded by one."""
+    L = LEVELS[level]
+    v = getattr(L, limit) + int(past)
+    head = (UNIT_SEQUENCE_HEADER, _plain_header(level))
+    if limit == "MaxDofs":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, dofs=v))])
+    if limit == "MaxGroups":
+        groups = [{"name": f"g{i}", "mode": 0, "dofs": [i], "lag_bits": 1} for i in range(v)]
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, dofs=v, groups=groups))])
+    if limit == "MaxLagBits":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, lag_bits=v))])
+    if limit == "MaxFrames":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, num_frames=v))])
+    if limit == "MaxCoeffs":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, profile=2, mode=2, lag_bits=2,
+                                                          coeff_steps=[(1, 1)] * v))])
+    if limit == "MaxBlendLength":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, profile=1, mode=1, blend_length=v))])
+    if limit == "MaxJoints":
+        joints = [{"name": f"j{i}", "parent": i - 1, "offset": [0, 0, 0], "channels": [3] if i == 0 else []}
+                  for i in range(v)]
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, joints=joints))])
+    if limit == "MaxPostureEntries":
+        return join([head, (UNIT_POSTURE_TABLE, _zero_bit_table(0, 1, v))])
+    if limit == "MaxGestureEntries":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, profile=1, mode=1)),
+                     (UNIT_GESTURE_TABLE, _zero_bit_table(0, 1, v, 2))])
+    if limit == "MaxGestureLength":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, profile=1, mode=1)),
+                     (UNIT_GESTURE_TABLE, _zero_bit_table(0, 1, 1, v))])
+    if limit == "MaxTableSamples":
+        # entries x entry_length x dofs = MaxTableSamples (past: one entry more, or one DOF more),
+        # each factor within its own limit
+        length = L.MaxGestureLength
+        dofs = 1 << (L.MaxDofs.bit_length() - 1)          # powers of two: the product is exact
+        entries = L.MaxTableSamples // (dofs * length)
+        if past:   # one more entry if the level allows it, else one more DOF
+            entries, dofs = (entries + 1, dofs) if entries < L.MaxGestureEntries else (entries, dofs + 1)
+        samples = entries * dofs * length
+        if entries > L.MaxGestureEntries or (samples <= L.MaxTableSamples if past else samples != L.MaxTableSamples):
+            raise AssertionError(f"MaxTableSamples cannot be reached at level {level}")
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, profile=1, mode=1, dofs=dofs)),
+                     (UNIT_GESTURE_TABLE, _zero_bit_table(0, dofs, entries, length))])
+    if limit == "MaxSegmentsPerUnit":
+        # num_segments at the limit in a 2-frame stream: the second segment runs past num_frames
+        header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": v},
+                               level, check=False)
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, lag_bits=0)),
+                     (UNIT_POSTURE_TABLE, _zero_bit_table(0, 1, 1)),
+                     (UNIT_SEGMENT_DATA, header + bytes(4))])
+    if limit == "MaxUnitSize":
+        # an unknown unit announcing exactly MaxUnitSize bytes (+1), then the stream ends
+        return join([head]) + bytes([0x05]) + _leb128(v) + bytes(8)
+    if limit == "MaxGroupSkew":
+        # group 0 codes frames up to next_frame = 1 + sum(lags) = MaxGroupSkew (+1) while
+        # group 1 has not started (next_frame 0); the live stream then ends
+        lag_bits = L.MaxLagBits
+        groups = [{"name": f"g{i}", "mode": 0, "dofs": [i], "lag_bits": lag_bits} for i in range(2)]
+        left, lags = v - 1, []
+        while left:
+            lags.append(min(left, 1 << lag_bits))
+            left -= lags[-1]
+        segs = [CodedSegment(KIND_POSTURE, lag, 0) for lag in lags]
+        layout = GroupLayout("g0", 0, [0], lag_bits)
+        table = np.zeros((1, 1), dtype=np.int64)
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, dofs=2, groups=groups, num_frames=None)),
+                     (UNIT_POSTURE_TABLE, posture_table_payload(0, table, level)),
+                     (UNIT_POSTURE_TABLE, posture_table_payload(1, table, level)),
+                     (UNIT_SEGMENT_DATA, segment_data_payload(0, layout, 0, level, segs, 1, 0,
+                                                              initial_index=0))])
+    raise KeyError(limit)
+
+
+def _edge_header(skeleton: bool = False, **changes) -> bytes:
+    """A header-only stream (level 1) with top-level, dof, group, coeff or joint fields changed.
+
+    Keys: a header field name, or ``dof_<field>``, ``group_<field>``, ``coeff_<field>``,
+    ``joint_<field>`` for the first DOF, group, coeff_steps entry or joint.
+    """
+    joints = [{"name": "j0", "parent": -1, "offset": [0, 0, 0], "channels": [3, 4]}] if skeleton else None
+    hv = header_values(profile=2, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
+                       groups=[{"name": "g", "mode": 2, "dofs": [0, 1], "lag_bits": 1, "blend_length": 0,
+                                "coeff_steps": [(1, 1)]}], num_frames=2, joints=joints)
+    for key, value in changes.items():
+        part, _, name = key.partition("_")
+        target = {"dof": lambda: hv["dofs"][0], "group": lambda: hv["groups"][0],
+                  "coeff": lambda: hv["groups"][0]["coeff_steps"][0],
+                  "joint": lambda: hv["joints"][0]}.get(part)
+        if target is None:
+            hv[key] = value
+        else:
+            target()[name] = value
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
+# (case name, header changes, error class): a bound exactly (then the stream ends:
+# [truncated]) or one past it.
+HEADER_EDGES = [
+    ("version_0", {"mbmc_version": 0}, "profile"),
+    ("frame_rate_num_0", {"frame_rate_num": 0}, "range"),
+    ("frame_rate_num_2_20", {"frame_rate_num": 1 << 20}, "truncated"),
+    ("frame_rate_num_over", {"frame_rate_num": (1 << 20) + 1}, "range"),
+    ("frame_rate_den_0", {"frame_rate_den": 0}, "range"),
+    ("frame_rate_den_2_20", {"frame_rate_den": 1 << 20}, "truncated"),
+    ("frame_rate_den_over", {"frame_rate_den": (1 << 20) + 1}, "range"),
+    ("num_frames_1", {"num_frames": 1}, "level"),
+    ("dof_step_mantissa_0", {"dof_dof_step_mantissa": 0}, "range"),
+    ("dof_step_mantissa_2_20", {"dof_dof_step_mantissa": 1 << 20}, "truncated"),
+    ("dof_step_mantissa_over", {"dof_dof_step_mantissa": (1 << 20) + 1}, "range"),
+    ("dof_step_exponent_min", {"dof_dof_step_exponent": -12}, "truncated"),
+    ("dof_step_exponent_under", {"dof_dof_step_exponent": -13}, "range"),
+    ("dof_step_exponent_max", {"dof_dof_step_exponent": 6}, "truncated"),
+    ("dof_step_exponent_over", {"dof_dof_step_exponent": 7}, "range"),
+    ("rotation_coeff_step_0", {"coeff_rotation_coeff_step": 0}, "range"),
+    ("rotation_coeff_step_2_20", {"coeff_rotation_coeff_step": 1 << 20}, "truncated"),
+    ("rotation_coeff_step_over", {"coeff_rotation_coeff_step": (1 << 20) + 1}, "range"),
+    ("translation_coeff_step_0", {"coeff_translation_coeff_step": 0}, "range"),
+    ("translation_coeff_step_2_20", {"coeff_translation_coeff_step": 1 << 20}, "truncated"),
+    ("translation_coeff_step_over", {"coeff_translation_coeff_step": (1 << 20) + 1}, "range"),
+    ("num_coeffs_0", {"group_num_coeffs": 0, "group_coeff_steps": []}, "level"),
+    ("num_dofs_0", {"num_dofs": 0, "dofs": []}, "level"),
+    ("num_groups_0", {"num_groups": 0, "groups": []}, "level"),
+    ("dof_name_empty", {"dof_dof_name": ""}, "syntax"),
+    ("dof_name_line_feed", {"dof_dof_name": "a\nb"}, "syntax"),
+]
+SKELETON_EDGES = [
+    ("num_joints_0", {"num_joints": 0, "joints": []}, "level"),
+    ("offset_min", {"joint_offset_x": -(1 << 31), "joint_offset_z": -(1 << 31)}, "truncated"),
+    ("offset_under", {"joint_offset_x": -(1 << 31) - 1}, "range"),
+    ("offset_max", {"joint_offset_y": (1 << 31) - 1}, "truncated"),
+    ("offset_over", {"joint_offset_y": 1 << 31}, "range"),
+    ("end_site_over", {"joint_end_site_present": 1, "joint_end_site_x": 0, "joint_end_site_y": 0,
+                       "joint_end_site_z": 1 << 31}, "range"),
+    ("num_channels_7", {"joint_num_channels": 7, "joint_channels": [{"channel_type": 3}] * 7}, "range"),
+    ("channel_type_6", {"joint_channels": [{"channel_type": 3}, {"channel_type": 6}]}, "range"),
+]
+
+
+def _table_edge(kind: str) -> bytes:
+    if kind == "posture_table_num_dofs_0":   # num_entries 0 too: past table_num_dofs, [level]
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(1)), (UNIT_POSTURE_TABLE, _zero_bit_table(0, 0, 0))])
+    if kind == "gesture_table_num_dofs_0":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(1, profile=1, mode=1)),
+                     (UNIT_GESTURE_TABLE, _zero_bit_table(0, 0, 0, 2))])
+    if kind == "posture_num_entries_0":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(1)), (UNIT_POSTURE_TABLE, _zero_bit_table(0, 1, 0))])
+    if kind == "gesture_num_entries_0":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(1, profile=1, mode=1)),
+                     (UNIT_GESTURE_TABLE, _zero_bit_table(0, 1, 0, 2))])
+    if kind == "gesture_entry_length_1":
+        return join([(UNIT_SEQUENCE_HEADER, _plain_header(1, profile=1, mode=1)),
+                     (UNIT_GESTURE_TABLE, _zero_bit_table(0, 1, 1, 1))])
+    raise KeyError(kind)
+
+
+TABLE_EDGES = [("posture_table_num_dofs_0", "range"), ("gesture_table_num_dofs_0", "range"),
+               ("posture_num_entries_0", "level"), ("gesture_num_entries_0", "level"),
+               ("gesture_entry_length_1", "level")]
+
+
+# -- other single-rule cases proposed by the mutation run ------------------------------
+
+def table_column_overflow():
+    # column_min in range, but column_min + 2^column_bits - 1 = SampleMax + 1; the entries
+    # themselves are small enough, so only the column check (8.3.1) rejects the table
+    units = _base()
+    i = _find(units, UNIT_POSTURE_TABLE)
+    dofs = len(_base_header_values()["groups"][0]["group_dofs"])
+    values = {"table_group": 0, "table_num_dofs": dofs, "num_entries": 4,
+              "columns": [{"column_min": SAMPLE_MAX - 6, "column_bits": 3}] + [{"column_min": 0,
+                                                                                 "column_bits": 0}] * (dofs - 1),
+              "entries": [{"values": [{"entry_value": k}] + [{"entry_value": 0}] * (dofs - 1)} for k in range(4)]}
+    return join(_replace(units, i, UNIT_POSTURE_TABLE, build_payload(POSTURE_TABLE, values, 1, check=False)))
+
+
+def live_no_segment_data():
+    hv = _header(num_frames=None)
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_END_OF_STREAM, b"")])
+
+
+def posture_group_never_started():
+    # like group_never_started, but the unstarted group is the posture group (group 0)
+    units = _base()
+    hv = _base_header_values()
+    if hv["groups"][0]["group_mode"] != 0:
+        raise AssertionError("BASE group 0 is not a posture group")
+    hv["frame_count_present"] = 0
+    units = _replace(units, 0, UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))
+    from ..syntax.bits import BitReader
+    keep = [u for u in units if not (u[0] == UNIT_SEGMENT_DATA and BitReader(u[1]).ue("seg_group") == 0)]
+    return join(keep)
+
+
+def ue_prefix_33_in_num_frames():
+    # a ue(v) with 33 leading zeros (one more than 9.2 allows) where num_frames is read: a
+    # decoder that allowed it would read a value over MaxFrames instead ([level])
+    w = BitWriter()
+    for v in (1, 2, 1):
+        w.u(8, v)
+    w.ue(30)
+    w.ue(1)
+    w.u(1, 1)
+    for _ in range(33):
+        w.u(1, 0)
+    w.u(1, 1)
+    for _ in range(33):
+        w.u(1, 0)
+    return _prefix_unit(w)
+
+
+def header_truncated_in_ue():
+    # the sequence_header payload ends inside the ue(v) code of frame_rate_num
+    return join([(UNIT_SEQUENCE_HEADER, bytes([1, 2, 1, 0x00]))])
+
+
+def first_unit_size_over_2_24():
+    return STREAM_SIGNATURE + bytes([UNIT_SEQUENCE_HEADER]) + _leb128((1 << 24) + 1) + bytes(8)
+
+
+def first_unit_size_2_24_truncated():
+    return STREAM_SIGNATURE + bytes([UNIT_SEQUENCE_HEADER]) + _leb128(1 << 24) + bytes(8)
+
+
+def _register_edges() -> dict:
+    from functools import partial
+    out = {}
+    for limit in LIMIT_NAMES:
+        for level in LEVELS:
+            if (limit, level) in UNREACHABLE_LIMITS:
+                continue
+            for past in (False, True):
+                out[f"limit_{limit}_l{level}_{'past' if past else 'at'}"] = partial(_limit_stream, limit, level, past)
+    for name, changes, _ in HEADER_EDGES:
+        out[f"edge_{name}"] = partial(_edge_header, **changes)
+    for name, changes, _ in SKELETON_EDGES:
+        out[f"edge_{name}"] = partial(_edge_header, True, **changes)
+    for name, _ in TABLE_EDGES:
+        out[f"edge_{name}"] = partial(_table_edge, name)
+    return out
+
+
+MUTATIONS.update(_register_edges())
+MUTATIONS.update({fn.__name__: fn for fn in (table_column_overflow, live_no_segment_data,
+                                             posture_group_never_started, ue_prefix_33_in_num_frames,
+                                             header_truncated_in_ue, first_unit_size_over_2_24,
+                                             first_unit_size_2_24_truncated)})

@@ -463,6 +463,7 @@ class Builder:
         out: list[str] = []
         in_code = False
         code_buf: list[str] = []
+        code_buf_lang = ""
         clause_iter = iter([c for c in self.out.clauses if c.file == path.name])
         for i, line in enumerate(lines, 1):
             where = f"{path.name}:{i}"

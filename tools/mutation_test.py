@@ -42,7 +42,6 @@ import importlib.abc
 import importlib.util
 import json
 import multiprocessing
-import os
 import random
 import sys
 import time

@@ -43,12 +43,13 @@ def run(args) -> int:
     from ..decoder.decoder import decode_stream
     from ..encoder.encode import encode
     from ..encoder.params import EncoderParams
-    from ..encoder.prepare import prepare
+    from ..encoder.prepare import prepare, step_value
     from ..encoder.training import train_tables
     from ..errors import ParameterError
     from ..io.atomic import write_bytes_atomic
     from ..io.bvh import write_bvh
     from ..io.decoded import write_decoded
+    from ..io.exr import write_samples_exr
     from ..metrics import evaluate
     from ..motion.builtin import BUILTIN_MOTIONS, builtin_motion
     from .progress import Progress
@@ -70,12 +71,9 @@ def run(args) -> int:
     for name in names:
         write_bvh(motions[name], out / f"{name}.bvh")
         p = prepared[name]
-        from ..io.exr import write_samples_exr
-        from ..io.decoded import dof_units  # noqa: F401 (same units as decoded output)
         write_samples_exr(out / f"{name}.input.exr", p.samples.astype(np.int32),
-                          dof_names=p.motion.dof_names,
-                          dof_units=["deg" if k == 0 else p.motion.length_unit for k in p.kinds],
-                          dof_steps=[m * 10.0 ** e for m, e in p.steps],
+                          dof_names=p.motion.dof_names, dof_units=p.motion.dof_units,
+                          dof_steps=[step_value(s) for s in p.steps],
                           frame_rate_num=p.frame_rate.numerator, frame_rate_den=p.frame_rate.denominator)
         training = [p] if args.tables == "own" else [prepared[n] for n in BUILTIN_MOTIONS if n != name]
         for mode in modes:

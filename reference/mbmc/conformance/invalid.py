@@ -631,7 +631,7 @@ def uvlc_prefix_too_long():
         for k in range(24):
             enc.encode_bit(model.magnitude.prefix[k], 1)
         for _ in range(64):
-            enc.encode_bit(model.sign, 0)
+            enc.encode_bypass(0)
     return _hybrid_stream(bits)
 
 

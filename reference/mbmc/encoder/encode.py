@@ -10,7 +10,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..decoder.decoder import TableLibrary, decode_stream, table_hash
+from ..decoder.decoder import TableLibrary, decode_stream
 from ..errors import ParameterError
 from ..motion.motion import Motion
 from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, PROFILES

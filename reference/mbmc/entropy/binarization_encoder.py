@@ -44,4 +44,4 @@ def encode_svlc(enc: RangeEncoder, model: SvlcModel, value: int) -> None:
         raise ParameterError(f"svlc value {value} is outside -{UVLC_MAX_VALUE}..{UVLC_MAX_VALUE}")
     encode_uvlc(enc, model.magnitude, abs(value))
     if value != 0:
-        enc.encode_bit(model.sign, 1 if value < 0 else 0)
+        enc.encode_bypass(1 if value < 0 else 0)

@@ -218,9 +218,7 @@ class StreamDecoder:
         self.ended = True
 
     def _take_frames(self) -> list[list[int]]:
-        # 8.7 A frame is output once every group has reconstructed it
-        if not self.groups:
-            return []
+        # 8.7 A frame is output once every group has reconstructed it (num_groups >= 1)
         ready = min(g.available_until for g in self.groups) - self.frames_out
         if ready <= 0:
             return []

@@ -125,8 +125,7 @@ def _initial_value(dec, models, trace, j) -> int:
 
 def _entry_index(dec, ctxs, nbits, num_entries, name, trace) -> int:
     # 9.8.5 Table entry index: a tree symbol of CeilLog2(num_entries) bits
-    if num_entries == 0:
-        raise dec.error("missing_table", f"{name}: the group has no table of that kind")
+    # (8.1.5 has checked that the table exists, so num_entries >= 1)
     index = decode_tree(dec, ctxs, nbits)
     _trace(trace, dec, name, index)
     if index >= num_entries:

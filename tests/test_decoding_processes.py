@@ -92,7 +92,7 @@ def test_warp_endpoints_exact(column, lag):
 @given(st.lists(st.lists(st.integers(-10000, 10000), min_size=2, max_size=2), min_size=2, max_size=32),
        st.lists(st.integers(-10000, 10000), min_size=2, max_size=2), st.integers(1, 64), st.integers(0, 16))
 def test_gesture_segment_ends_on_the_entry_and_starts_near_prev(entry, prev, lag, blend):
-    rows = gesture_segment(entry, prev, lag, blend)
+    rows = gesture_segment(entry, prev, lag, blend, [0, 0])
     assert len(rows) == lag
     assert rows[-1] == entry[-1] or blend > lag
     if blend >= 2 and lag >= 2:
@@ -108,8 +108,37 @@ def test_gesture_segment_ends_on_the_entry_and_starts_near_prev(entry, prev, lag
 @given(st.lists(samples, min_size=1, max_size=4), st.data(), lags)
 def test_fallback_reaches_the_target(target, data, lag):
     prev = [data.draw(samples) for _ in target]
-    rows = fallback_segment(target, prev, lag)
+    rows = fallback_segment(target, prev, lag, [0] * len(target))
     assert rows[-1] == target
+
+
+TURN = 36000  # samples in 360 degrees at a step of 0.01 degree
+
+
+@SETTINGS
+@given(st.integers(-100 * TURN, 100 * TURN), st.integers(-100 * TURN, 100 * TURN), lags)
+def test_fallback_moves_at_most_half_a_turn_and_lands_on_the_target_modulo_a_turn(prev, target, lag):
+    # 8.5.5: the target is moved by whole turns next to prev before interpolating
+    (last,) = fallback_segment([target], [prev], lag, [TURN])[-1]
+    assert (last - target) % TURN == 0
+    assert -TURN // 2 <= last - prev < TURN // 2
+
+
+@SETTINGS
+@given(st.lists(st.integers(-10 * TURN, 10 * TURN), min_size=2, max_size=8), st.integers(-10 * TURN, 10 * TURN),
+       st.integers(1, 30), st.integers(0, 8))
+def test_gesture_entry_is_moved_by_whole_turns_next_to_prev(column, prev, lag, blend):
+    blend = min(blend, lag)  # the last frame is then past the blend: the entry itself, moved
+    rows = gesture_segment([[v] for v in column], [prev], lag, blend, [TURN])
+    shift = rows[-1][0] - column[-1]
+    assert shift % TURN == 0
+    assert -TURN // 2 <= column[0] + shift - prev < TURN // 2
+
+
+def test_wrapdiff_by_hand():
+    from mbmc.decoder.conventions import WrapDiff
+    assert [WrapDiff(d, 360) for d in (0, 179, 180, -180, -181, 365, -365)] == [0, 179, -180, -180, 179, 5, -5]
+    assert WrapDiff(12345, 0) == 12345
 
 
 def test_dct_basis_equals_generator():

@@ -35,3 +35,18 @@ def CeilLog2(x: int) -> int:
     while (1 << n) < x:
         n += 1
     return n
+
+
+def Mod(a: int, b: int) -> int:
+    # 4.6.5 Mod: the remainder of a / b (b > 0) in 0 .. b - 1, also for negative a
+    r = a % b
+    return r
+
+
+def WrapDiff(d: int, turn: int) -> int:
+    # 4.6.6 WrapDiff: d reduced modulo a turn into -(turn >> 1) .. turn - (turn >> 1) - 1;
+    # turn = 0 (a DOF that does not wrap) leaves d unchanged
+    if turn == 0:
+        return d
+    half = turn >> 1
+    return Mod(d + half, turn) - half

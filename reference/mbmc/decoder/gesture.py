@@ -8,7 +8,7 @@ raised cosine (seed eq. 8-9, 8-10).
 """
 
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
-from .conventions import Clip3, Round2
+from .conventions import Clip3, Round2, WrapDiff
 from .window import mix, window_weight
 
 
@@ -23,26 +23,31 @@ def warp_sample(column: list[int], k: int, lag: int) -> int:
     return column[i] + Round2((column[i + 1] - column[i]) * f, 16)
 
 
-def gesture_segment(entry: list[list[int]], prev: list[int], lag: int, blend_length: int) -> list[list[int]]:
-    # 8.5.4 Gesture segment: warped entry, its start blended into prev
-    # entry[t][j] is sample t of DOF j; the result holds frames 1 .. lag.
+def gesture_segment(entry: list[list[int]], prev: list[int], lag: int, blend_length: int,
+                    turns: list[int]) -> list[list[int]]:
+    # 8.5.4 Gesture segment: the warped entry, moved by whole turns next to prev, its
+    # remaining start offset blended out; entry[t][j] is sample t of DOF j, the result
+    # holds frames 1 .. lag.
     num_dofs = len(prev)
     columns = [[entry[t][j] for t in range(len(entry))] for j in range(num_dofs)]
+    offsets = [WrapDiff(prev[j] - columns[j][0], turns[j]) for j in range(num_dofs)]
+    shifts = [prev[j] - columns[j][0] - offsets[j] for j in range(num_dofs)]
     out = []
     for k in range(1, lag + 1):
         weight = window_weight(k, blend_length) if k < blend_length else 0
         row = []
         for j in range(num_dofs):
-            value = warp_sample(columns[j], k, lag)
-            offset = prev[j] - warp_sample(columns[j], 0, lag)
-            value = value + Round2(offset * weight, 15)
+            value = warp_sample(columns[j], k, lag) + shifts[j]
+            value = value + Round2(offsets[j] * weight, 15)
             row.append(Clip3(SAMPLE_MIN, SAMPLE_MAX, value))
         out.append(row)
     return out
 
 
-def fallback_segment(target: list[int], prev: list[int], lag: int) -> list[list[int]]:
-    # 8.5.5 Posture fallback: raised-cosine interpolation from prev to target
-    # theta(t) = w(t) prev + (1 - w(t)) target (seed eq. 8-10), t = k / lag
-    return [[mix(prev[j], target[j], window_weight(k, lag)) for j in range(len(prev))]
+def fallback_segment(target: list[int], prev: list[int], lag: int, turns: list[int]) -> list[list[int]]:
+    # 8.5.5 Posture fallback: raised-cosine interpolation from prev to the target moved by
+    # whole turns next to prev: theta(t) = w(t) prev + (1 - w(t)) target (seed eq. 8-10), t = k / lag
+    near = [Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + WrapDiff(target[j] - prev[j], turns[j]))
+            for j in range(len(prev))]
+    return [[mix(prev[j], near[j], window_weight(k, lag)) for j in range(len(prev))]
             for k in range(1, lag + 1)]

@@ -10,7 +10,8 @@ other modes reconstruct each segment as soon as it is parsed.
 
 from __future__ import annotations
 
-from ..syntax.levels import MODE_HYBRID, MODE_POSTURE
+from ..syntax.levels import MODE_HYBRID, MODE_POSTURE, SAMPLE_MAX, SAMPLE_MIN
+from .conventions import Clip3, WrapDiff
 from .gesture import fallback_segment, gesture_segment
 from .hybrid import hybrid_segment
 from .posture import end_slope, hermite_segment, key_slope
@@ -44,9 +45,10 @@ class GroupReconstruction:
             self._add_key(self.next_frame - 1 + lag, posture_table.entries[segment.index])
         elif segment.kind == KIND_GESTURE:
             entry = gesture_table.entries[segment.index]
-            self._emit(gesture_segment(entry, self.last, lag, self.group.blend_length))
+            self._emit(gesture_segment(entry, self.last, lag, self.group.blend_length, self.group.turns))
         elif segment.kind == KIND_FALLBACK:
-            self._emit(fallback_segment(posture_table.entries[segment.index], self.last, lag))
+            self._emit(fallback_segment(posture_table.entries[segment.index], self.last, lag,
+                                        self.group.turns))
         else:
             self._emit(hybrid_segment(self.last, [list(c) for c in segment.coeffs], lag,
                                       self.group.blend_length))
@@ -56,8 +58,14 @@ class GroupReconstruction:
         self.ready.extend(rows)
         self.last = rows[-1]
 
-    def _add_key(self, frame: int, values: list[int]) -> None:
-        # 8.4.1 Posture keys: a segment is reconstructed once the key after its end is known
+    def _add_key(self, frame: int, entry: list[int]) -> None:
+        # 8.4.1 Posture keys: the entry moved by whole turns next to the previous key (so a
+        # joint is never interpolated through a turn); a segment is reconstructed once the
+        # key after its end is known
+        prev = self.keys[-1][1]
+        turns = self.group.turns
+        values = [Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + WrapDiff(entry[j] - prev[j], turns[j]))
+                  for j in range(len(entry))]
         self.keys.append((frame, values))
         if len(self.keys) == 3:
             (f0, v0), (f1, v1), (f2, v2) = self.keys

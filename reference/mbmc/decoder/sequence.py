@@ -22,6 +22,7 @@ class GroupInfo:
     num_coeffs: int
     coeff_steps: tuple[tuple[int, int], ...]  # (rotation step, translation step) per coefficient
     dof_kinds: tuple[int, ...]  # dof_kind of each of the group's DOFs
+    turns: tuple[int, ...]      # TurnSamples of each of the group's DOFs (7.3.2)
 
 
 @dataclass(frozen=True)
@@ -70,7 +71,9 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
                       for c in gh.get("coeff_steps", []))
         groups.append(GroupInfo(g, gh["group_name"], gh["group_mode"], tuple(gh["group_dof"]),
                                 gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), steps,
-                                tuple(h["dof_kind"][d] for d in gh["group_dof"])))
+                                tuple(h["dof_kind"][d] for d in gh["group_dof"]),
+                                tuple(turn_samples(h["dof_kind"][d], h["dof_step_mantissa"][d],
+                                                   h["dof_step_exponent"][d]) for d in gh["group_dof"])))
     for i, name in enumerate(_dof_names(h)):
         if not name or "\n" in name:
             raise _fail(f"DOF {i} has an empty name or one with a line feed", unit, "dof_name")
@@ -87,6 +90,17 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
         dof_names=tuple(_dof_names(h)), dof_kinds=tuple(h["dof_kind"]),
         dof_steps=tuple(zip(h["dof_step_mantissa"], h["dof_step_exponent"])),
         groups=tuple(groups), skeleton=skeleton, header=h)
+
+
+def turn_samples(kind: int, mantissa: int, exponent: int) -> int:
+    # 7.3.2 TurnSamples: the samples in 360 degrees of a rotation DOF whose step divides
+    # a turn exactly (360 x 10^-exponent / mantissa); 0 for every other DOF (no wrapping)
+    if kind != 0 or exponent > 0:
+        return 0
+    degrees = 360 * 10 ** (-exponent)
+    if degrees % mantissa != 0:
+        return 0
+    return degrees // mantissa
 
 
 def _dof_names(h: dict) -> list[str]:

@@ -1,15 +1,14 @@
 """Canonical angle branches for table-based coding (informative).
 
 ``prepare`` unwraps each clip from its own first frame, so the same pose
-can be 170 degrees in one clip and -190 in another. Posture and gesture
-tables hold absolute angles and are matched in joint-position space, so a
-table entry may sit a whole turn away from the clip it codes, and the
-decoder would then interpolate through a full turn. Table-coded groups
-therefore work on a canonical branch: every rotation DOF is mapped into
-the 360-degree window centred on its circular mean over the training data
-(the table's own entries when a table is given). Wrapping happens only
-where a joint passes the antipode of its mean, which real joints rarely do.
-Hybrid groups keep the continuous unwrapped angles.
+can be 170 degrees in one clip and -190 in another. The decoder moves
+every table value by whole turns next to the sample it continues from
+(8.4.1, 8.5.4, 8.5.5), so which branch a table entry is stored on does not
+change the output; but tables are built and matched by measures that
+compare angles literally. So table entries are stored on a canonical
+branch - every rotation DOF mapped into the 360-degree window centred on
+its circular mean over the training data - and gesture segments are moved
+by whole turns into that window before they are compared.
 """
 
 from __future__ import annotations
@@ -44,3 +43,12 @@ def canonical(values: np.ndarray, samples: np.ndarray, rotation: np.ndarray, ste
     return (values - turns * TURN,
             samples - (turns * np.round(turn_samples)).astype(np.int64),
             centres)
+
+
+def segments_to_window(segments: np.ndarray, centres: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """(S, L, K) segments, each moved by whole turns per DOF so that its mean
+    angle lies in the window around the centre: the gesture measure (8-12)
+    compares angles literally, and the decoder moves entries by whole turns
+    anyway (8.5.4), so only the shape within a turn matters."""
+    turns = np.where(rotation, turns_to_window(segments.mean(axis=1), centres), 0.0)
+    return segments - turns[:, None, :] * TURN

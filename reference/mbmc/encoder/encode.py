@@ -18,7 +18,7 @@ from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_PO
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..syntax.units import build_unit
 from ..syntax.structures import STREAM_SIGNATURE
-from .angles import canonical, circular_centres
+from .angles import circular_centres
 from .gesture_coder import code_gesture_group, segmentation_params
 from .hybrid_coder import code_hybrid_group, quality_steps
 from .params import EncoderParams
@@ -209,11 +209,8 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
         return initial, segments
     posture = tables.posture[group.name]
     posture_values = posture * steps
-    # The table's branch of every angle (angles.py), found from its own entries.
-    values = canonical(values, prepared.samples[:, dofs], skeleton.dof_is_rotation[dofs], steps,
-                       circular_centres(posture_values))[0]
     if group.mode == MODE_POSTURE:
         return code_posture_group(skeleton, values, posture, posture_values, dofs, params.distance, max_lag)
     seg = segmentation_params(rate, max_lag, params.segmentation)
     return code_gesture_group(skeleton, values, tables.gesture[group.name], steps, posture_values, dofs,
-                              seg, params.threshold)
+                              seg, params.threshold, circular_centres(posture_values))

@@ -15,6 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE
+from .angles import segments_to_window
 from .gesture_segmentation import GestureSegmentationParams, gesture_segment, normalise_segment
 from .gesture_table import nearest_gestures, select_gestures
 from .posture_coder import nearest_postures
@@ -43,13 +44,14 @@ def normalised_segments(values: np.ndarray, boundaries: np.ndarray, length: int)
 
 
 def train_gesture_entries(values_list: list[np.ndarray], steps: np.ndarray, params, length: int,
-                          threshold: float, max_entries: int, max_lag: int) -> np.ndarray:
+                          threshold: float, max_entries: int, max_lag: int,
+                          centres: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """Integer gesture entries (M, L, K) from training clips of one group (float values)."""
     pieces = []
     for values in values_list:
         boundaries = gesture_segment(values, params)
         if len(boundaries) > 1:
-            pieces.append(normalised_segments(values, boundaries, length))
+            pieces.append(segments_to_window(normalised_segments(values, boundaries, length), centres, rotation))
     segments = np.concatenate(pieces) if pieces else np.zeros((0, length, len(steps)))
     if segments.shape[0] == 0:
         segments = np.stack([normalise_segment(v[:2], length) for v in values_list])
@@ -60,11 +62,12 @@ def train_gesture_entries(values_list: list[np.ndarray], steps: np.ndarray, para
 
 def code_gesture_group(skeleton, values: np.ndarray, gesture_entries: np.ndarray, steps: np.ndarray,
                        posture_entry_values: np.ndarray, group_dofs: list[int], params,
-                       threshold: float):
+                       threshold: float, centres: np.ndarray):
     """(initial posture index, segments) for one group's float values."""
     boundaries = gesture_segment(values, params)
     table = gesture_entries * steps
-    queries = normalised_segments(values, boundaries, table.shape[1])
+    queries = segments_to_window(normalised_segments(values, boundaries, table.shape[1]), centres,
+                                 skeleton.dof_is_rotation[group_dofs])
     indices, errors = nearest_gestures(queries, table, WINDOW_A, WINDOW_B, measure=MEASURE)
     posture_idx = nearest_postures(skeleton, values[boundaries], posture_entry_values, group_dofs)
     segments = []

@@ -41,9 +41,8 @@ def train_tables(prepared_list: list[PreparedMotion], params: EncoderParams, mod
                                                      params.table_distance, params.max_posture_entries)
         if mode == MODE_GESTURE:
             seg = segmentation_params(rate, 1 << params.lag_bits, params.segmentation)
-            clips = [canonical(p.motion.values[:, dofs], p.samples[:, dofs], rotation, steps, centres)[0]
-                     for p in prepared_list]
             tables.gesture[name] = train_gesture_entries(
-                clips, steps, seg, params.gesture_length,
-                params.gesture_table_threshold, params.max_gesture_entries, 1 << params.lag_bits)
+                [p.motion.values[:, dofs] for p in prepared_list], steps, seg, params.gesture_length,
+                params.gesture_table_threshold, params.max_gesture_entries, 1 << params.lag_bits,
+                centres, rotation)
     return tables

@@ -34,12 +34,12 @@ def summarize(motion, file: str) -> dict:
     """The facts ``info`` reports, as the JSON object it prints."""
     # Imported here: the group map is a separate, heavier layer that only
     # this part of the command needs.
-    from ..motion.groups import default_group_map
+    from ..motion.groups import default_group_map, side_hint_from_name
 
     skeleton = motion.skeleton
     rotation = int(skeleton.dof_is_rotation.sum())
     names = skeleton.dof_names
-    group_map = default_group_map(skeleton)
+    group_map = default_group_map(skeleton, side_hint=side_hint_from_name(motion.name))
     return {
         "file": file,
         "joints": skeleton.num_joints,

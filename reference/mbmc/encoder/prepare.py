@@ -18,7 +18,6 @@ DOF samples and the group layout the stream describes.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -26,7 +25,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..motion.euler import continuous_euler
-from ..motion.groups import GroupMap, default_group_map
+from ..motion.groups import GroupMap, default_group_map, side_hint_from_name
 from ..motion.motion import Motion
 from ..motion.signal import resample, unwrap_angles
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
@@ -59,13 +58,6 @@ class PreparedMotion:
 
     def dequantised(self) -> np.ndarray:
         return self.samples * np.array([step_value(s) for s in self.steps])
-
-
-def side_hint_from_name(name: str) -> str | None:
-    """A hand-only capture names its side in the file name, not its joints."""
-    lowered = name.lower()
-    found = [side for side in ("left", "right") if re.search(side, lowered)]
-    return found[0] if len(found) == 1 else None
 
 
 def root_chain(skeleton) -> set[int]:

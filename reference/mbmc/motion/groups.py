@@ -295,6 +295,13 @@ def default_group_map(skeleton: Skeleton, *, override: Mapping | None = None,
     return group_map
 
 
+def side_hint_from_name(name: str) -> str | None:
+    """A hand-only capture names its side in the file name, not its joints."""
+    lowered = name.lower()
+    found = [side for side in SIDES if side in lowered]
+    return found[0] if len(found) == 1 else None
+
+
 def load_group_override(path: str | Path) -> dict[str, list[str]]:
     """Read an override file ``{"groups": {"torso": ["Hips", ...], ...}}``.
 

@@ -55,25 +55,7 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
     level = LEVELS[h["level"]]
     allowed_modes = PROFILES[h["profile"]][1]
     owner = [-1] * h["num_dofs"]
-    groups = []
-    for g, gh in enumerate(h["groups"]):
-        if gh["group_mode"] not in allowed_modes:
-            raise _fail(f"group {g} uses mode {gh['group_mode']}, not allowed in profile {h['profile']}",
-                        unit, "group_mode", "profile")
-        if gh["group_mode"] == MODE_HYBRID and gh["lag_bits"] > MAX_HYBRID_LAG_BITS:
-            raise _fail(f"hybrid group {g} has lag_bits {gh['lag_bits']} > {MAX_HYBRID_LAG_BITS}",
-                        unit, "lag_bits", "level")
-        for d in gh["group_dof"]:
-            if owner[d] != -1:
-                raise _fail(f"DOF {d} is in groups {owner[d]} and {g}", unit, "group_dof", "range")
-            owner[d] = g
-        steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"])
-                      for c in gh.get("coeff_steps", []))
-        groups.append(GroupInfo(g, gh["group_name"], gh["group_mode"], tuple(gh["group_dof"]),
-                                gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), steps,
-                                tuple(h["dof_kind"][d] for d in gh["group_dof"]),
-                                tuple(turn_samples(h["dof_kind"][d], h["dof_step_mantissa"][d],
-                                                   h["dof_step_exponent"][d]) for d in gh["group_dof"])))
+    groups = [_group_info(g, gh, h, allowed_modes, owner, unit) for g, gh in enumerate(h["groups"])]
     for i, name in enumerate(_dof_names(h)):
         if not name or "\n" in name:
             raise _fail(f"DOF {i} has an empty name or one with a line feed", unit, "dof_name")
@@ -101,6 +83,28 @@ def turn_samples(kind: int, mantissa: int, exponent: int) -> int:
     if degrees % mantissa != 0:
         return 0
     return degrees // mantissa
+
+
+def _group_info(g: int, gh: dict, h: dict, allowed_modes, owner: list[int], unit) -> GroupInfo:
+    # 7.3.3 One group: its mode is allowed by the profile, a hybrid group's lag_bits is at
+    # most 6, and no DOF is in two groups (owner[d] records the group of DOF d)
+    if gh["group_mode"] not in allowed_modes:
+        raise _fail(f"group {g} uses mode {gh['group_mode']}, not allowed in profile {h['profile']}",
+                    unit, "group_mode", "profile")
+    if gh["group_mode"] == MODE_HYBRID and gh["lag_bits"] > MAX_HYBRID_LAG_BITS:
+        raise _fail(f"hybrid group {g} has lag_bits {gh['lag_bits']} > {MAX_HYBRID_LAG_BITS}",
+                    unit, "lag_bits", "level")
+    for d in gh["group_dof"]:
+        if owner[d] != -1:
+            raise _fail(f"DOF {d} is in groups {owner[d]} and {g}", unit, "group_dof", "range")
+        owner[d] = g
+    dofs = gh["group_dof"]
+    steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"]) for c in gh.get("coeff_steps", []))
+    return GroupInfo(g, gh["group_name"], gh["group_mode"], tuple(dofs),
+                     gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), steps,
+                     tuple(h["dof_kind"][d] for d in dofs),
+                     tuple(turn_samples(h["dof_kind"][d], h["dof_step_mantissa"][d], h["dof_step_exponent"][d])
+                           for d in dofs))
 
 
 def _dof_names(h: dict) -> list[str]:

@@ -48,7 +48,7 @@ class EncoderParams:
     live: bool = False
     unit_frames: int = 30
     #: File streams: frames per segment_data unit, so groups stay within MaxGroupSkew.
-    file_unit_frames: int = 512
+    file_unit_frames: int = 1024
     #: Reference given tables by hash instead of embedding them.
     reference_tables: bool = False
     include_skeleton: bool = True

@@ -690,6 +690,7 @@ table.numbers td { font-family: "DejaVu Sans Mono", monospace; font-size: 85%; t
 table.numbers .nums { display: block; text-align: left; word-spacing: .3em; max-width: 48em; }
 pre { background: #f6f6f9; border: 1px solid #ccd; padding: .6em; overflow-x: auto; font-size: 88%; }
 div.highlight pre { background: #f6f6f9; }
+@media print { pre { white-space: pre-wrap; overflow-wrap: anywhere; } @page { size: A4; margin: 18mm 16mm; } }
 .normative-code, .quoted { margin: 1em 0; }
 .codelabel { font-family: "DejaVu Sans", sans-serif; font-size: 85%; color: #335; margin-bottom: -.5em; }
 .equation { display: flex; align-items: center; margin: 1em 0; }
@@ -746,6 +747,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--report", action="store_true", help="print the drift report")
     parser.add_argument("--spec-dir", type=Path, default=SPEC_DIR, help="Markdown sources (default spec/)")
     parser.add_argument("--out", type=Path, default=None, help="output HTML (default SPEC_DIR/build/mbmc.html)")
+    parser.add_argument("--pdf", action="store_true",
+                        help="also write the PDF beside the HTML (needs WeasyPrint: pip install weasyprint==70.0)")
     args = parser.parse_args(argv)
     try:
         result = build(args.spec_dir)
@@ -770,6 +773,24 @@ def main(argv: list[str] | None = None) -> int:
         tmp.replace(out)
         print(f"build_spec: wrote {out} ({len(result.html) // 1024} KiB, {len(result.clauses)} clauses, "
               f"{len(result.code_included)} code blocks, {result.equations} display equations)")
+        if args.pdf:
+            return write_pdf(out)
+    return 0
+
+
+def write_pdf(html_path: Path) -> int:
+    """The page as PDF, with WeasyPrint (an optional dependency: pages follow
+    the print rules of the CSS; code lines wrap instead of scrolling)."""
+    try:
+        import weasyprint
+    except ImportError:
+        print("build_spec: error: --pdf needs WeasyPrint (pip install weasyprint==70.0)", file=sys.stderr)
+        return 1
+    pdf = html_path.with_suffix(".pdf")
+    tmp = pdf.with_suffix(".tmp.pdf")
+    weasyprint.HTML(str(html_path)).write_pdf(str(tmp))
+    tmp.replace(pdf)
+    print(f"build_spec: wrote {pdf} ({pdf.stat().st_size // 1024} KiB)")
     return 0
 
 

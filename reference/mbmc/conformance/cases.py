@@ -117,8 +117,10 @@ STRESS_CASES = [
         profile=1, level=1, num_dofs=3, num_groups=1, modes=[1], blend=0, frames=80),
     _st("st_gesture_all_fallback", ["every gesture segment a posture fallback"],
         profile=1, level=1, num_dofs=3, num_groups=1, modes=[1], fallback="always", frames=80),
-    _st("st_clip_posture", ["Hermite overshoot clipped at SampleMin/SampleMax", "24-bit table columns"],
-        profile=0, level=1, num_dofs=4, num_groups=2, values="extreme", lag_bits=4, frames=200),
+    _st("st_clip_posture", ["Hermite overshoot clipped at SampleMin/SampleMax", "24-bit table columns",
+                            "DOF steps at their extremes (TurnSamples 0 and not 0)"],
+        profile=0, level=1, num_dofs=4, num_groups=2, values="extreme", lag_bits=4, frames=200,
+        dof_steps="extreme", seed=7),  # seed 7: a rotation DOF with a step of 10 degrees (exponent 1)
     _st("st_clip_gesture", ["gesture blend offsets clipped at SampleMin/SampleMax"],
         profile=1, level=1, num_dofs=4, num_groups=1, modes=[1], values="extreme", blend="max", frames=200),
     _st("st_constant_tables", ["column_bits 0 (constant columns)"],

@@ -213,7 +213,7 @@ class _Generator:
         rng = self.rng
         extreme = self.opt("header") == "extreme"
         if self.opt("dof_steps") == "extreme":
-            steps = [rng.choice([(1, -12), (1 << 20, 6), (1, 0), (1 << 20, -12)]) for _ in range(num_dofs)]
+            steps = [rng.choice([(1, -12), (1 << 20, 6), (1, 0), (1 << 20, -12), (1, 1)]) for _ in range(num_dofs)]
         else:
             steps = [(rng.randint(1, 1000), rng.randint(-4, 0)) for _ in range(num_dofs)]
         if extreme:

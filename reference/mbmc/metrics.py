@@ -52,6 +52,7 @@ import math
 import numpy as np
 
 from .errors import ParameterError
+from .syntax.steps import step_value
 from .motion.fk import forward_kinematics
 
 VPSNR_WEIGHTS = (0.25, 0.5, 1.0, 2.25)
@@ -105,7 +106,7 @@ def joint_errors_cm(skeleton, original: np.ndarray, decoded: np.ndarray, *,
 def dequantise(samples: np.ndarray, steps) -> np.ndarray:
     """Integer samples times each DOF's step; ``steps`` are (mantissa, exponent) pairs."""
     samples = np.asarray(samples)
-    scale = np.array([m * 10.0 ** x for m, x in steps], dtype=np.float64)
+    scale = np.array([step_value(step) for step in steps], dtype=np.float64)
     if samples.ndim != 2 or samples.shape[1] != scale.size:
         raise ParameterError(f"samples of shape {samples.shape} do not match {scale.size} DOF steps")
     return samples.astype(np.float64) * scale

@@ -111,22 +111,24 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         _check_tables_cover(tables, prepared, modes)
     layout = build_layout(prepared, params, modes, 1)
     layout.level = choose_level(prepared, layout, tables, params)
-    units, library = _units(prepared, params, layout, tables)
+    # The coding decisions do not depend on the level, only the unit packing does.
+    coded = [_code_group(prepared, params, layout, tables, g) for g in range(len(layout.groups))]
+    units, library = _units(params, layout, tables, coded)
     while max(len(p) for _, p in units) > LEVELS[layout.level].MaxUnitSize:
         # A.2 MaxUnitSize: a table unit can outgrow the level its counts fit
         if layout.level == max(LEVELS) or (params.level is not None):
             raise ParameterError(f"a unit of {max(len(p) for _, p in units)} bytes exceeds MaxUnitSize of "
                                  f"level {layout.level}; use smaller tables")
         layout.level += 1
-        units, library = _units(prepared, params, layout, tables)
-    stream = STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)
+        units, library = _units(params, layout, tables, coded)
+    built = [(t, build_unit(t, p)) for t, p in units]
+    stream = STREAM_SIGNATURE + b"".join(b for _, b in built)
     decoded = decode_stream(stream, library=library)
-    unit_bytes: dict[str, int] = {}
-    for t, p in units:
+    unit_bytes: dict[str, int] = {"headers": len(STREAM_SIGNATURE)}
+    for t, b in built:
         kind = "tables" if t in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_TABLE_REF) else \
             "segments" if t == UNIT_SEGMENT_DATA else "headers"
-        unit_bytes[kind] = unit_bytes.get(kind, 0) + len(build_unit(t, p))
-    unit_bytes["headers"] = unit_bytes.get("headers", 0) + len(STREAM_SIGNATURE)
+        unit_bytes[kind] = unit_bytes.get(kind, 0) + len(b)
     return EncodeResult(stream, decoded.samples(), prepared, layout, unit_bytes, library)
 
 
@@ -139,7 +141,8 @@ def _check_tables_cover(tables: TableSet, prepared: PreparedMotion, modes: list[
                                  f"(train them with --mode gesture)")
 
 
-def _units(prepared, params, layout, tables):
+def _units(params, layout, tables, coded):
+    """The units of the stream: header, tables, then segment_data units ordered by end frame."""
     level = layout.level
     units = [(UNIT_SEQUENCE_HEADER, sequence_header_payload(layout))]
     library = TableLibrary()
@@ -153,7 +156,6 @@ def _units(prepared, params, layout, tables):
                     units.append((UNIT_TABLE_REF, table_ref_payload(unit_type, library.add(unit_type, payload))))
                 else:
                     units.append((unit_type, payload))
-    coded = [_code_group(prepared, params, layout, tables, g) for g in range(len(layout.groups))]
     segment_units = []
     for g, (initial, segments) in enumerate(coded):
         group = layout.groups[g]
@@ -173,11 +175,11 @@ def _units(prepared, params, layout, tables):
 
 def _chunks(segments, params, max_segments):
     """(first frame, end frame, segments) of each segment_data unit of a group."""
+    limit = params.unit_frames if params.live else params.file_unit_frames
     out, start, frame, chunk = [], 0, 0, []
     for s in segments:
         chunk.append(s)
         frame += s.lag
-        limit = params.unit_frames if params.live else params.file_unit_frames
         if len(chunk) == max_segments or frame - start >= limit:
             out.append((start, frame, chunk))
             start, chunk = frame, []

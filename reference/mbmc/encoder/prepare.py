@@ -29,15 +29,11 @@ from ..motion.groups import GroupMap, default_group_map, side_hint_from_name
 from ..motion.motion import Motion
 from ..motion.signal import resample, unwrap_angles
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
+from ..syntax.steps import step_value  # noqa: F401 (re-exported for the encoder modules)
 
 ROOT_GROUP = "root"
 DEFAULT_ROTATION_STEP = (1, -2)     # 0.01 degree
 DEFAULT_TRANSLATION_STEP = (1, -3)  # 0.001 length unit
-
-
-def step_value(step: tuple[int, int]) -> float:
-    mantissa, exponent = step
-    return mantissa * 10.0 ** exponent
 
 
 @dataclass

@@ -7,6 +7,7 @@ Streams reference such tables by the SHA-256 of each table unit's payload
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -26,7 +27,7 @@ from .tableset import LayoutSignature, TableSet
 
 
 def table_file_bytes(tables: TableSet, prepared, params, modes) -> bytes:
-    p = type(params)(**{**params.__dict__, "live": True})  # no frame count in a table file's header
+    p = replace(params, live=True)  # no frame count in a table file's header
     layout = build_layout(prepared, p, modes, 1)
     layout.level = choose_level(prepared, layout, tables, p)
     units = [(UNIT_SEQUENCE_HEADER, sequence_header_payload(layout))]

@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..motion.motion import Motion
 from ..motion.skeleton import Joint, Skeleton
+from ..syntax.steps import step_value
 from ..syntax.structures import CHANNEL_TYPES, OFFSET_DECIMALS
 from .bvh import write_bvh
 from .exr import write_samples_exr
@@ -18,15 +19,7 @@ OUTPUT_SUFFIXES = (".exr", ".raw", ".bvh")
 
 
 def step_values(seq) -> list[float]:
-    return [m * 10.0 ** e for m, e in seq.dof_steps]
-
-
-def step_texts(seq) -> list[str]:
-    """Exact decimal text of each step (mantissa x 10^exponent)."""
-    out = []
-    for m, e in seq.dof_steps:
-        out.append(f"{m}e{e}" if e else str(m))
-    return out
+    return [step_value(step) for step in seq.dof_steps]
 
 
 def dof_units(seq) -> list[str]:

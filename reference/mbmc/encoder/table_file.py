@@ -12,15 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..decoder.decoder import TableLibrary
-from ..decoder.sequence import sequence_info
-from ..decoder.tables import parse_table
+from ..decoder.decoder import StreamDecoder, TableLibrary, load_table_library
 from ..errors import MbmcError
-from ..syntax import dsl
-from ..syntax.bits import BitReader
-from ..syntax.structures import (CONSTANT_LIMITS, SEQUENCE_HEADER, STREAM_SIGNATURE, UNIT_GESTURE_TABLE,
-                                 UNIT_POSTURE_TABLE, UNIT_SEQUENCE_HEADER, level_limits)
-from ..syntax.units import build_unit, split_units
+from ..syntax.structures import STREAM_SIGNATURE, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEQUENCE_HEADER
+from ..syntax.units import build_unit
 from .encode import build_layout, choose_level
 from .stream_writer import gesture_table_payload, posture_table_payload, sequence_header_payload
 from .tableset import LayoutSignature, TableSet
@@ -40,31 +35,28 @@ def table_file_bytes(tables: TableSet, prepared, params, modes) -> bytes:
 
 
 def read_table_file(path: str | Path) -> tuple[TableSet, TableLibrary]:
-    """The tables of a table file, for the encoder (TableSet) and the decoder (library)."""
+    """The tables of a table file, for the encoder (TableSet) and the decoder (library).
+
+    The file is read by the normative decoder itself (a stream that stops
+    after its table units), so a table file is checked exactly as a stream is."""
     data = Path(path).read_bytes()
-    units = split_units(data, path=str(path))
-    if not units or units[0].unit_type != UNIT_SEQUENCE_HEADER:
-        raise MbmcError("not a table file: it does not start with a sequence header", path=str(path))
-    header = dsl.parse(SEQUENCE_HEADER, BitReader(units[0].payload, unit="sequence_header",
-                                                  base_offset=units[0].payload_offset),
-                       limits=CONSTANT_LIMITS, level_lookup=level_limits)
-    seq = sequence_info(header, units[0])
+    decoder = StreamDecoder(path=str(path))
+    decoder.feed(data)
+    decoder.units.finish()  # a table file ends at a unit boundary (it has no end_of_stream)
+    seq = decoder.seq
+    if seq is None:
+        raise MbmcError("not a table file: it holds no sequence header", path=str(path))
     names = [g.name for g in seq.groups]
     signature = LayoutSignature(tuple(seq.dof_names), tuple(seq.dof_kinds), tuple(seq.dof_steps),
                                 tuple(names), tuple(g.dofs for g in seq.groups))
-    tables, library = TableSet(signature), TableLibrary()
-    for unit in units[1:]:
-        if unit.unit_type not in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE):
-            continue
-        posture = unit.unit_type == UNIT_POSTURE_TABLE
-        g, table = parse_table(posture, unit.payload, seq, unit, unit.name)
-        library.add(unit.unit_type, unit.payload)
-        (tables.posture if posture else tables.gesture)[names[g]] = np.array(
-            [list(e) for e in table.entries] if posture else [[list(r) for r in e] for e in table.entries],
-            dtype=np.int64)
+    tables = TableSet(signature)
+    for g, table in decoder.posture_tables.items():
+        tables.posture[names[g]] = np.array([list(e) for e in table.entries], dtype=np.int64)
+    for g, table in decoder.gesture_tables.items():
+        tables.gesture[names[g]] = np.array([[list(r) for r in e] for e in table.entries], dtype=np.int64)
     if not tables.posture and not tables.gesture:
         raise MbmcError("the file holds no table units", path=str(path))
-    return tables, library
+    return tables, load_table_library([path])
 
 
 def merge_table_files(paths) -> tuple[TableSet | None, TableLibrary]:

@@ -23,6 +23,7 @@ WINDOW_BITS = 15        # B.1: window weights in units of 2^-15
 BASIS_BITS = 14         # B.2: DCT basis in units of 2^-14
 MAX_TRANSFORM_SIZE = 65
 MAX_COEFFS = 8
+TRANSFORM_SIZES = (4, 8, 16, 32)  # B.3: transform-mode block sizes
 
 
 def round_half_up(x: float) -> int:
@@ -39,11 +40,11 @@ def raised_cosine_table() -> list[int]:
     return table
 
 
-def dct_basis(n: int) -> list[list[int]]:
+def dct_basis(n: int, rows_kept: int = MAX_COEFFS) -> list[list[int]]:
     # B.2: orthonormal DCT-II basis, row k, column i:
     # s_k cos(pi (2 i + 1) k / (2 N)), s_0 = sqrt(1/N), s_k = sqrt(2/N)
     rows = []
-    for k in range(min(n, MAX_COEFFS)):
+    for k in range(min(n, rows_kept)):
         scale = math.sqrt((1 if k == 0 else 2) / n)
         rows.append([round_half_up((1 << BASIS_BITS) * scale * math.cos(math.pi * (2 * i + 1) * k / (2 * n)))
                      for i in range(n)])
@@ -71,7 +72,14 @@ def render() -> str:
         for row in dct_basis(n):
             lines.append("        (" + ", ".join(str(v) for v in row) + ",),")
         lines.append("    ),")
-    lines += [")", ""]
+    lines += [")", "", "# B.3 Transform-mode basis TRANSFORM_BASIS[N][k][i], N = 4, 8, 16, 32, every k < N",
+              "TRANSFORM_BASIS = {"]
+    for n in TRANSFORM_SIZES:
+        lines.append(f"    {n}: (")
+        for row in dct_basis(n, n):
+            lines.append("        (" + ", ".join(str(v) for v in row) + ",),")
+        lines.append("    ),")
+    lines += ["}", ""]
     return "\n".join(lines)
 
 

@@ -26,9 +26,10 @@ def load_motion(source: str):
 def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = False) -> None:
     from ..encoder.params import EncoderParams
     d = EncoderParams()
-    parser.add_argument("--mode", choices=["posture", "gesture", "hybrid"], default=d.mode,
-                        help=f"coding mode of every group (default {d.mode}; the 'root' group, the root "
-                             f"joint's position and orientation, is hybrid unless --group-modes names it)")
+    parser.add_argument("--mode", choices=["posture", "gesture", "hybrid", "transform"], default=d.mode,
+                        help=f"coding mode of every group (default {d.mode}; with posture or gesture the "
+                             f"'root' group, the root joint's position and orientation, is hybrid unless "
+                             f"--group-modes names it)")
     parser.add_argument("--frame-rate", type=float, default=d.frame_rate,
                         help=f"coding frame rate in Hz (default {d.frame_rate:g}); 0 keeps the input rate")
     parser.add_argument("--distance", type=float, default=d.distance,
@@ -64,6 +65,16 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
                             help="reference the --tables by hash instead of embedding them")
         parser.add_argument("--no-skeleton", action="store_true",
                             help="leave the skeleton out of the sequence header")
+        parser.add_argument("--qp", type=int, default=d.qp,
+                            help=f"transform: base quantiser, 0..127, 8 steps per octave (default {d.qp})")
+        parser.add_argument("--block", type=int, default=d.block, choices=[4, 8, 16, 32],
+                            help=f"transform: block length in frames (default {d.block})")
+        parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
+                            help=f"transform: seconds between random access points, 0 for frame 0 only "
+                                 f"(default {d.rap_interval:g})")
+        parser.add_argument("--layout", metavar="LAYOUT.mbmc",
+                            help="name this layout file's layout by hash instead of carrying skeleton and "
+                                 "DOF steps in the header (from 'mbmc layout'; decoders need the file too)")
 
 
 def encoder_params(args: argparse.Namespace):
@@ -73,13 +84,17 @@ def encoder_params(args: argparse.Namespace):
                       max_gesture_entries=args.gesture_entries, lag_bits=args.lag_bits)
     for name, attr in (("threshold", "threshold"), ("coefficients", "coefficients"), ("quality", "quality"),
                        ("blend", "blend_length"), ("level", "level"), ("live", "live"),
-                       ("unit_frames", "unit_frames"), ("reference_tables", "reference_tables")):
+                       ("unit_frames", "unit_frames"), ("reference_tables", "reference_tables"),
+                       ("qp", "qp"), ("block", "block"), ("rap_interval", "rap_interval")):
         if hasattr(args, name):
             setattr(p, attr, getattr(args, name))
     if getattr(args, "group_modes", ""):
         p.group_modes = parse_group_modes(args.group_modes)
     if getattr(args, "no_skeleton", False):
         p.include_skeleton = False
+    if getattr(args, "layout", None):
+        from ..encoder.layout_file import read_layout
+        p.layout = read_layout([args.layout])
     p.check()
     return p
 

@@ -23,6 +23,7 @@ SUBCOMMANDS = [
     "info",
     "train",
     "encode",
+    "layout",
     "decode",
     "trace",
     "eval",

@@ -13,12 +13,12 @@ from dataclasses import dataclass, field
 from ..errors import BitstreamError
 from ..syntax import dsl
 from ..syntax.bits import BitReader
-from ..syntax.levels import MODE_GESTURE, MODE_HYBRID
-from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM,
-                                 SEGMENT_DATA_HEADER, SEQUENCE_HEADER, TABLE_REF,
-                                 UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
-                                 UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF,
-                                 level_limits)
+from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_TRANSFORM
+from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM, LAYOUT, LAYOUT_INLINE,
+                                 SEGMENT_DATA_HEADER, SEQUENCE_HEADER_GROUPS, SEQUENCE_HEADER_HEAD,
+                                 TABLE_REF, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT,
+                                 UNIT_POSTURE_TABLE, UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER,
+                                 UNIT_TABLE_REF, level_limits)
 from ..syntax.units import Unit, UnitReader, unit_name
 from ..entropy.range_decoder import RangeDecoder
 from .reconstruct import GroupReconstruction
@@ -63,14 +63,19 @@ def load_table_library(paths) -> TableLibrary:
     library = TableLibrary()
     for path in paths or []:
         for unit in split_units(Path(path).read_bytes(), path=str(path)):
-            if unit.unit_type in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE):
+            if unit.unit_type in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_LAYOUT):
                 library.add(unit.unit_type, unit.payload)
     return library
 
 
 class StreamDecoder:
+    """Decodes a stream from its start; with ``join``, from a random access point:
+    the units of each group may then begin with one marked random_access at any
+    frame (the header and tables still come first, 8.1.5)."""
+
     def __init__(self, *, library: TableLibrary | None = None, trace: list | None = None,
-                 path: str | None = None):
+                 path: str | None = None, join: bool = False):
+        self.join = join
         self.units = UnitReader(path=path)
         self.library = library or TableLibrary()
         self.trace = trace
@@ -111,6 +116,7 @@ class StreamDecoder:
             UNIT_POSTURE_TABLE: self._table,
             UNIT_GESTURE_TABLE: self._table,
             UNIT_TABLE_REF: self._table_ref,
+            UNIT_LAYOUT: self._layout_unit,
             UNIT_SEGMENT_DATA: self._segment_data,
             UNIT_END_OF_STREAM: self._end_of_stream,
         }.get(unit.unit_type)
@@ -129,10 +135,20 @@ class StreamDecoder:
         return values, reader
 
     def _sequence_header(self, unit: Unit) -> None:
-        # 8.1.3 Sequence header
+        # 8.1.3 Sequence header: its own fields, the layout (inline or named by hash), the groups
         if self.seq is not None:
             raise self._error(unit, "a second sequence_header", "syntax")
-        values, reader = self._parse(SEQUENCE_HEADER, unit)
+        reader = BitReader(unit.payload, unit=unit.name, base_offset=unit.payload_offset)
+        trace = self._trace_fn(unit)
+        values = dsl.parse(SEQUENCE_HEADER_HEAD, reader, limits=CONSTANT_LIMITS, level_lookup=level_limits,
+                           trace=trace)
+        limits = values.pop("_limits")
+        if values["layout_ref_present"]:
+            values.update(self._referenced_layout(unit, values["layout_hash"], limits))
+        else:
+            values.update(dsl.parse(LAYOUT_INLINE, reader, limits=limits, trace=trace))
+        limits = {**limits, "num_dofs": values["num_dofs"]}
+        values.update(dsl.parse(SEQUENCE_HEADER_GROUPS, reader, limits=limits, trace=trace))
         self._expect_end(reader, unit)
         self.seq = sequence_info(values, unit)
         self.units.max_unit_size = self.seq.level.MaxUnitSize
@@ -145,6 +161,22 @@ class StreamDecoder:
         g, table = parse_table(posture, unit.payload if payload is None else payload, self.seq, unit,
                                unit_name(unit_type), self._trace_fn(unit))
         (self.posture_tables if posture else self.gesture_tables)[g] = table
+
+    def _referenced_layout(self, unit: Unit, digest: bytes, limits: dict) -> dict:
+        # 8.1.3 A layout named by the SHA-256 of a layout unit's payload in the library
+        found = self.library.tables.get(digest)
+        if found is None or found[0] != UNIT_LAYOUT:
+            raise self._error(unit, f"referenced layout {digest.hex()[:16]}... is not available", "missing_table")
+        reader = BitReader(found[1], unit="layout", base_offset=0)
+        values = dsl.parse(LAYOUT, reader, limits=limits)
+        if reader.bits_left:
+            raise self._error(unit, "the referenced layout has bytes after its syntax", "syntax")
+        del values["_limits"]
+        return values
+
+    def _layout_unit(self, unit: Unit) -> None:
+        # 8.1.2 A layout unit serves table files and libraries; in a stream it is skipped
+        self._trace(unit, unit.offset * 8, "skipped_unit_size", len(unit.payload))
 
     def _table_ref(self, unit: Unit) -> None:
         # 8.1.4 Table references: a table named by the SHA-256 of its payload
@@ -164,38 +196,64 @@ class StreamDecoder:
             raise self._error(unit, f"seg_group {g} but the sequence has {len(self.groups)} groups", "range")
         group = self.groups[g]
         info = group.group
-        # 8.1.5 A group's units continue where its previous unit ended; its first
-        # unit starts at frame 0 with the initial sample
-        expected = max(group.next_frame - 1, 0)
-        if header["first_frame"] != expected:
-            raise self._error(unit, f"first_frame {header['first_frame']} does not continue group {g} "
-                                    f"(expected {expected})", "syntax")
+        rap = header["random_access"] == 1
+        first = header["first_frame"]
+        self._check_continuity(unit, group, first, rap)
         posture = self.posture_tables.get(g)
         gesture = self.gesture_tables.get(g)
-        if info.mode != MODE_HYBRID and posture is None:
+        if info.mode not in (MODE_HYBRID, MODE_TRANSFORM) and posture is None:
             raise self._error(unit, f"group {g} has no posture table", "missing_table")
         if info.mode == MODE_GESTURE and gesture is None:
             raise self._error(unit, f"group {g} has no gesture table", "missing_table")
+        if rap:
+            group.random_access(first)
         start = reader.pos // 8
         dec = RangeDecoder(reader.remaining_bytes(), unit_name=unit.name,
                            base_offset=unit.payload_offset + start)
         last = (self.seq.num_frames if self.seq.num_frames is not None else self.seq.level.MaxFrames) - 1
         payload = decode_segment_payload(
-            dec, info, header["num_segments"], group.next_frame == 0,
+            dec, info, header["num_segments"], rap,
             len(posture.entries) if posture else 0, len(gesture.entries) if gesture else 0,
-            last - expected, self._trace_fn(unit, start, 8))
+            last - first, self._trace_fn(unit, start, 8), group.transform)
         if payload.initial_index is not None:
-            group.start(list(posture.entries[payload.initial_index]))
+            group.start(first, list(posture.entries[payload.initial_index]))
         elif payload.initial_values is not None:
-            group.start(payload.initial_values)
+            group.start(first, payload.initial_values)
         for segment in payload.segments:
             group.add_segment(segment, posture, gesture)
         self._check_skew(unit)
 
+    def _check_continuity(self, unit: Unit, group, first: int, rap: bool) -> None:
+        # 8.1.5 A group's units continue where its previous unit ended (first_frame is the
+        # frame of its last sample); its first unit is a random access point at frame 0,
+        # or, for a decoder that starts at a random access point, at that point's frame
+        g = group.group.index
+        if group.next_frame == 0:
+            if not rap:
+                raise self._error(unit, f"the first unit of group {g} is not a random access point", "syntax")
+            if first != 0 and not self.join:
+                raise self._error(unit, f"the first unit of group {g} starts at frame {first}, not 0", "syntax")
+            if first != 0:
+                self._join_at(unit, first)
+            return
+        if first != group.next_frame - 1:
+            raise self._error(unit, f"first_frame {first} does not continue group {g} "
+                                    f"(expected {group.next_frame - 1})", "syntax")
+
+    def _join_at(self, unit: Unit, first: int) -> None:
+        # 8.1.5 Starting at a random access point: every group starts at its frame,
+        # and output begins with the frame after it
+        if self.frames_out not in (0, first + 1):
+            raise self._error(unit, f"groups start at different random access points ({first} and "
+                                    f"{self.frames_out - 1})", "syntax")
+        self.frames_out = first + 1
+
     def _check_skew(self, unit: Unit) -> None:
         # 8.1.5 No group's coded frames run more than MaxGroupSkew ahead of another's,
         # which bounds the frames a decoder holds before it can output them
-        coded = [g.next_frame for g in self.groups]
+        coded = [g.next_frame for g in self.groups if g.next_frame > 0 or not self.join]
+        if not coded:
+            return
         if max(coded) - min(coded) > self.seq.level.MaxGroupSkew:
             raise self._error(unit, f"group frames differ by {max(coded) - min(coded)}, more than "
                                     f"MaxGroupSkew {self.seq.level.MaxGroupSkew}", "level")

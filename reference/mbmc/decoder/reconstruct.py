@@ -10,12 +10,13 @@ other modes reconstruct each segment as soon as it is parsed.
 
 from __future__ import annotations
 
-from ..syntax.levels import MODE_HYBRID, MODE_POSTURE, SAMPLE_MAX, SAMPLE_MIN
+from ..syntax.levels import MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX, SAMPLE_MIN
 from .conventions import Clip3, WrapDiff
 from .gesture import fallback_segment, gesture_segment
 from .hybrid import hybrid_segment
 from .posture import end_slope, hermite_segment, key_slope
-from .segments import KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE
+from .segments import KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE, KIND_TRANSFORM
+from .transform import TransformState, transform_segment
 
 
 class GroupReconstruction:
@@ -28,15 +29,33 @@ class GroupReconstruction:
         # Posture mode: keys waiting for their successor (frame, values) and the slope at keys[-2].
         self.keys: list[tuple[int, list[int]]] = []
         self.pending_slope: list[int] | None = None
+        self.transform: TransformState | None = None  # transform mode: contexts across units
         self.finished = False
 
-    def start(self, values: list[int]) -> None:
-        # 8.2.1 Initial sample (frame 0)
+    def random_access(self, first_frame: int) -> None:
+        # 8.2.1 A random access point: finish what earlier units left (the last posture
+        # segment, as at the end of the stream), then forget every other state
+        if self.next_frame > 0:
+            self.finish()
+            self.finished = False
+        else:
+            # A decoder that starts here outputs the frames after first_frame (8.1.5)
+            self.ready_start = first_frame + 1 if first_frame > 0 else 0
+        self.keys = []
+        self.pending_slope = None
+        if self.group.mode == MODE_TRANSFORM:
+            self.transform = TransformState(len(self.group.dofs))
+
+    def start(self, first_frame: int, values: list[int]) -> None:
+        # 8.2.1 Initial sample at first_frame: frame 0 is output; at a later random
+        # access point the sample only predicts what follows (the frame is output
+        # already, or, by a decoder that starts there, not at all)
+        if first_frame == 0:
+            self.ready.append(values)
         self.last = values
-        self.next_frame = 1
-        self.ready.append(values)
+        self.next_frame = first_frame + 1
         if self.group.mode == MODE_POSTURE:
-            self.keys = [(0, values)]
+            self.keys = [(first_frame, values)]
 
     def add_segment(self, segment, posture_table, gesture_table) -> None:
         # 8.2.2 Segment reconstruction, by segment kind
@@ -49,6 +68,8 @@ class GroupReconstruction:
         elif segment.kind == KIND_FALLBACK:
             self._emit(fallback_segment(posture_table.entries[segment.index], self.last, lag,
                                         self.group.turns))
+        elif segment.kind == KIND_TRANSFORM:
+            self._emit(transform_segment(self.last, segment.coeffs, lag))
         else:
             self._emit(hybrid_segment(self.last, [list(c) for c in segment.coeffs], lag,
                                       self.group.blend_length))

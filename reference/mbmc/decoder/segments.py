@@ -1,8 +1,9 @@
 """Segment data parsing (clause 9.8, the arithmetic-coded payload of a
 segment_data unit). Normative.
 
-Contexts start in their initial state at the start of every segment_data
-unit, so each unit can be decoded on its own once the tables are known.
+Posture, gesture and hybrid contexts start in their initial state at the
+start of every segment_data unit. Transform-mode contexts (9.9) persist
+from unit to unit of a group and start again at a random access point.
 """
 
 from __future__ import annotations
@@ -12,14 +13,16 @@ from dataclasses import dataclass
 from ..entropy.binarization import SvlcModel, decode_svlc, decode_tree, new_tree_contexts
 from ..entropy.context import Context
 from ..entropy.range_decoder import RangeDecoder
-from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, SAMPLE_MAX, SAMPLE_MIN
+from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX, SAMPLE_MIN
 from .conventions import CeilLog2
+from .transform import decode_initial_values, decode_transform_coeffs
 
 # 9.8 Segment kinds
 KIND_POSTURE = 0    # a posture key (posture mode)
 KIND_GESTURE = 1    # a gesture table entry (gesture mode)
 KIND_FALLBACK = 2   # a posture entry reached by raised-cosine interpolation (gesture mode)
 KIND_HYBRID = 3     # transform-coded segment (hybrid mode)
+KIND_TRANSFORM = 4  # block-transform segment (transform mode)
 
 MAX_COEFF_MAGNITUDE = 1 << 30  # 9.8.4: |coefficient * step| shall not exceed 2^30
 
@@ -55,13 +58,16 @@ class _Models:
 
 def decode_segment_payload(dec: RangeDecoder, group, num_segments: int, has_initial: bool,
                            posture_entries: int, gesture_entries: int, frames_left: int,
-                           trace=None) -> SegmentPayload:
+                           trace=None, transform_state=None) -> SegmentPayload:
     # 9.8.2 Segment data: the initial sample, then num_segments segments; the lags
     # together shall not run past the last frame (frames_left frames after first_frame)
     models = _Models(group, posture_entries, gesture_entries)
+    models.transform = transform_state
     out = SegmentPayload(segments=[])
     if has_initial:
-        if group.mode == MODE_HYBRID:
+        if group.mode == MODE_TRANSFORM:
+            out.initial_values = decode_initial_values(dec, transform_state, group, _tracer(trace, dec))
+        elif group.mode == MODE_HYBRID:
             out.initial_values = [_initial_value(dec, models, trace, j) for j in range(len(group.dofs))]
         else:
             out.initial_index = _entry_index(dec, models.posture_index, models.posture_bits,
@@ -93,6 +99,9 @@ def _segment(dec, group, models, posture_entries, gesture_entries, s, trace) -> 
         index = _entry_index(dec, models.gesture_index, models.gesture_bits, gesture_entries,
                              f"segment[{s}].gesture_index", trace)
         return Segment(KIND_GESTURE, lag, index)
+    if group.mode == MODE_TRANSFORM:
+        coeffs = decode_transform_coeffs(dec, models.transform, group, lag, s, _tracer(trace, dec))
+        return Segment(KIND_TRANSFORM, lag, coeffs=coeffs)
     return Segment(KIND_HYBRID, lag, coeffs=_hybrid_coeffs(dec, group, models, lag, s, trace))
 
 
@@ -131,6 +140,10 @@ def _entry_index(dec, ctxs, nbits, num_entries, name, trace) -> int:
     if index >= num_entries:
         raise dec.error("range", f"{name} {index} is not below the table size {num_entries}")
     return index
+
+
+def _tracer(trace, dec):
+    return lambda name, value: _trace(trace, dec, name, value)
 
 
 def _trace(trace, dec, name, value) -> None:

@@ -5,10 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import BitstreamError
-from ..syntax.levels import LEVELS, MODE_HYBRID, PROFILES, Level
+from ..syntax.levels import LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, Level
 from ..syntax.structures import CHANNEL_TYPES
+from .transform import dof_qp
 
 MAX_HYBRID_LAG_BITS = 6  # 7.3.3: a hybrid segment's transform size lag + 1 is at most 65
+MAX_TRANSFORM_LAG_BITS = 5  # 7.3.3: a transform segment's lag is at most 32
 
 
 @dataclass(frozen=True)
@@ -23,6 +25,8 @@ class GroupInfo:
     coeff_steps: tuple[tuple[int, int], ...]  # (rotation step, translation step) per coefficient
     dof_kinds: tuple[int, ...]  # dof_kind of each of the group's DOFs
     turns: tuple[int, ...]      # TurnSamples of each of the group's DOFs (7.3.2)
+    qps: tuple[int, ...] = ()       # transform mode: each DOF's qp (8.8.1)
+    defaults: tuple[int, ...] = ()  # transform mode: each DOF's dof_default (7.3.2)
 
 
 @dataclass(frozen=True)
@@ -55,7 +59,8 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
     level = LEVELS[h["level"]]
     allowed_modes = PROFILES[h["profile"]][1]
     owner = [-1] * h["num_dofs"]
-    groups = [_group_info(g, gh, h, allowed_modes, owner, unit) for g, gh in enumerate(h["groups"])]
+    steps = dof_steps(h)
+    groups = [_group_info(g, gh, h, steps, allowed_modes, owner, unit) for g, gh in enumerate(h["groups"])]
     for i, name in enumerate(_dof_names(h)):
         if not name or "\n" in name:
             raise _fail(f"DOF {i} has an empty name or one with a line feed", unit, "dof_name")
@@ -70,7 +75,7 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
         num_frames=h["num_frames"] if h["frame_count_present"] else None,
         length_unit=h["length_unit"],
         dof_names=tuple(_dof_names(h)), dof_kinds=tuple(h["dof_kind"]),
-        dof_steps=tuple(zip(h["dof_step_mantissa"], h["dof_step_exponent"])),
+        dof_steps=tuple(steps),
         groups=tuple(groups), skeleton=skeleton, header=h)
 
 
@@ -85,26 +90,46 @@ def turn_samples(kind: int, mantissa: int, exponent: int) -> int:
     return degrees // mantissa
 
 
-def _group_info(g: int, gh: dict, h: dict, allowed_modes, owner: list[int], unit) -> GroupInfo:
+def dof_steps(h: dict) -> list[tuple[int, int]]:
+    # 7.3.2 Each DOF's step (mantissa, exponent): its own, or its kind's when the steps are uniform
+    if not h["dof_steps_uniform"]:
+        return list(zip(h["dof_step_mantissa"], h["dof_step_exponent"]))
+    by_kind = ((h["rotation_step_mantissa"], h["rotation_step_exponent"]),
+               (h["translation_step_mantissa"], h["translation_step_exponent"]))
+    return [by_kind[kind] for kind in h["dof_kind"]]
+
+
+def group_dofs(gh: dict) -> list[int]:
+    # 7.3.3 A group's DOFs: a contiguous run from group_first_dof, or listed one by one
+    if gh["group_dofs_contiguous"]:
+        return list(range(gh["group_first_dof"], gh["group_first_dof"] + gh["group_num_dofs"]))
+    return list(gh["group_dof"])
+
+
+def _group_info(g: int, gh: dict, h: dict, steps, allowed_modes, owner: list[int], unit) -> GroupInfo:
     # 7.3.3 One group: its mode is allowed by the profile, a hybrid group's lag_bits is at
-    # most 6, and no DOF is in two groups (owner[d] records the group of DOF d)
-    if gh["group_mode"] not in allowed_modes:
-        raise _fail(f"group {g} uses mode {gh['group_mode']}, not allowed in profile {h['profile']}",
+    # most 6 and a transform group's at most 5, and no DOF is in two groups (owner[d]
+    # records the group of DOF d)
+    mode = gh["group_mode"]
+    if mode not in allowed_modes:
+        raise _fail(f"group {g} uses mode {mode}, not allowed in profile {h['profile']}",
                     unit, "group_mode", "profile")
-    if gh["group_mode"] == MODE_HYBRID and gh["lag_bits"] > MAX_HYBRID_LAG_BITS:
-        raise _fail(f"hybrid group {g} has lag_bits {gh['lag_bits']} > {MAX_HYBRID_LAG_BITS}",
-                    unit, "lag_bits", "level")
-    for d in gh["group_dof"]:
+    for limit, m, name in ((MAX_HYBRID_LAG_BITS, MODE_HYBRID, "hybrid"),
+                           (MAX_TRANSFORM_LAG_BITS, MODE_TRANSFORM, "transform")):
+        if mode == m and gh["lag_bits"] > limit:
+            raise _fail(f"{name} group {g} has lag_bits {gh['lag_bits']} > {limit}", unit, "lag_bits", "level")
+    dofs = group_dofs(gh)
+    for d in dofs:
         if owner[d] != -1:
             raise _fail(f"DOF {d} is in groups {owner[d]} and {g}", unit, "group_dof", "range")
         owner[d] = g
-    dofs = gh["group_dof"]
-    steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"]) for c in gh.get("coeff_steps", []))
-    return GroupInfo(g, gh["group_name"], gh["group_mode"], tuple(dofs),
-                     gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), steps,
+    coeff_steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"]) for c in gh.get("coeff_steps", []))
+    qps = tuple(dof_qp(gh["base_qp"], h["dof_qp_offset"][d]) for d in dofs) if mode == MODE_TRANSFORM else ()
+    return GroupInfo(g, gh["group_name"], mode, tuple(dofs),
+                     gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), coeff_steps,
                      tuple(h["dof_kind"][d] for d in dofs),
-                     tuple(turn_samples(h["dof_kind"][d], h["dof_step_mantissa"][d], h["dof_step_exponent"][d])
-                           for d in dofs))
+                     tuple(turn_samples(h["dof_kind"][d], *steps[d]) for d in dofs),
+                     qps, tuple(h["dof_default"][d] for d in dofs))
 
 
 def _dof_names(h: dict) -> list[str]:

@@ -13,8 +13,8 @@ import numpy as np
 from ..decoder.decoder import TableLibrary, decode_stream
 from ..errors import ParameterError
 from ..motion.motion import Motion
-from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, PROFILES
-from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
+from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, PROFILES
+from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..syntax.units import build_unit
 from ..syntax.structures import STREAM_SIGNATURE
@@ -28,6 +28,8 @@ from .stream_writer import (GroupLayout, StreamLayout, gesture_table_payload, po
                             segment_data_payload, sequence_header_payload, table_ref_payload)
 from .tableset import LayoutSignature, TableSet
 from .training import train_tables
+from .transform_coder import TransformCoded, code_transform_group, qstep8_of
+from .transform_units import layout_fields, transform_units
 
 
 @dataclass
@@ -38,6 +40,7 @@ class EncodeResult:
     layout: StreamLayout
     unit_bytes: dict[str, int]      # bytes per unit kind (with unit headers and CRCs)
     library: TableLibrary           # tables referenced by hash (empty when embedded)
+    encoder_reconstruction: np.ndarray | None = None  # the encoder's own closed loop (transform groups)
 
     @property
     def duration(self) -> float:
@@ -53,11 +56,13 @@ class EncodeResult:
 def build_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[int], level: int) -> StreamLayout:
     groups = []
     for name, dofs, mode in zip(prepared.group_names, prepared.group_dofs, modes):
-        lag_bits = min(params.lag_bits, 6) if mode == MODE_HYBRID else params.lag_bits
+        lag_bits = {MODE_HYBRID: min(params.lag_bits, 6),
+                    MODE_TRANSFORM: params.block.bit_length() - 1}.get(mode, params.lag_bits)
         groups.append(GroupLayout(
             name=name, mode=mode, dofs=list(dofs), lag_bits=lag_bits,
-            blend_length=params.blend_length if mode != MODE_POSTURE else 0,
-            coeff_steps=quality_steps(params.quality, params.coefficients) if mode == MODE_HYBRID else []))
+            blend_length=params.blend_length if mode in (MODE_GESTURE, MODE_HYBRID) else 0,
+            coeff_steps=quality_steps(params.quality, params.coefficients) if mode == MODE_HYBRID else [],
+            base_qp=params.qp))
     profile = min(p for p, (_, allowed) in PROFILES.items() if set(modes) <= allowed)
     m = prepared.motion
     return StreamLayout(
@@ -65,7 +70,8 @@ def build_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[in
         frame_rate_num=prepared.frame_rate.numerator, frame_rate_den=prepared.frame_rate.denominator,
         num_frames=None if params.live else prepared.num_frames, length_unit=m.length_unit,
         dof_names=list(m.dof_names), dof_kinds=list(prepared.kinds), dof_steps=list(prepared.steps),
-        groups=groups, skeleton=m.skeleton if params.include_skeleton else None)
+        groups=groups, skeleton=m.skeleton if params.include_skeleton else None,
+        **(layout_fields(prepared, params) if MODE_TRANSFORM in modes else {}))
 
 
 def choose_level(prepared: PreparedMotion, layout: StreamLayout, tables: TableSet, params: EncoderParams) -> int:
@@ -103,6 +109,10 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         raise ParameterError(f"--group-modes names unknown groups {sorted(unknown)}; "
                              f"the groups are {', '.join(prepared.group_names)}")
     modes = [params.mode_of(n) for n in prepared.group_names]
+    if set(modes) == {MODE_TRANSFORM}:
+        # C.11 One transform group codes the whole body: shared contexts learn faster
+        prepared = replace(prepared, group_names=["body"], group_dofs=[list(range(prepared.samples.shape[1]))])
+        modes = [MODE_TRANSFORM]
     signature = LayoutSignature.of(prepared)
     if tables is None:
         tables = train_tables([prepared], params, modes)
@@ -129,7 +139,18 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         kind = "tables" if t in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_TABLE_REF) else \
             "segments" if t == UNIT_SEGMENT_DATA else "headers"
         unit_bytes[kind] = unit_bytes.get(kind, 0) + len(b)
-    return EncodeResult(stream, decoded.samples(), prepared, layout, unit_bytes, library)
+    return EncodeResult(stream, decoded.samples(), prepared, layout, unit_bytes, library,
+                        _encoder_reconstruction(prepared, layout, coded))
+
+
+def _encoder_reconstruction(prepared, layout, coded) -> np.ndarray | None:
+    """The samples the encoder's closed loop predicted from (transform groups only)."""
+    if not all(isinstance(c, TransformCoded) for c in coded):
+        return None
+    out = np.zeros(prepared.samples.shape, dtype=np.int64)
+    for group, c in zip(layout.groups, coded):
+        out[:, group.dofs] = c.reconstruction
+    return out
 
 
 def _check_tables_cover(tables: TableSet, prepared: PreparedMotion, modes: list[int]) -> None:
@@ -146,10 +167,13 @@ def _units(params, layout, tables, coded):
     level = layout.level
     units = [(UNIT_SEQUENCE_HEADER, sequence_header_payload(layout))]
     library = TableLibrary()
+    if layout.layout_hash is not None:
+        library.add(UNIT_LAYOUT, params.layout.payload)
     for g, group in enumerate(layout.groups):
         for unit_type, store, build in ((UNIT_POSTURE_TABLE, tables.posture, posture_table_payload),
                                         (UNIT_GESTURE_TABLE, tables.gesture, gesture_table_payload)):
-            needed = group.mode != MODE_HYBRID and (unit_type == UNIT_POSTURE_TABLE or group.mode == MODE_GESTURE)
+            needed = group.mode in (MODE_POSTURE, MODE_GESTURE) and (unit_type == UNIT_POSTURE_TABLE
+                                                                   or group.mode == MODE_GESTURE)
             if needed:
                 payload = build(g, store[group.name], level)
                 if params.reference_tables:
@@ -157,8 +181,12 @@ def _units(params, layout, tables, coded):
                 else:
                     units.append((unit_type, payload))
     segment_units = []
-    for g, (initial, segments) in enumerate(coded):
+    for g, c in enumerate(coded):
         group = layout.groups[g]
+        if group.mode == MODE_TRANSFORM:
+            segment_units += transform_units(g, group, c, params, level)
+            continue
+        initial, segments = c
         posture_n = tables.posture[group.name].shape[0] if group.name in tables.posture and group.mode != MODE_HYBRID else 0
         gesture_n = tables.gesture[group.name].shape[0] if group.mode == MODE_GESTURE else 0
         for first, end, chunk in _chunks(segments, params, LEVELS[level].MaxSegmentsPerUnit):
@@ -188,6 +216,14 @@ def _chunks(segments, params, max_segments):
     return out
 
 
+def rap_interval_frames(params: EncoderParams, rate: float) -> int:
+    """Frames between random access points, a whole number of blocks (0: none after frame 0)."""
+    if params.rap_interval <= 0:
+        return 0
+    blocks = max(1, int(round(params.rap_interval * rate / params.block)))
+    return blocks * params.block
+
+
 def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamLayout, tables: TableSet, g: int):
     group = layout.groups[g]
     dofs = group.dofs
@@ -198,6 +234,13 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
     if params.live:  # a live unit ends within unit_frames; so does every segment
         max_lag = min(max_lag, params.unit_frames)
     rate = float(prepared.frame_rate)
+    if group.mode == MODE_TRANSFORM:
+        qps = [min(127, max(0, group.base_qp + layout.dof_qp_offsets[d])) for d in dofs]
+        defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
+        interval = rap_interval_frames(params, rate)
+        raps = tuple(range(interval, prepared.num_frames, interval)) if interval else ()
+        return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
+                                    raps, params.deadzone)
     if group.mode == MODE_HYBRID:
         base = params.segmentation
         base = replace(base, max_length=min(base.max_length, params.hybrid_max_length),

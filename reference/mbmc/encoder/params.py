@@ -5,13 +5,17 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import ParameterError
-from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE
+from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM
 from .gesture_coder import DEFAULT_TABLE_THRESHOLD, DEFAULT_THRESHOLD
 from .gesture_segmentation import GestureSegmentationParams
 from .hybrid_coder import DEFAULT_BLEND, DEFAULT_COEFFS, DEFAULT_QUALITY
 from .posture_coder import DEFAULT_DISTANCE, DEFAULT_TABLE_DISTANCE
 
-MODES = {"posture": MODE_POSTURE, "gesture": MODE_GESTURE, "hybrid": MODE_HYBRID}
+MODES = {"posture": MODE_POSTURE, "gesture": MODE_GESTURE, "hybrid": MODE_HYBRID,
+         "transform": MODE_TRANSFORM}
+DEFAULT_QP = 40
+DEFAULT_BLOCK = 16
+DEFAULT_RAP_INTERVAL = 2.0
 
 
 @dataclass
@@ -52,13 +56,21 @@ class EncoderParams:
     #: Reference given tables by hash instead of embedding them.
     reference_tables: bool = False
     include_skeleton: bool = True
+    #: Transform mode: base qp (8 per octave of step), block length, dead zone.
+    qp: int = DEFAULT_QP
+    block: int = DEFAULT_BLOCK
+    deadzone: float = 0.22
+    #: Seconds between random access points (transform groups); 0: only at frame 0.
+    rap_interval: float = DEFAULT_RAP_INTERVAL
+    #: A layout (6.3.1) to name by hash instead of carrying: its qp offsets and defaults are used.
+    layout: object | None = None
 
     def check(self) -> None:
         def bad(msg: str) -> ParameterError:
             return ParameterError(msg)
         for name in [self.mode, *self.group_modes.values()]:
             if name not in MODES:
-                raise bad(f"unknown mode {name!r}; choose posture, gesture or hybrid")
+                raise bad(f"unknown mode {name!r}; choose posture, gesture, hybrid or transform")
         checks = [
             (self.distance > 0, f"--distance must be > 0, got {self.distance}"),
             (self.table_distance > 0, f"--table-distance must be > 0, got {self.table_distance}"),
@@ -74,6 +86,10 @@ class EncoderParams:
             (self.unit_frames >= 1, "--unit-frames must be >= 1"),
             (2 <= self.hybrid_max_length <= 64, "hybrid segment length must be 2..64"),
             (self.frame_rate is None or self.frame_rate > 0, "--frame-rate must be > 0"),
+            (0 <= self.qp <= 127, f"--qp must be 0..127, got {self.qp}"),
+            (self.block in (4, 8, 16, 32), f"--block must be 4, 8, 16 or 32, got {self.block}"),
+            (0 <= self.deadzone < 0.5, f"dead zone must be in [0, 0.5), got {self.deadzone}"),
+            (self.rap_interval >= 0, f"--rap-interval must be >= 0 seconds, got {self.rap_interval}"),
         ]
         for ok, msg in checks:
             if not ok:
@@ -85,7 +101,7 @@ class EncoderParams:
             return MODES[self.group_modes[group_name]]
         default = MODES[self.group_modes.get("default", self.mode)]
         # A table of joint positions cannot hold where the figure walks to (prepare.py).
-        if group_name == ROOT_GROUP and default != MODE_HYBRID:
+        if group_name == ROOT_GROUP and default not in (MODE_HYBRID, MODE_TRANSFORM):
             return MODE_HYBRID
         return default
 
@@ -96,6 +112,6 @@ def parse_group_modes(text: str) -> dict[str, str]:
     for item in filter(None, (p.strip() for p in text.split(","))):
         name, sep, mode = item.partition("=")
         if not sep or not name or mode not in MODES:
-            raise ParameterError(f"--group-modes: {item!r} is not GROUP=posture|gesture|hybrid")
+            raise ParameterError(f"--group-modes: {item!r} is not GROUP=posture|gesture|hybrid|transform")
         out[name.strip()] = mode.strip()
     return out

@@ -88,6 +88,19 @@ def coding_group_map(motion: Motion, group_map: GroupMap | None = None) -> tuple
     return names, dofs
 
 
+def _decimate(motion: Motion, frame_rate: float) -> Motion | None:
+    """Every k-th frame when the coding rate divides the input rate by a whole k, else None.
+
+    Plain decimation keeps the coded instants equal to the captured ones, which is what
+    the metrics compare against (C.1); a low-pass filter would smear sharp captured
+    motion (and frame 0's rest pose) into neighbouring frames."""
+    ratio = motion.frame_rate / frame_rate
+    k = int(round(ratio))
+    if k < 2 or abs(ratio - k) > 1e-4 * k:
+        return None
+    return Motion(motion.skeleton, frame_rate, motion.values[::k].copy(), motion.length_unit, motion.name)
+
+
 def frame_rate_fraction(rate: float) -> Fraction:
     if not (rate > 0 and np.isfinite(rate)):
         raise ParameterError(f"frame rate must be positive, got {rate}")
@@ -102,7 +115,7 @@ def prepare(motion: Motion, *, frame_rate: float | None = 30.0, group_map: Group
     motion = Motion(motion.skeleton, motion.frame_rate, continuous_euler(motion.skeleton, motion.values),
                     motion.length_unit, motion.name)
     if frame_rate is not None and abs(frame_rate - motion.frame_rate) > 1e-6 * frame_rate:
-        motion = resample(motion, frame_rate)
+        motion = _decimate(motion, frame_rate) or resample(motion, frame_rate)
     rotation = motion.skeleton.dof_is_rotation
     values = unwrap_angles(motion.values, rotation)
     motion = Motion(motion.skeleton, motion.frame_rate, values, motion.length_unit, motion.name)

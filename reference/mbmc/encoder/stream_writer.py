@@ -13,16 +13,17 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..decoder.conventions import CeilLog2
-from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE
+from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, KIND_TRANSFORM
+from ..decoder.transform import CountClass, LevelClass, TransformState
 from ..entropy.binarization import SvlcModel, new_tree_contexts
-from ..entropy.binarization_encoder import encode_svlc, encode_tree
+from ..entropy.binarization_encoder import encode_svlc, encode_tree, encode_uvlc
 from ..entropy.context import Context
 from ..entropy.range_encoder import RangeEncoder
 from ..motion.skeleton import Skeleton
 from ..syntax import dsl
 from ..errors import ParameterError
-from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, SAMPLE_MAX
-from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, MBMC_VERSION,
+from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX
+from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, LAYOUT, MBMC_VERSION,
                                  OFFSET_DECIMALS, POSTURE_TABLE, SEGMENT_DATA_HEADER, SEQUENCE_HEADER,
                                  TABLE_REF, level_limits)
 
@@ -35,6 +36,7 @@ class GroupLayout:
     lag_bits: int
     blend_length: int = 0
     coeff_steps: list[tuple[int, int]] = field(default_factory=list)  # hybrid: (rotation, translation)
+    base_qp: int = 0                                                  # transform mode
 
 
 @dataclass
@@ -50,6 +52,9 @@ class StreamLayout:
     dof_steps: list[tuple[int, int]]
     groups: list[GroupLayout]
     skeleton: Skeleton | None = None
+    dof_qp_offsets: list[int] | None = None   # per DOF (7.3.2); None: all 0
+    dof_defaults: list[int] | None = None     # per DOF (7.3.2); None: all 0
+    layout_hash: bytes | None = None          # set: the layout is referenced, not carried
 
 
 @dataclass(frozen=True)
@@ -65,34 +70,73 @@ def _build(syntax, values: dict, level: int | None) -> bytes:
     return dsl.build(syntax, values, limits=limits, level_lookup=level_limits).to_bytes()
 
 
+def _group_values(g: GroupLayout) -> dict:
+    gv = {"group_name": g.name, "group_mode": g.mode, "lag_bits": g.lag_bits,
+          "group_num_dofs": len(g.dofs)}
+    contiguous = g.dofs == list(range(g.dofs[0], g.dofs[0] + len(g.dofs)))
+    gv["group_dofs_contiguous"] = int(contiguous)
+    if contiguous:
+        gv["group_first_dof"] = g.dofs[0]
+    else:
+        gv["group_dofs"] = [{"group_dof": d} for d in g.dofs]
+    if g.mode in (MODE_GESTURE, MODE_HYBRID):
+        gv["blend_length"] = g.blend_length
+    if g.mode == MODE_HYBRID:
+        gv["num_coeffs"] = len(g.coeff_steps)
+        gv["coeff_steps"] = [{"rotation_coeff_step": r, "translation_coeff_step": t}
+                             for r, t in g.coeff_steps]
+    if g.mode == MODE_TRANSFORM:
+        gv["base_qp"] = g.base_qp
+    return gv
+
+
+def layout_values(layout: StreamLayout) -> dict:
+    """The layout fields (6.3.1): skeleton, DOFs, steps, qp offsets and defaults."""
+    n = len(layout.dof_names)
+    offsets = layout.dof_qp_offsets or [0] * n
+    defaults = layout.dof_defaults or [0] * n
+    by_kind = {}
+    for kind, step in zip(layout.dof_kinds, layout.dof_steps):
+        by_kind.setdefault(kind, set()).add(step)
+    uniform = all(len(v) == 1 for v in by_kind.values())
+    values = {
+        "length_unit": layout.length_unit, "num_dofs": n, "dof_steps_uniform": int(uniform),
+        "dofs": [{"dof_name": name, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
+                  "dof_qp_offset": q, "dof_default": dv}
+                 for name, k, (m, e), q, dv in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
+                                                   offsets, defaults)],
+        # With a skeleton the DOF names are those of its channels (7.3.4) and are not coded.
+        "skeleton_present": int(layout.skeleton is not None),
+    }
+    if uniform:
+        for kind, prefix in ((0, "rotation"), (1, "translation")):
+            m, e = next(iter(by_kind.get(kind, {(1, 0)})))
+            values[f"{prefix}_step_mantissa"], values[f"{prefix}_step_exponent"] = m, e
+    if layout.skeleton is not None:
+        values["num_joints"] = layout.skeleton.num_joints
+        values["joints"] = [_joint_values(j) for j in layout.skeleton.joints]
+    return values
+
+
+def layout_payload(layout: StreamLayout) -> bytes:
+    """A layout unit's payload (6.3.1): what a stream names by layout_hash."""
+    return _build(LAYOUT, layout_values(layout), layout.level)
+
+
 def sequence_header_payload(layout: StreamLayout) -> bytes:
-    groups = []
-    for g in layout.groups:
-        gv = {"group_name": g.name, "group_mode": g.mode, "group_num_dofs": len(g.dofs),
-              "group_dofs": [{"group_dof": d} for d in g.dofs], "lag_bits": g.lag_bits}
-        if g.mode >= MODE_GESTURE:
-            gv["blend_length"] = g.blend_length
-        if g.mode == MODE_HYBRID:
-            gv["num_coeffs"] = len(g.coeff_steps)
-            gv["coeff_steps"] = [{"rotation_coeff_step": r, "translation_coeff_step": t}
-                                 for r, t in g.coeff_steps]
-        groups.append(gv)
+    groups = [_group_values(g) for g in layout.groups]
     values = {
         "mbmc_version": MBMC_VERSION, "profile": layout.profile, "level": layout.level,
         "frame_rate_num": layout.frame_rate_num, "frame_rate_den": layout.frame_rate_den,
         "frame_count_present": int(layout.num_frames is not None),
-        "length_unit": layout.length_unit, "num_dofs": len(layout.dof_names),
-        "dofs": [{"dof_name": n, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e}
-                 for n, k, (m, e) in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps)],
-        # With a skeleton the DOF names are those of its channels (7.3.4) and are not coded.
+        "layout_ref_present": int(layout.layout_hash is not None),
         "num_groups": len(groups), "groups": groups,
-        "skeleton_present": int(layout.skeleton is not None),
+        **layout_values(layout),
     }
+    if layout.layout_hash is not None:
+        values["layout_hash"] = layout.layout_hash
     if layout.num_frames is not None:
         values["num_frames"] = layout.num_frames
-    if layout.skeleton is not None:
-        values["num_joints"] = layout.skeleton.num_joints
-        values["joints"] = [_joint_values(j) for j in layout.skeleton.joints]
     return _build(SEQUENCE_HEADER, values, None)
 
 
@@ -152,9 +196,15 @@ def table_ref_payload(unit_type: int, digest: bytes) -> bytes:
 
 def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int, level: int,
                          segments: list[CodedSegment], posture_entries: int, gesture_entries: int,
-                         initial_index: int | None = None, initial_values: list[int] | None = None) -> bytes:
+                         initial_index: int | None = None, initial_values: list[int] | None = None,
+                         random_access: bool | None = None, transform_state: TransformState | None = None) -> bytes:
+    """One segment_data unit. The initial sample (an index, or values; for a transform group
+    the quantised levels) is present exactly at a random access point, which by default is
+    the group's first unit. A transform group's ``transform_state`` carries its contexts
+    from unit to unit and is replaced at a random access point."""
+    rap = first_frame == 0 if random_access is None else random_access
     header = _build(SEGMENT_DATA_HEADER, {"seg_group": group_index, "first_frame": first_frame,
-                                          "num_segments": len(segments)}, level)
+                                          "random_access": int(rap), "num_segments": len(segments)}, level)
     enc = RangeEncoder()
     # Models in the order and shape of mbmc.decoder.segments._Models (9.8.1)
     posture_bits, gesture_bits = CeilLog2(posture_entries), CeilLog2(gesture_entries)
@@ -164,7 +214,13 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
     kind_ctx = Context()
     initial_model = SvlcModel()
     coeff_models = [SvlcModel() for _ in group.coeff_steps]
-    if first_frame == 0:
+    if rap and group.mode == MODE_TRANSFORM:
+        if transform_state is None:
+            raise ParameterError("a transform unit needs the group's TransformState")
+        transform_state.__init__(len(group.dofs))  # 9.9.1: fresh at a random access point
+        for v in initial_values:
+            encode_svlc(enc, transform_state.initial, int(v))
+    elif rap:
         if group.mode == MODE_HYBRID:
             for v in initial_values:
                 encode_svlc(enc, initial_model, int(v))
@@ -182,9 +238,23 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
                 encode_tree(enc, posture_ctx, posture_bits, s.index)
             else:
                 encode_tree(enc, gesture_ctx, gesture_bits, s.index)
+        elif group.mode == MODE_TRANSFORM:
+            assert s.kind == KIND_TRANSFORM
+            write_transform_levels(enc, transform_state, s.levels)
         else:
             assert s.kind == KIND_HYBRID
             for row in s.levels:
                 for k, q in enumerate(row):
                     encode_svlc(enc, coeff_models[k], int(q))
     return header + enc.finish()
+
+
+def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> None:
+    """9.9.3 mirrored: per DOF the count of levels, then the levels, with the shared state."""
+    for j, row in enumerate(levels):
+        prev = state.prev_levels[j]
+        encode_uvlc(enc, state.count[CountClass(len(prev))], len(row))
+        for k, q in enumerate(row):
+            magnitude = min(abs(prev[k]), 2) if k < len(prev) else 0
+            encode_svlc(enc, state.level[LevelClass(k)][magnitude], int(q))
+        state.prev_levels[j] = list(row)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
-from ..syntax.levels import MODE_GESTURE, MODE_HYBRID
+from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_TRANSFORM
 from .angles import canonical
 from .gesture_coder import segmentation_params, train_gesture_entries
 from .params import EncoderParams
@@ -30,7 +30,7 @@ def train_tables(prepared_list: list[PreparedMotion], params: EncoderParams, mod
     tables = TableSet(signature)
     skeleton = first.motion.skeleton
     for name, dofs, mode in zip(first.group_names, first.group_dofs, modes):
-        if mode == MODE_HYBRID:
+        if mode in (MODE_HYBRID, MODE_TRANSFORM):
             continue
         steps = np.array([step_value(first.steps[d]) for d in dofs])
         rotation = skeleton.dof_is_rotation[dofs]

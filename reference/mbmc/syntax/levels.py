@@ -13,13 +13,15 @@ from dataclasses import dataclass, fields
 MODE_POSTURE = 0
 MODE_GESTURE = 1
 MODE_HYBRID = 2
-MODE_NAMES = {MODE_POSTURE: "posture", MODE_GESTURE: "gesture", MODE_HYBRID: "hybrid"}
+MODE_TRANSFORM = 3
+MODE_NAMES = {MODE_POSTURE: "posture", MODE_GESTURE: "gesture", MODE_HYBRID: "hybrid",
+              MODE_TRANSFORM: "transform"}
 
 # A.1 Profiles: the set of group modes a stream of the profile may use.
 PROFILES = {
     0: ("Posture", frozenset({MODE_POSTURE})),
     1: ("Model", frozenset({MODE_POSTURE, MODE_GESTURE})),
-    2: ("Full", frozenset({MODE_POSTURE, MODE_GESTURE, MODE_HYBRID})),
+    2: ("Full", frozenset({MODE_POSTURE, MODE_GESTURE, MODE_HYBRID, MODE_TRANSFORM})),
 }
 
 # Largest hybrid transform size in every level: the DCT basis tables (Annex B)

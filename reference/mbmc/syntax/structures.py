@@ -18,6 +18,7 @@ UNIT_SEQUENCE_HEADER = 0x01
 UNIT_POSTURE_TABLE = 0x02
 UNIT_GESTURE_TABLE = 0x03
 UNIT_TABLE_REF = 0x04
+UNIT_LAYOUT = 0x05
 UNIT_SEGMENT_DATA = 0x10
 UNIT_END_OF_STREAM = 0x1F
 UNIT_NAMES = {
@@ -25,6 +26,7 @@ UNIT_NAMES = {
     UNIT_POSTURE_TABLE: "posture_table",
     UNIT_GESTURE_TABLE: "gesture_table",
     UNIT_TABLE_REF: "table_ref",
+    UNIT_LAYOUT: "layout",
     UNIT_SEGMENT_DATA: "segment_data",
     UNIT_END_OF_STREAM: "end_of_stream",
 }
@@ -47,7 +49,11 @@ def _xyz(prefix: str) -> tuple:
     return tuple(Field(f"{prefix}_{axis}", SE, (-(1 << 31), (1 << 31) - 1)) for axis in "xyz")
 
 
-SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
+# 6.3 The sequence header: the stream's own fields, then the layout (inline, or
+# named by hash: 6.3.1), then the groups. The decoder reads the three parts
+# with SEQUENCE_HEADER_HEAD, LAYOUT and SEQUENCE_HEADER_GROUPS (8.1.3), which
+# together read exactly the bits SEQUENCE_HEADER describes.
+_HEAD = (
     Field("mbmc_version", U(8), (1, 1), error_class="profile"),
     Field("profile", U(8), (0, 2), error_class="profile"),
     Field("level", U(8), (1, 3), error_class="level", sets_level=True),
@@ -57,6 +63,15 @@ SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
     If("frame_count_present", (
         Field("num_frames", UE, (2, "MaxFrames"), error_class="level"),
     )),
+    Field("layout_ref_present", U(1)),
+    If("layout_ref_present", (
+        Field("layout_hash", BYTES(32)),
+    )),
+)
+
+# 6.3.1 The layout: what the samples are (skeleton, DOFs, steps). Stable for a
+# skeleton family, so a stream may name it by hash instead of carrying it.
+_LAYOUT = (
     Field("length_unit", STRING),
     Field("skeleton_present", U(1)),
     If("skeleton_present", (
@@ -74,24 +89,45 @@ SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
         )),
     )),
     Field("num_dofs", UE, (1, "MaxDofs"), error_class="level"),
+    Field("dof_steps_uniform", U(1)),
+    If("dof_steps_uniform", (
+        Field("rotation_step_mantissa", UE, (1, 1 << 20)),
+        Field("rotation_step_exponent", SE, (-12, 6)),
+        Field("translation_step_mantissa", UE, (1, 1 << 20)),
+        Field("translation_step_exponent", SE, (-12, 6)),
+    )),
     Loop("dofs", "num_dofs", "i", (
         If("skeleton_present == 0", (
             Field("dof_name", STRING),
         )),
         Field("dof_kind", U(1)),
-        Field("dof_step_mantissa", UE, (1, 1 << 20)),
-        Field("dof_step_exponent", SE, (-12, 6)),
+        If("dof_steps_uniform == 0", (
+            Field("dof_step_mantissa", UE, (1, 1 << 20)),
+            Field("dof_step_exponent", SE, (-12, 6)),
+        )),
+        Field("dof_qp_offset", SE, (-64, 64)),
+        Field("dof_default", SE, ("SampleMin", "SampleMax")),
     )),
+)
+
+_GROUPS = (
     Field("num_groups", UE, (1, "MaxGroups"), error_class="level"),
     Loop("groups", "num_groups", "g", (
         Field("group_name", STRING),
-        Field("group_mode", U(2), (0, 2), error_class="profile"),
-        Field("group_num_dofs", UE, (1, "num_dofs")),
-        Loop("group_dofs", "group_num_dofs", "j", (
-            Field("group_dof", UE, (0, "num_dofs - 1")),
+        Field("group_mode", U(2), (0, 3), error_class="profile"),
+        Field("group_dofs_contiguous", U(1)),
+        If("group_dofs_contiguous", (
+            Field("group_first_dof", UE, (0, "num_dofs - 1")),
+            Field("group_num_dofs", UE, (1, "num_dofs - group_first_dof")),
+        )),
+        If("group_dofs_contiguous == 0", (
+            Field("group_num_dofs", UE, (1, "num_dofs")),
+            Loop("group_dofs", "group_num_dofs", "j", (
+                Field("group_dof", UE, (0, "num_dofs - 1")),
+            )),
         )),
         Field("lag_bits", U(4), (0, "MaxLagBits"), error_class="level"),
-        If("group_mode >= 1", (
+        If("group_mode == 1 or group_mode == 2", (
             Field("blend_length", UE, (0, "MaxBlendLength"), error_class="level"),
         )),
         If("group_mode == 2", (
@@ -101,8 +137,19 @@ SEQUENCE_HEADER = Syntax("sequence_header", "6.3", (
                 Field("translation_coeff_step", UE, (1, 1 << 20)),
             )),
         )),
+        If("group_mode == 3", (
+            Field("base_qp", U(7)),
+        )),
     )),
-))
+)
+
+SEQUENCE_HEADER = Syntax("sequence_header", "6.3", _HEAD + (
+    If("layout_ref_present == 0", _LAYOUT),
+) + _GROUPS)
+SEQUENCE_HEADER_HEAD = Syntax("sequence_header", "6.3", _HEAD, byte_aligned_end=False)
+SEQUENCE_HEADER_GROUPS = Syntax("sequence_header", "6.3", _GROUPS)
+LAYOUT_INLINE = Syntax("layout", "6.3.1", _LAYOUT, byte_aligned_end=False)
+LAYOUT = Syntax("layout_unit", "6.3.1", _LAYOUT)
 
 _TABLE_COLUMNS = Loop("columns", "table_num_dofs", "j", (
     Field("column_min", SE, ("SampleMin", "SampleMax")),
@@ -153,9 +200,10 @@ TABLE_REF = Syntax("table_ref_unit", "6.6", (
 SEGMENT_DATA_HEADER = Syntax("segment_data_header", "6.7", (
     Field("seg_group", UE, (0, "MaxGroups - 1")),
     Field("first_frame", UE, (0, "MaxFrames - 1"), error_class="level"),
+    Field("random_access", U(1)),
     Field("num_segments", UE, (1, "MaxSegmentsPerUnit"), error_class="level"),
 ))
 
 END_OF_STREAM = Syntax("end_of_stream_unit", "6.8", (), byte_aligned_end=False)
 
-ALL_SYNTAX = (SEQUENCE_HEADER, POSTURE_TABLE, GESTURE_TABLE, TABLE_REF, SEGMENT_DATA_HEADER, END_OF_STREAM)
+ALL_SYNTAX = (SEQUENCE_HEADER, LAYOUT, POSTURE_TABLE, GESTURE_TABLE, TABLE_REF, SEGMENT_DATA_HEADER, END_OF_STREAM)

@@ -1,0 +1,47 @@
+"""``mbmc layout``: the layout file of a skeleton family, for streams that name it by hash."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .common import load_motion, print_result
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("layout", help="write the layout file of a skeleton family",
+                              description="Write a layout file (skeleton, DOF steps, per-DOF quantiser "
+                                          "offsets and defaults) from training clips of one skeleton, so "
+                                          "streams coded with 'mbmc encode --layout FILE' name it by hash "
+                                          "instead of carrying it. The quantiser offsets come from how far "
+                                          "each DOF moves the joints over the clips' poses; pass clips "
+                                          "other than the ones you will code.")
+    p.add_argument("inputs", nargs="+", metavar="CLIP_OR_DIR", help="BVH files, folders of them, or builtin:NAME")
+    p.add_argument("-o", "--output", required=True, metavar="LAYOUT.mbmc", help="layout file to write")
+    p.add_argument("--frame-rate", type=float, default=30.0, help="coding frame rate in Hz (default 30)")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run)
+
+
+def clip_paths(inputs) -> list[str]:
+    out = []
+    for item in inputs:
+        path = Path(item)
+        out += sorted(str(p) for p in path.rglob("*.bvh")) if path.is_dir() else [item]
+    return out
+
+
+def run(args) -> int:
+    from ..encoder.layout_file import write_layout_file
+    from ..encoder.prepare import prepare
+    from ..errors import ParameterError
+    paths = clip_paths(args.inputs)
+    if not paths:
+        raise ParameterError("no BVH clips in the inputs")
+    prepared = [prepare(load_motion(p), frame_rate=args.frame_rate or None) for p in paths]
+    names = {tuple(p.motion.dof_names) for p in prepared}
+    if len(names) != 1:
+        raise ParameterError("the clips do not share one skeleton (their DOF lists differ)")
+    layout = write_layout_file(args.output, prepared)
+    print_result({"output": args.output, "clips": len(paths), "dofs": len(layout.dof_names),
+                  "bytes": Path(args.output).stat().st_size}, args.json)
+    return 0

@@ -1,0 +1,131 @@
+"""Transform mode (clauses 8.8 and 9.9). Normative.
+
+A transform segment of lag r codes the r frames after the group's last known
+sample. Each DOF is that sample plus an N-point inverse DCT (N the smallest
+of 4, 8, 16, 32 not below r; frames r .. N - 1 of the block are not output)
+of its dequantised coefficients. Each DOF has its own quantiser step, so an
+encoder can spend bits where a DOF moves the figure most (a hip against a
+finger joint). The entropy contexts and each DOF's last coefficients persist
+from segment to segment and from unit to unit of the group, and start again
+at a random access point (8.1.5).
+"""
+
+from __future__ import annotations
+
+from ..entropy.binarization import SvlcModel, UvlcModel, decode_svlc, decode_uvlc
+from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
+from .constant_tables import BASIS_BITS, TRANSFORM_BASIS
+from .conventions import Clip3, Round2
+
+QSTEP_BITS = 3                     # 8.8.1: quantiser steps in units of 2^-3 sample
+MAX_QP = 127
+MAX_SCALED_COEFF = 1 << 33         # 9.9.3: |level x QStep(qp)| shall not exceed 2^33
+COUNT_CLASSES = 5                  # 9.9.1: contexts of coeff_count, by the previous count
+LEVEL_CLASSES = 10                 # 9.9.1: contexts of coeff_level, by coefficient index
+MAGNITUDE_CLASSES = 3              # 9.9.1: ... and by the same coefficient of the previous segment
+
+
+def TransformSize(lag: int) -> int:
+    # 8.8.2 Transform size: the smallest of 4, 8, 16, 32 that holds lag frames
+    n = 4
+    while n < lag:
+        n = 2 * n
+    return n
+
+
+def QStep(qp: int) -> int:
+    # 8.8.1 Quantiser step of qp in units of 2^-3 sample: (8 + qp % 8) * 2^(qp / 8)
+    return (8 + (qp & 7)) << (qp >> 3)
+
+
+def dof_qp(base_qp: int, qp_offset: int) -> int:
+    # 8.8.1 A DOF's qp: the group's base_qp moved by the layout's dof_qp_offset
+    return Clip3(0, MAX_QP, base_qp + qp_offset)
+
+
+def CountClass(count: int) -> int:
+    # 9.9.1 Context class of coeff_count from the DOF's previous count
+    if count <= 1:
+        return count
+    if count <= 3:
+        return 2
+    if count <= 7:
+        return 3
+    return 4
+
+
+def LevelClass(k: int) -> int:
+    # 9.9.1 Context class of coefficient k: 0..3 alone, then two classes per octave
+    if k < 4:
+        return k
+    b = k.bit_length() - 1
+    return 4 + 2 * (b - 2) + ((k >> (b - 1)) & 1)
+
+
+class TransformState:
+    """9.9.1 The contexts of a transform group and each DOF's previous segment."""
+
+    def __init__(self, num_dofs: int):
+        # 9.9.1 State at a random access point: fresh contexts, no previous coefficients
+        self.count = [UvlcModel() for _ in range(COUNT_CLASSES)]
+        self.level = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
+        self.initial = SvlcModel()
+        self.prev_levels: list[list[int]] = [[] for _ in range(num_dofs)]
+
+
+def dequantise(dec, level: int, qp: int) -> int:
+    # 9.9.3 A coefficient level times its DOF's step, within 2^33
+    value = level * QStep(qp)
+    if value > MAX_SCALED_COEFF or value < -MAX_SCALED_COEFF:
+        raise dec.error("range", f"coefficient level {level} at qp {qp} exceeds 2^33")
+    return value
+
+
+def decode_initial_values(dec, state: TransformState, group, trace) -> list[int]:
+    # 9.9.2 Initial sample of a transform group: each DOF's default plus a quantised offset
+    out = []
+    for j in range(len(group.dofs)):
+        level = decode_svlc(dec, state.initial)
+        trace(f"initial_level[{j}]", level)
+        offset = Round2(dequantise(dec, level, group.qps[j]), QSTEP_BITS)
+        out.append(Clip3(SAMPLE_MIN, SAMPLE_MAX, group.defaults[j] + offset))
+    return out
+
+
+def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int, trace) -> tuple:
+    # 9.9.3 Transform coefficients: per DOF a count, then that many levels, dequantised
+    size = TransformSize(lag)
+    coeffs = []
+    for j in range(len(group.dofs)):
+        prev = state.prev_levels[j]
+        count = decode_uvlc(dec, state.count[CountClass(len(prev))])
+        trace(f"segment[{s}].coeff_count[{j}]", count)
+        if count > size:
+            raise dec.error("range", f"coeff_count {count} exceeds the transform size {size}")
+        levels = []
+        for k in range(count):
+            magnitude = min(abs(prev[k]), 2) if k < len(prev) else 0
+            level = decode_svlc(dec, state.level[LevelClass(k)][magnitude])
+            trace(f"segment[{s}].coeff_level[{j}][{k}]", level)
+            levels.append(level)
+        state.prev_levels[j] = levels
+        coeffs.append(tuple(dequantise(dec, q, group.qps[j]) for q in levels))
+    return tuple(coeffs)
+
+
+def transform_dof(prev: int, coeffs: tuple, lag: int) -> list[int]:
+    # 8.8.3 One DOF of a transform segment: the last sample plus the inverse DCT, frames 0 .. lag - 1
+    basis = TRANSFORM_BASIS[TransformSize(lag)]
+    out = []
+    for i in range(lag):
+        acc = 0
+        for k in range(len(coeffs)):
+            acc += coeffs[k] * basis[k][i]
+        out.append(Clip3(SAMPLE_MIN, SAMPLE_MAX, prev + Round2(acc, BASIS_BITS + QSTEP_BITS)))
+    return out
+
+
+def transform_segment(prev: list[int], coeffs: tuple, lag: int) -> list[list[int]]:
+    # 8.8.3 Transform segment: lag frames of every DOF of the group
+    columns = [transform_dof(prev[j], coeffs[j], lag) for j in range(len(prev))]
+    return [[columns[j][i] for j in range(len(prev))] for i in range(lag)]

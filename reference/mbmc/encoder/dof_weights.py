@@ -1,0 +1,61 @@
+"""How much each DOF moves the figure (informative, Annex C.11).
+
+The headline distortion is the joint position error, so a DOF's quantiser
+step should shrink where an error in it moves many joints far: a hip
+rotation swings the whole leg, a finger joint one fingertip. For small
+errors the mean squared position error is sum_d w_d e_d^2, with
+w_d = mean over points and poses of |d p / d theta_d|^2; minimising it at a
+given rate makes every DOF's step proportional to w_d^(-1/2) (the usual
+reverse water-filling result for independent high-resolution quantisers).
+In qp units (8 per octave of step) that is an offset of -4 log2 w_d.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..motion.fk import forward_kinematics
+from ..motion.skeleton import Skeleton
+from ..syntax.steps import step_value
+
+POSES = 32            # poses the Jacobian is averaged over
+WEIGHT_FLOOR = 1e-12  # a DOF that moves nothing (an end joint's twist) still gets a finite step
+MAX_OFFSET = 64
+
+
+def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps) -> np.ndarray:
+    """w_d per DOF in (length unit / sample)^2, averaged over up to POSES of the given poses."""
+    poses = np.asarray(poses, dtype=np.float64)
+    pick = np.unique(np.linspace(0, len(poses) - 1, min(POSES, len(poses))).round().astype(int))
+    base = poses[pick]
+    step = np.array([step_value(s) for s in steps])
+    delta = np.where(skeleton.dof_is_rotation, 0.5, 1.0)  # degrees, length units (FK is linear in the latter)
+    reference = forward_kinematics(skeleton, base, include_end_sites=True)
+    weights = np.zeros(skeleton.num_dofs)
+    for d in range(skeleton.num_dofs):
+        moved = base.copy()
+        moved[:, d] += delta[d]
+        shift = forward_kinematics(skeleton, moved, include_end_sites=True) - reference
+        weights[d] = np.mean(np.sum(shift ** 2, axis=2)) / delta[d] ** 2
+    return np.maximum(weights * step ** 2, WEIGHT_FLOOR)
+
+
+def qp_offsets(weights: np.ndarray) -> list[int]:
+    """dof_qp_offset per DOF: 0 for the DOF that matters most, larger steps for the rest."""
+    offsets = np.rint(-4.0 * np.log2(weights / weights.max()))
+    return [int(v) for v in np.clip(offsets, -MAX_OFFSET, MAX_OFFSET)]
+
+
+def rest_defaults(skeleton: Skeleton, steps) -> list[int]:
+    """dof_default per DOF: the joint's OFFSET for position channels (which BVH exporters
+    often repeat in them), 0 for rotations, in samples."""
+    out = []
+    for joint in skeleton.joints:
+        for channel in joint.channels:
+            if channel.endswith("position"):
+                axis = "XYZ".index(channel[0])
+                out.append(joint.offset[axis])
+            else:
+                out.append(0.0)
+    step = np.array([step_value(s) for s in steps])
+    return [int(v) for v in np.rint(np.array(out) / step)]

@@ -1,0 +1,101 @@
+"""Layout files (informative packaging of a normative layout unit, 6.3.1).
+
+A layout - skeleton, DOF steps, each DOF's qp offset and default - is the
+same for every clip of a skeleton family, so a stream can name it by the
+SHA-256 of its payload (``layout_ref_present``) and save the bytes of
+carrying it: most of a short clip's header. A layout file is a valid
+stream without segments: a sequence header with the layout inline, then the
+layout unit itself, which decoders load into their library as they load
+tables (``mbmc decode --tables LAYOUT.mbmc``).
+
+The qp offsets come from the Jacobian of forward kinematics averaged over
+poses of the training clips (:mod:`mbmc.encoder.dof_weights`), never of
+the clip a stream will code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..decoder.decoder import load_table_library, table_hash
+from ..errors import MbmcError, ParameterError
+from ..syntax import dsl
+from ..syntax.bits import BitReader
+from ..syntax.levels import LEVELS, MODE_TRANSFORM
+from ..syntax.structures import LAYOUT, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, level_limits
+from ..syntax.units import build_unit
+from .dof_weights import dof_weights, qp_offsets, rest_defaults
+from .stream_writer import GroupLayout, StreamLayout, layout_payload, sequence_header_payload
+
+
+@dataclass(frozen=True)
+class LayoutRef:
+    """A layout a stream names by hash: its payload and the fields the encoder needs."""
+    payload: bytes
+    dof_names: tuple[str, ...]
+    steps: tuple[tuple[int, int], ...]
+    qp_offsets: tuple[int, ...]
+    defaults: tuple[int, ...]
+
+    @property
+    def digest(self) -> bytes:
+        return table_hash(self.payload)
+
+    def check_matches(self, prepared) -> None:
+        names = tuple(prepared.motion.dof_names)
+        if names != self.dof_names:
+            raise ParameterError(f"the layout does not describe this clip: its DOFs are "
+                                 f"{len(self.dof_names)} ({self.dof_names[:2]}...), the clip's {len(names)}")
+        if tuple(prepared.steps) != self.steps:
+            raise ParameterError("the layout's DOF steps differ from the encoder's")
+
+
+def family_layout(prepared_list, level: int = max(LEVELS)) -> StreamLayout:
+    """The layout of a family from its training clips (weights pooled over all of them)."""
+    first = prepared_list[0]
+    skeleton = first.motion.skeleton
+    poses = np.concatenate([p.motion.values for p in prepared_list])
+    weights = dof_weights(skeleton, poses, first.steps)
+    n = len(first.steps)
+    return StreamLayout(
+        profile=2, level=level, frame_rate_num=first.frame_rate.numerator,
+        frame_rate_den=first.frame_rate.denominator, num_frames=None,
+        length_unit=first.motion.length_unit, dof_names=list(first.motion.dof_names),
+        dof_kinds=list(first.kinds), dof_steps=list(first.steps),
+        groups=[GroupLayout("body", MODE_TRANSFORM, list(range(n)), 4)],
+        skeleton=skeleton, dof_qp_offsets=qp_offsets(weights),
+        dof_defaults=rest_defaults(skeleton, first.steps))
+
+
+def layout_file_bytes(layout: StreamLayout) -> bytes:
+    header = sequence_header_payload(replace(layout, layout_hash=None))
+    units = [(UNIT_SEQUENCE_HEADER, header), (UNIT_LAYOUT, layout_payload(layout))]
+    return STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)
+
+
+def read_layout(paths) -> LayoutRef:
+    """The one layout unit in the given table/layout files."""
+    library = load_table_library(paths)
+    found = [p for t, p in library.tables.values() if t == UNIT_LAYOUT]
+    if len(found) != 1:
+        raise MbmcError(f"expected one layout unit in {', '.join(map(str, paths))}, found {len(found)}")
+    payload = found[0]
+    values = dsl.parse(LAYOUT, BitReader(payload, unit="layout"), limits=level_limits(max(LEVELS)))
+    from ..decoder.sequence import dof_steps
+    if values["skeleton_present"]:
+        from ..syntax.structures import CHANNEL_TYPES
+        names = tuple(f"{j['joint_name']}.{CHANNEL_TYPES[c]}" for j in values["joints"] for c in j["channel_type"])
+    else:
+        names = tuple(values["dof_name"])
+    return LayoutRef(payload, names, tuple(dof_steps(values)), tuple(values["dof_qp_offset"]),
+                     tuple(values["dof_default"]))
+
+
+def write_layout_file(path: str | Path, prepared_list) -> StreamLayout:
+    from ..io.atomic import write_bytes_atomic
+    layout = family_layout(prepared_list)
+    write_bytes_atomic(path, layout_file_bytes(layout))
+    return layout

@@ -209,6 +209,7 @@ def small_header_values() -> dict:
 
 def segment_unit(group: int, first: int, num_segments: int, payload: bytes, level: int = 3) -> tuple[int, bytes]:
     header = dsl.build(SEGMENT_DATA_HEADER, {"seg_group": group, "first_frame": first,
+                                             "random_access": int(first == 0),
                                              "num_segments": num_segments}, limits=level_limits(level))
     return UNIT_SEGMENT_DATA, header.to_bytes() + payload
 
@@ -348,7 +349,7 @@ def test_unit_size_code_longer_than_four_bytes_is_refused():
     ({"seg_group": 1 << 31}, "seg_group"),
 ])
 def test_segment_counts_are_checked_before_use(changes, element):
-    values = {"seg_group": 0, "first_frame": 0, "num_segments": 1, **changes}
+    values = {"seg_group": 0, "first_frame": 0, "random_access": 1, "num_segments": 1, **changes}
     payload = write_until(SEGMENT_DATA_HEADER, values, pad=16)
     assert_refused(reseal(small_stream_units() + [(UNIT_SEGMENT_DATA, payload)]), ("level", "range"), element)
 

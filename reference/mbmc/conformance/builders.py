@@ -54,7 +54,8 @@ def build_payload(syntax: Syntax, values: dict, level: int | None, *, check: boo
 def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: list[tuple[int, int]],
                   groups: list[dict], num_frames: int | None, frame_rate: tuple[int, int] = (30, 1),
                   dof_names: list[str] | None = None, length_unit: str = "cm",
-                  joints: list[dict] | None = None, version: int = MBMC_VERSION) -> dict:
+                  joints: list[dict] | None = None, version: int = MBMC_VERSION,
+                  qp_offsets: list[int] | None = None, defaults: list[int] | None = None) -> dict:
     """The value dict of a sequence_header (the shape dsl.parse returns).
 
     ``groups``: dicts with name, mode, dofs, lag_bits, blend_length, coeff_steps.
@@ -65,9 +66,14 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
     gvals = []
     for g in groups:
         gv = {"group_name": g["name"], "group_mode": g["mode"], "group_num_dofs": len(g["dofs"]),
+              "group_dofs_contiguous": int(g.get("contiguous", False)),
               "group_dofs": [{"group_dof": d} for d in g["dofs"]], "lag_bits": g["lag_bits"]}
-        if g["mode"] >= 1:
+        if g.get("contiguous"):
+            gv["group_first_dof"] = g["dofs"][0]
+        if g["mode"] in (1, 2):
             gv["blend_length"] = g.get("blend_length", 0)
+        if g["mode"] == 3:
+            gv["base_qp"] = g.get("base_qp", 0)
         if g["mode"] == 2:
             steps = g["coeff_steps"]
             gv["num_coeffs"] = len(steps)
@@ -77,9 +83,11 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
         "mbmc_version": version, "profile": profile, "level": level,
         "frame_rate_num": frame_rate[0], "frame_rate_den": frame_rate[1],
         "frame_count_present": int(num_frames is not None), "length_unit": length_unit,
-        "num_dofs": len(dof_kinds),
-        "dofs": [{"dof_name": n, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e}
-                 for n, k, (m, e) in zip(names, dof_kinds, dof_steps)],
+        "num_dofs": len(dof_kinds), "layout_ref_present": 0, "dof_steps_uniform": 0,
+        "dofs": [{"dof_name": n, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
+                  "dof_qp_offset": q, "dof_default": dv}
+                 for n, k, (m, e), q, dv in zip(names, dof_kinds, dof_steps, qp_offsets or [0] * len(dof_kinds),
+                                                defaults or [0] * len(dof_kinds))],
         "num_groups": len(gvals), "groups": gvals,
         "skeleton_present": int(joints is not None),
     }

@@ -201,7 +201,7 @@ INVALID_CASES = [
     _inv("unknown_level_4", "level", "level 4"),
     _inv("mode_not_in_profile_0", "profile", "gesture group in a profile 0 stream"),
     _inv("mode_not_in_profile_1", "profile", "hybrid group in a profile 1 stream"),
-    _inv("group_mode_3", "profile", "group_mode 3"),
+    _inv("transform_in_profile_1", "profile", "group_mode 3 (transform) in profile 1"),
     _inv("level_num_dofs", "level", "num_dofs = MaxDofs + 1"),
     _inv("level_num_groups", "level", "num_groups = MaxGroups + 1"),
     _inv("level_lag_bits", "level", "lag_bits = MaxLagBits + 1"),

@@ -205,12 +205,11 @@ def mode_not_in_profile_1():
     return _header_with(profile=1)
 
 
-def group_mode_3():
+def transform_in_profile_1():
     hv = _base_header_values()
+    hv["profile"] = 1
     hv["groups"][0]["group_mode"] = 3
-    hv["groups"][0]["blend_length"] = 0
-    hv["groups"][0]["num_coeffs"] = 1
-    hv["groups"][0]["coeff_steps"] = [{"rotation_coeff_step": 1, "translation_coeff_step": 1}]
+    hv["groups"][0]["base_qp"] = 0
     units = _base()
     return join(_replace(units, 0, UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False)))
 
@@ -319,7 +318,8 @@ def _header_prefix() -> BitWriter:
         w.u(8, v)
     w.ue(30)
     w.ue(1)
-    w.u(1, 0)
+    w.u(1, 0)   # frame_count_present
+    w.u(1, 0)   # layout_ref_present: the layout, starting with length_unit, follows
     return w
 
 
@@ -516,7 +516,7 @@ def seg_group_out_of_range():
     units = _base()
     i = _find(units, UNIT_SEGMENT_DATA)
     p = units[i][1]
-    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 3, "first_frame": 0, "num_segments": 1}, 1)
+    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 3, "first_frame": 0, "random_access": 1, "num_segments": 1}, 1)
     return join(_replace(units, i, UNIT_SEGMENT_DATA, header + p[len(header):]))
 
 
@@ -529,7 +529,7 @@ def _segment_header_change(nth: int, **changes) -> bytes:
     from ..syntax.structures import level_limits
     reader = BitReader(units[i][1])
     old = dsl.parse(SEGMENT_DATA_HEADER, reader, limits=level_limits(1))
-    values = {k: old[k] for k in ("seg_group", "first_frame", "num_segments")}
+    values = {k: old[k] for k in ("seg_group", "first_frame", "random_access", "num_segments")}
     values.update(changes)
     header = build_payload(SEGMENT_DATA_HEADER, values, 1, check=False)
     return join(_replace(units, i, UNIT_SEGMENT_DATA, header + reader.remaining_bytes()))
@@ -599,7 +599,7 @@ def group_never_started():
 def range_decoder_initial_ff():
     units = _base()
     i = _find(units, UNIT_SEGMENT_DATA)
-    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": 1}, 1)
+    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "random_access": 1, "num_segments": 1}, 1)
     return join(_replace(units, i, UNIT_SEGMENT_DATA, header + b"\xff" * 6))
 
 
@@ -617,7 +617,7 @@ def range_payload_truncated():
 def _hybrid_stream(raw_segment_bits) -> bytes:
     """A hybrid stream whose segment payload is written bit by bit by ``raw_segment_bits(enc)``."""
     hv = _header(mode=2, num_frames=None)
-    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": 1}, 1)
+    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "random_access": 1, "num_segments": 1}, 1)
     enc = RangeEncoder()
     raw_segment_bits(enc)
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)),
@@ -783,7 +783,7 @@ def _limit_stream(limit: str, level: int, past: bool) -> bytes:
                      (UNIT_GESTURE_TABLE, _zero_bit_table(0, dofs, entries, length))])
     if limit == "MaxSegmentsPerUnit":
         # num_segments at the limit in a 2-frame stream: the second segment runs past num_frames
-        header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": v},
+        header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "random_access": 1, "num_segments": v},
                                level, check=False)
         return join([(UNIT_SEQUENCE_HEADER, _plain_header(level, lag_bits=0)),
                      (UNIT_POSTURE_TABLE, _zero_bit_table(0, 1, 1)),

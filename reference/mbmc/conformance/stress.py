@@ -39,22 +39,27 @@ interleave          random | group (all units of group 0, then group 1, ...)
 
 from __future__ import annotations
 
+import copy
+
 import random
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..decoder.decoder import TableLibrary, decode_stream
-from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, MAX_COEFF_MAGNITUDE
+from ..decoder.segments import (KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, KIND_TRANSFORM,
+                                MAX_COEFF_MAGNITUDE)
 from ..encoder.stream_writer import (CodedSegment, GroupLayout, gesture_table_payload,
                                      posture_table_payload, segment_data_payload, table_ref_payload)
 from ..entropy.binarization import UVLC_MAX_VALUE
 from ..errors import ParameterError
-from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, PROFILES, SAMPLE_MAX, SAMPLE_MIN
+from ..syntax.levels import (LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, PROFILES,
+                             SAMPLE_MAX, SAMPLE_MIN)
 from ..syntax.structures import (STREAM_SIGNATURE, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..syntax.units import build_unit
-from ..decoder.sequence import MAX_HYBRID_LAG_BITS
+from ..decoder.sequence import MAX_HYBRID_LAG_BITS, MAX_TRANSFORM_LAG_BITS
+from ..decoder.transform import MAX_SCALED_COEFF, TransformSize, TransformState, QStep, dof_qp
 from .builders import header_values, join, sequence_header
 
 # Bytes kept free below MaxUnitSize for a unit's fixed parts.
@@ -79,9 +84,13 @@ class _Group:
     blend: int = 0
     coeff_steps: list[tuple[int, int]] = field(default_factory=list)
     tables: list[dict] = field(default_factory=list)   # per epoch: {"posture": arr, "gesture": arr}
+    base_qp: int = 0
+    qps: list[int] = field(default_factory=list)       # transform: each DOF's qp (8.8.1)
+    transform_state: TransformState | None = None     # transform: contexts across units
 
     def layout(self) -> GroupLayout:
-        return GroupLayout(f"g{self.index}", self.mode, self.dofs, self.lag_bits, self.blend, self.coeff_steps)
+        return GroupLayout(f"g{self.index}", self.mode, self.dofs, self.lag_bits, self.blend, self.coeff_steps,
+                           self.base_qp)
 
 
 def generate(recipe: dict) -> Generated:
@@ -178,7 +187,8 @@ class _Generator:
         lag_opt = self.opt("lag_bits")
         groups = []
         for g, (mode, dofs) in enumerate(zip(modes, parts)):
-            top = min(L.MaxLagBits, MAX_HYBRID_LAG_BITS) if mode == MODE_HYBRID else L.MaxLagBits
+            top = {MODE_HYBRID: min(L.MaxLagBits, MAX_HYBRID_LAG_BITS),
+                   MODE_TRANSFORM: min(L.MaxLagBits, MAX_TRANSFORM_LAG_BITS)}.get(mode, L.MaxLagBits)
             if lag_opt == "max":
                 lag_bits = top
             elif isinstance(lag_opt, list):
@@ -188,8 +198,10 @@ class _Generator:
             else:
                 lag_bits = rng.randint(0, top)
             group = _Group(g, mode, dofs, [kinds[d] for d in dofs], min(lag_bits, top))
-            if mode != MODE_POSTURE:
+            if mode in (MODE_GESTURE, MODE_HYBRID):
                 group.blend = self._choice_or_random("blend", L.MaxBlendLength, 0)
+            if mode == MODE_TRANSFORM:
+                group.base_qp = self._choice_or_random("base_qp", 127, 0)
             if mode == MODE_HYBRID:
                 nc = self._choice_or_random("num_coeffs", L.MaxCoeffs, 1)
                 group.coeff_steps = [self._coeff_step_pair() for _ in range(nc)]
@@ -222,17 +234,25 @@ class _Generator:
             unit = "\u00b5" * 31 + "xx"   # 64 bytes of UTF-8
         else:
             names, rate, unit = None, (rng.choice([24, 30, 60, 120]), 1), "cm"
+        offsets = [rng.choice([-64, 64, 0]) if extreme else rng.randint(-16, 16) for _ in range(num_dofs)]
+        defaults = [rng.choice([SAMPLE_MIN, SAMPLE_MAX]) if extreme else rng.randint(-(1 << 12), 1 << 12)
+                    for _ in range(num_dofs)]
+        for g in groups:
+            g.qps = [dof_qp(g.base_qp, offsets[d]) for d in g.dofs]
         return header_values(
             profile=self.profile, level=self.level, dof_kinds=kinds, dof_steps=steps,
             groups=[{"name": f"g{g.index}", "mode": g.mode, "dofs": g.dofs, "lag_bits": g.lag_bits,
-                     "blend_length": g.blend, "coeff_steps": g.coeff_steps} for g in groups],
+                     "blend_length": g.blend, "coeff_steps": g.coeff_steps, "base_qp": g.base_qp,
+                     "contiguous": bool(self.opt("contiguous"))
+                     and g.dofs == list(range(g.dofs[0], g.dofs[0] + len(g.dofs)))}
+                    for g in groups],
             num_frames=None if self.opt("live") else frames, frame_rate=rate, dof_names=names,
-            length_unit=unit, joints=joints)
+            length_unit=unit, joints=joints, qp_offsets=offsets, defaults=defaults)
 
     # -- tables ------------------------------------------------------------------
     def _tables(self, g: _Group) -> None:
         epochs = 2 if self.opt("replace_tables") else 1
-        needs_posture = g.mode != MODE_HYBRID or self.opt("table_for_hybrid")
+        needs_posture = g.mode in (MODE_POSTURE, MODE_GESTURE) or self.opt("table_for_hybrid")
         for _ in range(epochs):
             t = {}
             if needs_posture:
@@ -350,15 +370,21 @@ class _Generator:
         segments = [self._segment(g, lag, p_n, g_n) for lag in lags]
         initial_index = initial_values = None
         if first:
-            if g.mode == MODE_HYBRID:
+            if g.mode == MODE_TRANSFORM:
+                initial_values = [self._level(q) for q in g.qps]
+                g.transform_state = TransformState(len(g.dofs))
+            elif g.mode == MODE_HYBRID:
                 initial_values = self._initial_values(g)
             else:
                 initial_index = self._index(p_n)
+        saved = copy.deepcopy(g.transform_state)
         payload = segment_data_payload(g.index, g.layout(), first_frame, self.level, segments, p_n, g_n,
-                                       initial_index=initial_index, initial_values=initial_values)
+                                       initial_index=initial_index, initial_values=initial_values,
+                                       random_access=first, transform_state=g.transform_state)
         if len(payload) <= self.L.MaxUnitSize or len(lags) == 1:
             return [(UNIT_SEGMENT_DATA, payload)]
         half = len(lags) // 2
+        g.transform_state = saved
         return (self._chunk_units(g, epoch, first_frame, lags[:half], first=first)
                 + self._chunk_units(g, epoch, first_frame + sum(lags[:half]), lags[half:], first=False))
 
@@ -379,13 +405,28 @@ class _Generator:
             if fallback:
                 return CodedSegment(KIND_FALLBACK, lag, self._index(p_n))
             return CodedSegment(KIND_GESTURE, lag, self._index(g_n))
+        if g.mode == MODE_TRANSFORM:
+            size = TransformSize(lag)
+            counts = [self.rng.choice([0, size, self.rng.randint(0, size)]) for _ in g.dofs]
+            rows = tuple(self._trimmed([self._level(q) for _ in range(c)]) for c, q in zip(counts, g.qps))
+            return CodedSegment(KIND_TRANSFORM, lag, levels=rows)
         count = min(len(g.coeff_steps), lag + 1)
         rows = tuple(tuple(self._coeff(g.coeff_steps[k][kind]) for k in range(count)) for kind in g.kinds)
         return CodedSegment(KIND_HYBRID, lag, levels=rows)
 
+    @staticmethod
+    def _trimmed(levels: list[int]) -> tuple:
+        # Any count is legal; an encoder would drop trailing zeros, a stress stream need not
+        return tuple(levels)
+
+    def _level(self, qp: int) -> int:
+        return self._coeff_limit(min(UVLC_MAX_VALUE, MAX_SCALED_COEFF // QStep(qp)))
+
     def _coeff(self, step: int) -> int:
+        return self._coeff_limit(min(UVLC_MAX_VALUE, MAX_COEFF_MAGNITUDE // step))
+
+    def _coeff_limit(self, top: int) -> int:
         rng, style = self.rng, self.opt("coeffs", "random")
-        top = min(UVLC_MAX_VALUE, MAX_COEFF_MAGNITUDE // step)
         if style == "zero":
             return 0
         if style == "max":
@@ -430,7 +471,7 @@ def random_recipe(profile: int, level: int, seed: int) -> dict:
               "skeleton": rng.choice(["none", "random"]),
               "dof_steps": rng.choice(["random", "extreme"])}
     if rng.random() < 0.3:
-        recipe["unknown_units"] = [[rng.choice([0x00, 0x05, 0x11, 0x7F, 0xFF]), rng.randint(0, 40)]]
+        recipe["unknown_units"] = [[rng.choice([0x00, 0x06, 0x11, 0x7F, 0xFF]), rng.randint(0, 40)]]
     return recipe
 
 

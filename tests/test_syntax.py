@@ -60,18 +60,23 @@ def sequence_headers(draw):
     limits = level_limits(level)
     num_dofs = draw(st.integers(1, 12))
     dofs = [{"dof_name": draw(names), "dof_kind": draw(st.integers(0, 1)),
-             "dof_step_mantissa": draw(st.integers(1, 1 << 20)), "dof_step_exponent": draw(st.integers(-12, 6))}
+             "dof_step_mantissa": draw(st.integers(1, 1 << 20)), "dof_step_exponent": draw(st.integers(-12, 6)),
+             "dof_qp_offset": draw(st.integers(-64, 64)),
+             "dof_default": draw(st.integers(-(1 << 23), (1 << 23) - 1))}
             for _ in range(num_dofs)]
     order = draw(st.permutations(range(num_dofs)))
     cut = sorted(draw(st.sets(st.integers(1, num_dofs - 1), max_size=min(4, num_dofs - 1)))) if num_dofs > 1 else []
     bounds = [0, *cut, num_dofs]
     groups = []
     for a, b in zip(bounds[:-1], bounds[1:]):
-        mode = draw(st.integers(0, 2))
+        mode = draw(st.integers(0, 3))
         g = {"group_name": draw(names), "group_mode": mode, "group_num_dofs": b - a,
+             "group_dofs_contiguous": 0,
              "group_dofs": [{"group_dof": d} for d in order[a:b]],
              "lag_bits": draw(st.integers(0, min(6, limits["MaxLagBits"])))}
-        if mode >= 1:
+        if mode == 3:
+            g["base_qp"] = draw(st.integers(0, 127))
+        if mode in (1, 2):
             g["blend_length"] = draw(st.integers(0, limits["MaxBlendLength"]))
         if mode == 2:
             k = draw(st.integers(1, limits["MaxCoeffs"]))
@@ -82,6 +87,7 @@ def sequence_headers(draw):
     h = {"mbmc_version": 1, "profile": 2, "level": level,
          "frame_rate_num": draw(st.integers(1, 1 << 20)), "frame_rate_den": draw(st.integers(1, 1 << 20)),
          "frame_count_present": draw(st.integers(0, 1)), "length_unit": draw(names),
+         "layout_ref_present": 0, "dof_steps_uniform": 0,
          "num_dofs": num_dofs, "dofs": dofs, "num_groups": len(groups), "groups": groups,
          "skeleton_present": 0}
     if h["frame_count_present"]:

@@ -263,6 +263,7 @@ def _unit_types_table():
     from mbmc.syntax.structures import ALL_SYNTAX, UNIT_NAMES
     syntax_of = {"sequence_header": "sequence_header", "posture_table": "posture_table_unit",
                  "gesture_table": "gesture_table_unit", "table_ref": "table_ref_unit",
+                 "layout": "layout_unit",
                  "segment_data": "segment_data_header", "end_of_stream": "end_of_stream_unit"}
     clause_of = {s.name: s.clause for s in ALL_SYNTAX}
     rows = []
@@ -299,6 +300,15 @@ def _dct_table():
     return ["N", "k", "DCT_BASIS[N][k][i], i = 0 .. N - 1"], rows
 
 
+def _transform_table():
+    from mbmc.decoder.constant_tables import TRANSFORM_BASIS
+    rows = []
+    for n, basis in TRANSFORM_BASIS.items():
+        for k, row in enumerate(basis):
+            rows.append([str(n), str(k), '<span class="nums">' + " ".join(str(v) for v in row) + "</span>"])
+    return ["N", "k", "TRANSFORM_BASIS[N][k][i], i = 0 .. N - 1"], rows
+
+
 def _constants_table():
     """Named constants of the normative code, with the module that defines them."""
     entries = [
@@ -321,7 +331,11 @@ def _constants_table():
         ("mbmc.decoder.segments", "KIND_POSTURE"), ("mbmc.decoder.segments", "KIND_GESTURE"),
         ("mbmc.decoder.segments", "KIND_FALLBACK"), ("mbmc.decoder.segments", "KIND_HYBRID"),
         ("mbmc.syntax.levels", "MODE_POSTURE"), ("mbmc.syntax.levels", "MODE_GESTURE"),
-        ("mbmc.syntax.levels", "MODE_HYBRID"),
+        ("mbmc.syntax.levels", "MODE_HYBRID"), ("mbmc.syntax.levels", "MODE_TRANSFORM"),
+        ("mbmc.decoder.segments", "KIND_TRANSFORM"), ("mbmc.decoder.sequence", "MAX_TRANSFORM_LAG_BITS"),
+        ("mbmc.decoder.transform", "QSTEP_BITS"), ("mbmc.decoder.transform", "MAX_QP"),
+        ("mbmc.decoder.transform", "MAX_SCALED_COEFF"), ("mbmc.decoder.transform", "COUNT_CLASSES"),
+        ("mbmc.decoder.transform", "LEVEL_CLASSES"), ("mbmc.decoder.transform", "MAGNITUDE_CLASSES"),
     ]
     rows = []
     for module, name in entries:
@@ -338,6 +352,7 @@ GENERATED_TABLES = {
     "channel_types": ("channel_type values", _channel_types_table),
     "rcos": ("RCOS[i], the raised-cosine window in units of 2<sup>-15</sup>, i = 0 .. 256", _rcos_table),
     "dct_basis": ("DCT_BASIS[N][k][i] in units of 2<sup>-14</sup>", _dct_table),
+    "transform_basis": ("TRANSFORM_BASIS[N][k][i] in units of 2<sup>-14</sup>", _transform_table),
     "constants": ("Constants of the normative code", _constants_table),
 }
 
@@ -584,7 +599,7 @@ class Builder:
                 caption, fn = GENERATED_TABLES[name]
                 header, rows = fn()
                 self.out.tables_included.append(name)
-                css = "numbers" if name in ("rcos", "dct_basis") else ""
+                css = "numbers" if name in ("rcos", "dct_basis", "transform_basis") else ""
                 return self.release_refs(html_table(t.anchor, f"{t.text} — {caption}", header, rows, css), where)
             if kind == "code":
                 obj = resolve_object(name)

@@ -59,3 +59,10 @@ def rest_defaults(skeleton: Skeleton, steps) -> list[int]:
                 out.append(0.0)
     step = np.array([step_value(s) for s in steps])
     return [int(v) for v in np.rint(np.array(out) / step)]
+
+
+def median_defaults(poses: np.ndarray, steps) -> list[int]:
+    """dof_default per DOF: the median of the training poses, in samples. A random access
+    point codes each DOF's offset from its default, so a typical pose makes it cheap."""
+    step = np.array([step_value(s) for s in steps])
+    return [int(v) for v in np.rint(np.median(np.asarray(poses, dtype=np.float64), axis=0) / step)]

@@ -27,7 +27,7 @@ from ..syntax.bits import BitReader
 from ..syntax.levels import LEVELS, MODE_TRANSFORM
 from ..syntax.structures import LAYOUT, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, level_limits
 from ..syntax.units import build_unit
-from .dof_weights import dof_weights, qp_offsets, rest_defaults
+from .dof_weights import dof_weights, median_defaults, qp_offsets
 from .stream_writer import GroupLayout, StreamLayout, layout_payload, sequence_header_payload
 
 
@@ -67,7 +67,7 @@ def family_layout(prepared_list, level: int = max(LEVELS)) -> StreamLayout:
         dof_kinds=list(first.kinds), dof_steps=list(first.steps),
         groups=[GroupLayout("body", MODE_TRANSFORM, list(range(n)), 4)],
         skeleton=skeleton, dof_qp_offsets=qp_offsets(weights),
-        dof_defaults=rest_defaults(skeleton, first.steps))
+        dof_defaults=median_defaults(poses, first.steps))
 
 
 def layout_file_bytes(layout: StreamLayout) -> bytes:

@@ -1,0 +1,138 @@
+"""Transform mode (spec 8.8, 9.9), random access points (8.1.5) and layouts by hash (8.1.3).
+
+Evidence from outside the decoder: values derived by hand from the spec's
+equations, the encoder's own closed-loop reconstruction (computed with numpy
+integer arithmetic, not by the decoder), and a decoder started at a random
+access point against one started at frame 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mbmc.decoder.decoder import StreamDecoder, TableLibrary, decode_stream
+from mbmc.decoder.transform import CountClass, LevelClass, QStep, TransformSize, transform_dof
+from mbmc.encoder.encode import encode
+from mbmc.encoder.layout_file import family_layout, layout_file_bytes, read_layout
+from mbmc.encoder.params import EncoderParams
+from mbmc.encoder.prepare import prepare
+from mbmc.errors import BitstreamError
+from mbmc.metrics import joint_errors_cm
+from mbmc.motion.builtin import builtin_motion
+from mbmc.syntax.steps import step_value
+from mbmc.syntax.units import split_units
+
+
+def test_qstep_doubles_every_8_qp_hand_values():
+    # (8 + qp mod 8) * 2^(qp div 8), eq. qstep: 8 = one sample
+    assert [QStep(q) for q in (0, 1, 7, 8, 13, 16, 127)] == [8, 9, 15, 16, 26, 32, 15 << 15]
+
+
+def test_transform_size_and_context_classes_follow_the_listed_values():
+    assert [TransformSize(r) for r in (1, 4, 5, 8, 9, 16, 17, 32)] == [4, 4, 8, 8, 16, 16, 32, 32]
+    # 9.9.1: 0; 1; 2..3; 4..7; above
+    assert [CountClass(c) for c in (0, 1, 2, 3, 4, 7, 8, 32)] == [0, 1, 2, 2, 3, 3, 4, 4]
+    # 9.9.1: k for k < 4, then 4..5 -> 4, 6..7 -> 5, 8..11 -> 6, 12..15 -> 7, 16..23 -> 8, 24..31 -> 9
+    expected = [0, 1, 2, 3, 4, 4, 5, 5, 6, 6, 6, 6, 7, 7, 7, 7] + [8] * 8 + [9] * 8
+    assert [LevelClass(k) for k in range(32)] == expected
+
+
+def test_dc_only_block_hand_derived():
+    # N = 4: TRANSFORM_BASIS[4][0][i] = floor(2^14 / 2 + 1/2) = 8192. Level 3 at qp 0: c = 24
+    # (2^-3 samples); 24 * 8192 / 2^17 = 1.5, Round2 -> 2 (halves up): p + 2 on every frame.
+    assert transform_dof(100, (24,), 3) == [102, 102, 102]
+    # -24 * 8192 / 2^17 = -1.5 -> Round2 gives -1 (halves toward +infinity)
+    assert transform_dof(100, (-24,), 4) == [99, 99, 99, 99]
+
+
+@pytest.mark.parametrize("name", ["walk", "dance"])
+def test_decoder_equals_the_encoders_closed_loop(name):
+    result = encode(builtin_motion(name), EncoderParams(mode="transform", qp=36, rap_interval=1.0))
+    assert result.encoder_reconstruction is not None
+    assert np.array_equal(result.encoder_reconstruction, result.reconstruction)
+
+
+def _joint_rms(result, motion):
+    values = result.reconstruction * np.array([step_value(s) for s in result.prepared.steps])
+    ref = prepare(motion).motion  # 30 Hz built-in motion: the same instants
+    return joint_errors_cm(ref.skeleton, ref.values, values)[0]
+
+
+def test_qp_moves_rate_and_error_monotonically():
+    motion = builtin_motion("walk")
+    points = []
+    for qp in (16, 28, 40, 52, 64):
+        r = encode(motion, EncoderParams(mode="transform", qp=qp, rap_interval=0))
+        points.append((len(r.stream), _joint_rms(r, motion)))
+    sizes, errors = zip(*points)
+    assert all(a > b for a, b in zip(sizes, sizes[1:])), sizes
+    assert all(a < b for a, b in zip(errors, errors[1:])), errors
+
+
+def _rap_offsets(stream: bytes) -> list[tuple[int, int]]:
+    """(first_frame, byte offset) of every random-access segment_data unit after frame 0."""
+    from mbmc.syntax import dsl
+    from mbmc.syntax.bits import BitReader
+    from mbmc.syntax.structures import SEGMENT_DATA_HEADER, UNIT_SEGMENT_DATA, level_limits
+    out = []
+    for u in split_units(stream):
+        if u.unit_type == UNIT_SEGMENT_DATA:
+            h = dsl.parse(SEGMENT_DATA_HEADER, BitReader(u.payload), limits=level_limits(3))
+            if h["random_access"] and h["first_frame"] > 0:
+                out.append((h["first_frame"], u.offset))
+    return out
+
+
+def test_decoding_from_a_random_access_point_equals_the_full_decode():
+    result = encode(builtin_motion("dance"), EncoderParams(mode="transform", qp=30, rap_interval=1.0))
+    full = decode_stream(result.stream).samples()
+    points = _rap_offsets(result.stream)
+    assert len(points) >= 3
+    header_end = next(u for u in split_units(result.stream) if u.unit_type == 0x10).offset
+    for frame, offset in points:
+        decoder = StreamDecoder(join=True)
+        frames = decoder.feed(result.stream[:header_end] + result.stream[offset:])
+        frames.extend(decoder.finish())
+        assert np.array_equal(np.array(frames), full[frame + 1:]), frame
+
+
+def test_a_stream_cut_at_a_random_access_point_is_refused_without_join():
+    result = encode(builtin_motion("walk"), EncoderParams(mode="transform", qp=30, rap_interval=1.0))
+    frame, offset = _rap_offsets(result.stream)[0]
+    header_end = next(u for u in split_units(result.stream) if u.unit_type == 0x10).offset
+    with pytest.raises(BitstreamError) as info:
+        decode_stream(result.stream[:header_end] + result.stream[offset:])
+    assert info.value.error_class == "syntax"
+
+
+def test_layout_by_reference_shrinks_the_header_and_needs_its_file(tmp_path):
+    walk, dance = builtin_motion("walk"), builtin_motion("dance")
+    path = tmp_path / "layout.mbmc"
+    path.write_bytes(layout_file_bytes(family_layout([prepare(dance)])))
+    inline = encode(walk, EncoderParams(mode="transform", qp=30))
+    params = EncoderParams(mode="transform", qp=30, layout=read_layout([path]))
+    named = encode(walk, params)
+    assert named.unit_bytes["headers"] < inline.unit_bytes["headers"] // 4
+    with pytest.raises(BitstreamError) as info:
+        decode_stream(named.stream)
+    assert info.value.error_class == "missing_table"
+    from mbmc.decoder.decoder import load_table_library
+    decoded = decode_stream(named.stream, library=load_table_library([path])).samples()
+    assert np.array_equal(decoded, named.reconstruction)
+    # The layout file is itself a valid stream prefix: header and layout unit
+    assert [u.unit_type for u in split_units(path.read_bytes())] == [0x01, 0x05]
+
+
+def test_a_layout_of_another_skeleton_is_refused(tmp_path):
+    from mbmc.errors import ParameterError
+    path = tmp_path / "layout.mbmc"
+    motion = builtin_motion("walk")
+    prepared = prepare(motion)
+    layout = family_layout([prepared])
+    import copy
+    layout.skeleton = copy.deepcopy(layout.skeleton)
+    layout.skeleton.joints[-1].name = "another_joint"   # DOF names follow the skeleton (7.3.4)
+    path.write_bytes(layout_file_bytes(layout))
+    with pytest.raises(ParameterError):
+        encode(motion, EncoderParams(mode="transform", layout=read_layout([path])))

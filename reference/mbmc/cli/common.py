@@ -72,6 +72,13 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
         parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
                             help=f"transform: seconds between random access points, 0 for frame 0 only "
                                  f"(default {d.rap_interval:g})")
+        parser.add_argument("--target-rate", type=float, metavar="BITS_PER_S",
+                            help="transform: choose the qp whose whole stream fits this many bit/s")
+        parser.add_argument("--target-error", type=float, metavar="CM",
+                            help="transform: choose the coarsest qp whose joint RMS error is at most this "
+                                 "(cm; length units are taken as cm unless --length-unit-cm says otherwise)")
+        parser.add_argument("--length-unit-cm", type=float, default=1.0,
+                            help="centimetres per length unit of the clip, for --target-error (default 1)")
         parser.add_argument("--layout", metavar="LAYOUT.mbmc",
                             help="name this layout file's layout by hash instead of carrying skeleton and "
                                  "DOF steps in the header (from 'mbmc layout'; decoders need the file too)")

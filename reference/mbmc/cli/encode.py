@@ -26,7 +26,14 @@ def run(args) -> int:
     params = encoder_params(args)
     motion = load_motion(args.input)
     tables, _ = merge_table_files(args.tables)
-    result = encode(motion, params, tables=tables)
+    if args.target_rate is not None or args.target_error is not None:
+        import sys
+        from ..encoder.rate_control import encode_to_target
+        result = encode_to_target(motion, params, target_rate=args.target_rate, target_error=args.target_error,
+                                  length_unit_cm=args.length_unit_cm, tables=tables,
+                                  progress=lambda line: print(f"mbmc encode: {line}", file=sys.stderr))
+    else:
+        result = encode(motion, params, tables=tables)
     write_bytes_atomic(args.output, result.stream)
     print_result(summary(result, args.output), args.json)
     return 0
@@ -43,6 +50,7 @@ def summary(result, path: str) -> dict:
         "duration_s": round(result.duration, 3),
         "profile": result.layout.profile,
         "level": result.layout.level,
+        "qp": result.layout.groups[0].base_qp if any(g.mode == 3 for g in result.layout.groups) else None,
         "modes": ",".join(MODE_NAMES[m] for m in modes),
         "bits_per_second": round(result.bits_per_second(), 1),
         "bits_per_second_without_tables": round(result.bits_per_second(with_tables=False), 1),

@@ -15,13 +15,13 @@ MODES = {"posture": MODE_POSTURE, "gesture": MODE_GESTURE, "hybrid": MODE_HYBRID
          "transform": MODE_TRANSFORM}
 DEFAULT_QP = 40
 DEFAULT_BLOCK = 16
-DEFAULT_RAP_INTERVAL = 2.0
+DEFAULT_RAP_INTERVAL = 10.0  # files; a 2 s interval costs about 10 % BD-rate (Annex G)
 
 
 @dataclass
 class EncoderParams:
     #: Mode of every group not named in group_modes.
-    mode: str = "posture"
+    mode: str = "transform"
     #: Per-group modes by group name; the key "default" replaces ``mode``.
     group_modes: dict[str, str] = field(default_factory=dict)
     #: Coding frame rate (the seed codes at 30 Hz); None keeps the input rate.

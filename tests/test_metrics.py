@@ -19,8 +19,11 @@ from hypothesis.extra import numpy as hnp
 
 from mbmc.errors import BitstreamError, MbmcError, ParameterError
 from mbmc.metrics import (VPSNR_WEIGHTS, angle_error, dequantise, evaluate, joint_errors_cm,
-                          json_safe, snr_db, vpsnr_db)
+                          json_safe, position_vpsnr_db, snr_db, vpsnr_db)
 from mbmc.motion.builtin import builtin_motion
+from mbmc.motion.motion import Motion
+from mbmc.motion.skeleton import Joint, Skeleton
+from mbmc.motion.signal import sample_original
 
 SETTINGS = settings(max_examples=40, deadline=None)
 
@@ -127,8 +130,11 @@ def test_evaluate_accepts_every_input_form():
     values = dequantise(result.reconstruction, result.prepared.steps)
     from_values = evaluate(values, result.prepared)
     from_samples = evaluate(result.reconstruction, result.prepared.motion, steps=result.prepared.steps)
+    assert from_result["reference"] == from_values["reference"] == "prepared"
+    assert from_samples["reference"] == "original"  # a Motion: the caller says it is the original
     for other in (from_values, from_samples):
-        assert other == from_result
+        assert {k: v for k, v in other.items() if k != "reference"} == \
+            {k: v for k, v in from_result.items() if k != "reference"}
     assert set(from_result) >= {"snr_db", "vpsnr_db", "joint_rms_cm", "joint_max_cm", "frames", "dofs"}
     assert 0 < from_result["joint_rms_cm"] <= from_result["joint_max_cm"]
     no_skeleton = evaluate(values, result.prepared.motion.values)
@@ -137,6 +143,84 @@ def test_evaluate_accepts_every_input_form():
         evaluate(values[:-1], result.prepared)
     with pytest.raises(ParameterError):
         evaluate(values)
+
+
+def _point_skeleton() -> Skeleton:
+    """One root joint with three position channels and an End Site 1 unit up:
+    forward kinematics is (x, y, z) and (x, y + 1, z), by hand."""
+    return Skeleton([Joint("root", -1, (0.0, 0.0, 0.0), ["Xposition", "Yposition", "Zposition"],
+                           end_site=(0.0, 1.0, 0.0))])
+
+
+def test_position_vpsnr_by_hand():
+    skeleton = _point_skeleton()
+    x = np.array([0.0, 1.0, 3.0, 2.0, 5.0])
+    original = np.stack([x, np.zeros(5), np.zeros(5)], axis=1)
+    c = 0.5
+    decoded = original + [c, 0.0, 0.0]
+    # Both points move along x as x does; the other four coordinates are still.
+    # Signal energies of one x column by hand (as in the test above), twice;
+    # the error is c in two columns, in D^0 only.
+    energies = [((x - x.mean()) ** 2).sum(), 1 + 4 + 1 + 9, 1 + 9 + 16, 16 + 49]
+    num = 2 * sum(a * e for a, e in zip(VPSNR_WEIGHTS, energies))
+    den = 2 * VPSNR_WEIGHTS[0] * 5 * c * c
+    assert position_vpsnr_db(skeleton, original, decoded) == pytest.approx(10 * math.log10(num / den), rel=1e-12)
+    m = evaluate(decoded, original, skeleton=skeleton, length_unit_cm=10.0)
+    assert m["position_vpsnr_db"] == pytest.approx(10 * math.log10(num / den), rel=1e-12)
+    assert m["joint_rms_cm"] == pytest.approx(5.0) and m["joint_max_cm"] == pytest.approx(5.0)  # 0.5 unit of 10 cm
+
+
+def test_position_vpsnr_ignores_the_euler_branch():
+    # One joint with three rotations about distinct axes; (a, b, c) and
+    # (a + 180, 180 - b, c + 180) are the same rotation.
+    skeleton = Skeleton([Joint("root", -1, (0.0, 0.0, 0.0), ["Zrotation", "Xrotation", "Yrotation"],
+                               end_site=(0.0, 10.0, 0.0))])
+    t = np.linspace(0, 1, 20)
+    original = np.stack([30 * t, 20 + 10 * t, -40 * t], axis=1)
+    other_branch = np.stack([original[:, 0] + 180, 180 - original[:, 1], original[:, 2] + 180], axis=1)
+    m = evaluate(other_branch, original, skeleton=skeleton)
+    assert m["joint_rms_cm"] < 1e-9
+    assert m["position_vpsnr_db"] > 150          # exact up to float rounding
+    assert m["vpsnr_db"] < 0                     # the DOF-space figure sees other angles
+
+
+def test_sample_original_decimates_without_a_filter():
+    skeleton = _point_skeleton()
+    values = np.zeros((13, 3))
+    values[4, 0] = 7.0                           # a spike on a kept frame
+    values[5, 1] = 3.0                           # and one on a dropped frame
+    motion = Motion(skeleton, 120.0, values)
+    at30 = sample_original(motion, 30.0)
+    assert at30.frame_rate == 30.0
+    assert at30.values.tolist() == values[[0, 4, 8, 12]].tolist()   # (13 - 1) // 4 + 1 frames, exact
+    # A BVH frame time of 0.0083333 s is 120.0005 Hz: still plain decimation.
+    assert sample_original(Motion(skeleton, 1 / 0.0083333, values), 30.0).values.tolist() == \
+        values[[0, 4, 8, 12]].tolist()
+
+
+def test_sample_original_interpolates_and_keeps_the_files_branch():
+    # 60 Hz -> 40 Hz: instants at input frames 0, 1.5, 3, 4.5, 6. A rotation
+    # ramping 4 degrees a frame through +180, written wrapped as files do:
+    # 170 174 178 -178 -174 -170 -166. The cubic through the unwrapped ramp
+    # gives 170 176 182 188 194; each is put back on the branch of the
+    # nearest input frame (0, 2, 3, 4, 6; numpy rounds 4.5 to 4).
+    skeleton = Skeleton([Joint("root", -1, (0.0, 0.0, 0.0), ["Xposition", "Zrotation"])])
+    ramp = np.array([170.0, 174, 178, -178, -174, -170, -166])
+    position = np.arange(7) * 3.0                # linear: the cubic reproduces it
+    motion = Motion(skeleton, 60.0, np.stack([position, ramp], axis=1))
+    at40 = sample_original(motion, 40.0)
+    assert at40.values[:, 0] == pytest.approx([0.0, 4.5, 9.0, 13.5, 18.0], abs=1e-12)
+    assert at40.values[:, 1] == pytest.approx([170.0, 176.0, -178.0, -172.0, -166.0], abs=1e-12)
+
+
+def test_evaluate_takes_an_original_motion_to_the_coded_instants():
+    skeleton = _point_skeleton()
+    values = np.cumsum(np.random.default_rng(3).normal(size=(9, 3)), axis=0)
+    motion = Motion(skeleton, 120.0, values)
+    decoded = values[[0, 4, 8]] + [0.0, 0.0, 2.0]
+    m = evaluate(decoded, motion, skeleton=skeleton, frame_rate=30.0)
+    assert m["reference"] == "original" and m["frames"] == 3
+    assert m["joint_rms_cm"] == pytest.approx(2.0) and m["joint_max_cm"] == pytest.approx(2.0)
 
 
 def test_json_safe():
@@ -176,9 +260,11 @@ def test_eval_reports_the_encoders_figures(coded, capsys):
     d, motion, result = coded
     report = json.loads(_run_eval(["--stream", str(d / "s.mbmc"), "--reference", str(d / "ref.bvh"), "--json"],
                                   capsys))
-    expected = evaluate(result)
+    expected = evaluate(result, motion)
+    assert expected["reference"] == "original"
     assert report["frames"] == motion.num_frames
-    for key in ("snr_db", "vpsnr_db", "joint_rms_cm", "joint_max_cm"):
+    assert "coded instants" in report["reference"]
+    for key in ("snr_db", "vpsnr_db", "joint_rms_cm", "joint_max_cm", "position_vpsnr_db"):
         assert report[key] == pytest.approx(expected[key], rel=1e-3, abs=1e-3)
     assert report["bits_per_second"] == pytest.approx(result.bits_per_second())
     assert report["bits_per_second_without_tables"] == pytest.approx(result.bits_per_second(with_tables=False))
@@ -219,4 +305,29 @@ def test_eval_with_referenced_tables(tmp_path, capsys):
     with pytest.raises(BitstreamError):
         args.func(args)
     report = json.loads(_run_eval([*base, "--tables", str(tmp_path / "t.mbmc")], capsys))
-    assert report["vpsnr_db"] == pytest.approx(evaluate(result)["vpsnr_db"], abs=1e-3)
+    assert report["vpsnr_db"] == pytest.approx(evaluate(result, motion)["vpsnr_db"], abs=1e-3)
+
+
+def test_eval_compares_with_the_files_own_frames_at_120_hz(tmp_path, capsys):
+    """A 120 Hz file coded at 30 Hz: the reference is every 4th frame of the
+    file, unfiltered, so a still first second followed by motion is compared
+    with exactly those frames; the prepared (filtered) reference is reported
+    only under its own label."""
+    from mbmc.encoder.encode import encode
+    from mbmc.encoder.params import EncoderParams
+    from mbmc.io.bvh import read_bvh, write_bvh
+    motion = builtin_motion("wave", seconds=2, frame_rate=120.0)
+    write_bvh(motion, tmp_path / "ref.bvh")
+    motion = read_bvh(tmp_path / "ref.bvh")      # the file's values, as eval reads them
+    result = encode(motion, EncoderParams(mode="hybrid"))
+    (tmp_path / "s.mbmc").write_bytes(result.stream)
+    report = json.loads(_run_eval(["--stream", str(tmp_path / "s.mbmc"), "--reference", str(tmp_path / "ref.bvh"),
+                                   "--json", "--prepared-reference"], capsys))
+    decoded = dequantise(result.reconstruction, result.prepared.steps)
+    rms, worst = joint_errors_cm(motion.skeleton, motion.values[::4], decoded)
+    assert report["joint_rms_cm"] == pytest.approx(rms, rel=1e-9)
+    assert report["joint_max_cm"] == pytest.approx(worst, rel=1e-9)
+    assert "every 4th frame" in report["reference"]
+    prepared = joint_errors_cm(motion.skeleton, result.prepared.motion.values, decoded)[0]
+    assert report["prepared_reference"]["joint_rms_cm"] == pytest.approx(prepared, rel=1e-9)
+    assert prepared != pytest.approx(rms, rel=1e-6)   # the two references do differ

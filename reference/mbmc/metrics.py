@@ -24,8 +24,25 @@ the measures are
   forward kinematics, RMS over all frames and points and the maximum, in
   centimetres (``length_unit_cm`` converts the file's unit).
 
+* position VPSNR: the VPSNR formula above with the same weights, on the
+  world positions of those joints and End Sites (every coordinate of every
+  point is one column; no wrap rule). It measures smoothness as VPSNR does
+  but cannot see Euler branches or whole turns, so it is the smoothness
+  figure to compare coders that choose angles differently. The ratio has no
+  unit, so the length unit does not matter.
+
 Sums run over every frame and every DOF together (angles and positions in
 one sum, as the definition says).
+
+The reference (issue 12). An honest figure compares the decoded motion with
+the input as the user gave it: the file's own samples at the coded instants
+(:func:`mbmc.motion.signal.sample_original`: plain decimation when the
+coded rate divides the input rate, else an unfiltered cubic through the
+input), not the encoder's prepared input (low-pass filtered, Euler angles
+switched to the continuous branch). :func:`evaluate` does that whenever it
+is given the original ``Motion``; a figure against a ``PreparedMotion``
+(also the default for an ``EncodeResult`` given no reference) is labelled
+``"prepared"`` in the result's ``reference`` entry.
 
 Whole turns. A rotation error is taken modulo 360 degrees, into
 [-180, 180), and so is its first difference before the higher ones are
@@ -54,8 +71,12 @@ import numpy as np
 from .errors import ParameterError
 from .syntax.steps import step_value
 from .motion.fk import forward_kinematics
+from .motion.signal import sample_original
 
 VPSNR_WEIGHTS = (0.25, 0.5, 1.0, 2.25)
+REFERENCE_ORIGINAL = "original"   # the file's samples at the coded instants
+REFERENCE_PREPARED = "prepared"   # the encoder's filtered, Euler-continuous input
+REFERENCE_GIVEN = "given"         # an array the caller chose
 
 
 def backward_difference(values: np.ndarray, k: int) -> np.ndarray:
@@ -93,14 +114,32 @@ def vpsnr_db(original: np.ndarray, decoded: np.ndarray, rotation=None,
 def joint_errors_cm(skeleton, original: np.ndarray, decoded: np.ndarray, *,
                     length_unit_cm: float = 1.0, include_end_sites: bool = True) -> tuple[float, float]:
     """(RMS, max) joint position error in cm, from forward kinematics of both motions."""
-    if not (length_unit_cm > 0 and math.isfinite(length_unit_cm)):
-        raise ParameterError(f"length_unit_cm must be a positive number, got {length_unit_cm}")
     a = forward_kinematics(skeleton, original, include_end_sites=include_end_sites)
     b = forward_kinematics(skeleton, decoded, include_end_sites=include_end_sites)
+    return position_errors_cm(a, b, length_unit_cm)
+
+
+def position_errors_cm(a: np.ndarray, b: np.ndarray, length_unit_cm: float = 1.0) -> tuple[float, float]:
+    """(RMS, max) distance in cm between two (frames, points, 3) position arrays."""
+    if not (length_unit_cm > 0 and math.isfinite(length_unit_cm)):
+        raise ParameterError(f"length_unit_cm must be a positive number, got {length_unit_cm}")
     distance = np.sqrt(np.sum((a - b) ** 2, axis=2)) * length_unit_cm
     if distance.size == 0:
         return 0.0, 0.0
     return float(np.sqrt(np.mean(distance ** 2))), float(distance.max())
+
+
+def position_vpsnr_db(skeleton, original: np.ndarray, decoded: np.ndarray, *,
+                      include_end_sites: bool = True) -> float:
+    """VPSNR on joint (and End Site) world positions (module docstring)."""
+    a = forward_kinematics(skeleton, original, include_end_sites=include_end_sites)
+    b = forward_kinematics(skeleton, decoded, include_end_sites=include_end_sites)
+    return _flat_vpsnr(a, b)
+
+
+def _flat_vpsnr(a: np.ndarray, b: np.ndarray) -> float:
+    """VPSNR of (frames, points, 3) positions, every coordinate one column."""
+    return vpsnr_db(a.reshape(a.shape[0], -1), b.reshape(b.shape[0], -1))
 
 
 def dequantise(samples: np.ndarray, steps) -> np.ndarray:
@@ -113,24 +152,27 @@ def dequantise(samples: np.ndarray, steps) -> np.ndarray:
 
 
 def evaluate(decoded, reference=None, *, steps=None, skeleton=None, length_unit_cm: float = 1.0,
-             include_end_sites: bool = True) -> dict:
-    """Every metric of the module docstring, as a dict of plain floats.
+             include_end_sites: bool = True, frame_rate: float | None = None) -> dict:
+    """Every metric of the module docstring, as a dict (floats, and the
+    ``reference`` label of the module docstring).
 
     Rotation errors are taken modulo 360 degrees when a skeleton is known
     (module docstring). ``decoded`` is one of: an encoder ``EncodeResult`` (its reconstruction,
-    dequantised with its steps; ``reference`` defaults to the motion it
-    coded), a decoder ``DecodedStream`` (steps from its sequence header), an
-    integer (frames, DOFs) array with ``steps``, or a float array in DOF
-    units. ``reference`` is a ``Motion`` or ``PreparedMotion`` at the coding
-    frame rate (its skeleton is used for the joint errors), or a float
-    array (then pass ``skeleton`` for joint errors; without one they are
-    None).
+    dequantised with its steps; ``reference`` defaults to the prepared
+    motion it coded, labelled so), a decoder ``DecodedStream`` (steps from
+    its sequence header), an integer (frames, DOFs) array with ``steps``, or
+    a float array in DOF units. ``reference`` is the original ``Motion`` (at
+    any rate: it is taken to the decoded motion's coded instants, whose rate
+    comes from the result or stream, or ``frame_rate`` for arrays, and
+    defaults to the reference's own rate), a ``PreparedMotion``, or a float
+    array at the coded instants (then pass ``skeleton`` for the joint
+    figures; without one they are None).
     """
-    values, default_reference = _decoded_values(decoded, steps)
+    values, default_reference, coded_rate = _decoded_values(decoded, steps)
     reference = default_reference if reference is None else reference
     if reference is None:
         raise ParameterError("evaluate needs a reference motion")
-    original, ref_skeleton = _reference_values(reference)
+    original, ref_skeleton, label = _reference_values(reference, frame_rate or coded_rate)
     skeleton = skeleton or ref_skeleton
     if values.shape != original.shape:
         raise ParameterError(f"decoded motion has shape {values.shape} (frames, DOFs) but the "
@@ -138,6 +180,7 @@ def evaluate(decoded, reference=None, *, steps=None, skeleton=None, length_unit_
     rotation = skeleton.dof_is_rotation if skeleton is not None else None
     error = angle_error(values - original, rotation)
     out = {
+        "reference": label,
         "frames": int(values.shape[0]),
         "dofs": int(values.shape[1]),
         "snr_db": snr_db(original, values, rotation),
@@ -146,11 +189,13 @@ def evaluate(decoded, reference=None, *, steps=None, skeleton=None, length_unit_
         "dof_max_error": float(np.abs(error).max()) if values.size else 0.0,
         "joint_rms_cm": None,
         "joint_max_cm": None,
+        "position_vpsnr_db": None,
     }
     if skeleton is not None:
-        out["joint_rms_cm"], out["joint_max_cm"] = joint_errors_cm(
-            skeleton, original, values, length_unit_cm=length_unit_cm,
-            include_end_sites=include_end_sites)
+        a = forward_kinematics(skeleton, original, include_end_sites=include_end_sites)
+        b = forward_kinematics(skeleton, values, include_end_sites=include_end_sites)
+        out["joint_rms_cm"], out["joint_max_cm"] = position_errors_cm(a, b, length_unit_cm)
+        out["position_vpsnr_db"] = _flat_vpsnr(a, b)
     return out
 
 
@@ -187,22 +232,28 @@ def _signal_and_error(original, decoded, rotation=None) -> tuple[np.ndarray, np.
     return x, angle_error(decoded - original, rotation)
 
 
-def _decoded_values(decoded, steps) -> tuple[np.ndarray, object]:
+def _decoded_values(decoded, steps) -> tuple[np.ndarray, object, float | None]:
+    """(values in DOF units, default reference, coded frame rate when known)."""
     if hasattr(decoded, "reconstruction") and hasattr(decoded, "prepared"):  # EncodeResult
-        return dequantise(decoded.reconstruction, decoded.prepared.steps), decoded.prepared.motion
+        prepared = decoded.prepared
+        return dequantise(decoded.reconstruction, prepared.steps), prepared, float(prepared.frame_rate)
     if hasattr(decoded, "samples") and hasattr(decoded, "seq"):  # DecodedStream
-        return dequantise(decoded.samples(), decoded.seq.dof_steps), None
+        seq = decoded.seq
+        return dequantise(decoded.samples(), seq.dof_steps), None, seq.frame_rate_num / seq.frame_rate_den
     array = np.asarray(decoded)
     if steps is not None:
-        return dequantise(array, steps), None
+        return dequantise(array, steps), None, None
     if array.ndim != 2 or not np.issubdtype(array.dtype, np.number):
         raise ParameterError(f"decoded motion must be a (frames, DOFs) numeric array, got {array.shape}")
-    return array.astype(np.float64), None
+    return array.astype(np.float64), None, None
 
 
-def _reference_values(reference) -> tuple[np.ndarray, object]:
+def _reference_values(reference, coded_rate: float | None) -> tuple[np.ndarray, object, str]:
+    """(reference values at the coded instants, skeleton or None, label)."""
     if hasattr(reference, "samples") and hasattr(reference, "motion"):  # PreparedMotion
-        reference = reference.motion
+        return reference.motion.values, reference.motion.skeleton, REFERENCE_PREPARED
     if hasattr(reference, "skeleton") and hasattr(reference, "values"):  # Motion
-        return reference.values, reference.skeleton
-    return np.asarray(reference, dtype=np.float64), None
+        if coded_rate is not None:
+            reference = sample_original(reference, coded_rate)
+        return reference.values, reference.skeleton, REFERENCE_ORIGINAL
+    return np.asarray(reference, dtype=np.float64), None, REFERENCE_GIVEN

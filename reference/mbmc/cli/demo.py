@@ -93,7 +93,7 @@ def run(args) -> int:
                 raise AssertionError(f"{stream_path}: decoder output differs from the encoder's reconstruction")
             write_decoded(str(out / f"{name}.{mode}.decoded.exr"), decoded.seq, samples)
             write_decoded(str(out / f"{name}.{mode}.decoded.bvh"), decoded.seq, samples)
-            m = evaluate(result)
+            m = evaluate(result, motions[name])  # against the motion as given, not the prepared input
             rows.append({"motion": name, "mode": mode, "bytes": len(result.stream),
                          "bits_per_second": round(result.bits_per_second(), 1),
                          "bits_per_second_without_tables": round(result.bits_per_second(with_tables=False), 1),

@@ -1,10 +1,16 @@
 """``mbmc eval --stream S.mbmc --reference REF.bvh``: what a stream costs and how far
 its decoded motion is from the original.
 
-The reference is prepared exactly as the encoder prepares its input (resampled
-to the stream's frame rate, Euler angles unwrapped), so the error measured is
-the coding error and not a resampling or wrapping artefact. Metrics are those
-of :mod:`mbmc.metrics`; bit rates come from the unit sizes in the stream.
+The reference is the input as the user gave it: the BVH file's own samples at
+the stream's coded instants (plain decimation when the stream's rate divides
+the file's, else the unfiltered cubic of
+:func:`mbmc.motion.signal.sample_original`), with no low-pass filter and no
+change of Euler branch. Joint position error (cm, by forward kinematics) is
+the headline; position VPSNR is the smoothness measure that Euler branches
+cannot move; DOF-space SNR and VPSNR compare with the file's own angles under
+the wrap rule of :mod:`mbmc.metrics`. ``--prepared-reference`` adds the same
+figures against the encoder's prepared input (filtered, Euler-continuous),
+labelled as such. Bit rates come from the unit sizes in the stream.
 """
 
 from __future__ import annotations
@@ -21,6 +27,8 @@ from ..errors import ParameterError, SkeletonMismatchError
 # is the way to give it.
 KNOWN_LENGTH_UNITS_CM = {"cm": 1.0, "mm": 0.1, "m": 100.0, "dm": 10.0, "inch": 2.54, "in": 2.54}
 TABLE_UNIT_NAMES = ("posture_table", "gesture_table", "table_ref")
+METRIC_KEYS = ("joint_rms_cm", "joint_max_cm", "position_vpsnr_db", "snr_db", "vpsnr_db",
+               "dof_rms_error", "dof_max_error")
 
 
 def register(subparsers) -> None:
@@ -36,6 +44,9 @@ def register(subparsers) -> None:
     p.add_argument("--length-unit-cm", type=float, default=None,
                    help="centimetres per file length unit, for the joint error (default: from the "
                         "stream's length unit when it is a known one, else 1.0)")
+    p.add_argument("--prepared-reference", action="store_true",
+                   help="also report the figures against the encoder's prepared input (low-pass "
+                        "filtered, Euler-continuous), labelled as such")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=run)
 
@@ -43,13 +54,14 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..metrics import json_safe
     report = evaluate_stream(args.stream, args.reference, tables=args.tables,
-                             length_unit_cm=args.length_unit_cm)
+                             length_unit_cm=args.length_unit_cm,
+                             prepared_reference=args.prepared_reference)
     print(json.dumps(json_safe(report), indent=2) if args.json else format_report(report))
     return 0
 
 
 def evaluate_stream(stream_path: str, reference_path: str, *, tables=None,
-                    length_unit_cm: float | None = None) -> dict:
+                    length_unit_cm: float | None = None, prepared_reference: bool = False) -> dict:
     """The figures ``eval`` prints, as the dict ``--json`` prints (before json_safe)."""
     from ..decoder.decoder import decode_stream, load_table_library
     from ..io.bvh import read_bvh
@@ -61,16 +73,18 @@ def evaluate_stream(stream_path: str, reference_path: str, *, tables=None,
     decoded = decode_stream(data, library=load_table_library(tables), path=stream_path)
     seq = decoded.seq
     samples = decoded.samples()
-    reference = _prepared_reference(read_bvh(reference_path), seq, samples.shape[0], reference_path)
+    motion = read_bvh(reference_path)
+    reference = _original_reference(motion, seq, samples.shape[0], reference_path)
+    reference_note = _reference_note(motion.frame_rate, reference.frame_rate)
     unit_cm, unit_note = _length_unit_cm(seq.length_unit, length_unit_cm)
     rate = Fraction(seq.frame_rate_num, seq.frame_rate_den)
     duration = samples.shape[0] / float(rate)
     sizes = unit_sizes(data, units)
     total = sum(sizes.values())
     tables_bytes = sum(v for k, v in sizes.items() if k in TABLE_UNIT_NAMES)
-    metrics = evaluate(dequantise(samples, seq.dof_steps), reference,
-                       length_unit_cm=unit_cm)
-    return {
+    values = dequantise(samples, seq.dof_steps)
+    metrics = evaluate(values, reference, length_unit_cm=unit_cm)
+    report = {
         "stream": stream_path, "reference": reference_path,
         "frames": int(samples.shape[0]), "frame_rate": float(rate), "duration_s": duration,
         "dofs": seq.num_dofs, "stream_bytes": len(data), "unit_bytes": sizes,
@@ -79,9 +93,14 @@ def evaluate_stream(stream_path: str, reference_path: str, *, tables=None,
         "bits_per_frame": 8 * total / samples.shape[0],
         "bits_per_frame_without_tables": 8 * (total - tables_bytes) / samples.shape[0],
         "length_unit": seq.length_unit, "length_unit_cm": unit_cm, "length_unit_note": unit_note,
-        **{k: metrics[k] for k in ("snr_db", "vpsnr_db", "joint_rms_cm", "joint_max_cm",
-                                   "dof_rms_error", "dof_max_error")},
+        "reference": "the file's samples at the coded instants (" + reference_note + ")",
+        **{k: metrics[k] for k in METRIC_KEYS},
     }
+    if prepared_reference:
+        prepared = _prepared_reference(motion, seq, samples.shape[0], reference_path)
+        report["prepared_reference"] = {k: v for k, v in evaluate(values, prepared, length_unit_cm=unit_cm).items()
+                                        if k in METRIC_KEYS}
+    return report
 
 
 def unit_sizes(data: bytes, units) -> dict[str, int]:
@@ -94,25 +113,55 @@ def unit_sizes(data: bytes, units) -> dict[str, int]:
     return sizes
 
 
-def _prepared_reference(motion, seq, frames: int, path: str):
-    """The reference as the encoder saw it: at the stream's rate, unwrapped."""
-    from ..encoder.prepare import prepare
-    rate = seq.frame_rate_num / seq.frame_rate_den
+def _check_names(motion, seq, path: str) -> None:
     if list(motion.dof_names) != list(seq.dof_names):
         extra = sorted(set(motion.dof_names) ^ set(seq.dof_names))
         detail = f" (differing: {', '.join(extra[:5])})" if extra else " (same names, other order)"
         raise SkeletonMismatchError(f"the reference has {len(motion.dof_names)} DOFs, the stream "
                                     f"{seq.num_dofs}, and their names differ{detail}", path=path)
-    prepared = prepare(motion, frame_rate=rate)
-    if prepared.num_frames != frames and abs(motion.frame_rate - rate) <= 1e-3 * rate:
-        # The encoder kept the input rate (--frame-rate 0); the stream's rate
-        # is that rate as a fraction, which may differ in the last digits.
-        prepared = prepare(motion, frame_rate=None)
-    if prepared.num_frames != frames:
-        raise ParameterError(f"the reference gives {prepared.num_frames} frames at {rate:g} Hz, the "
+
+
+def _check_frames(reference, frames: int, rate: float, path: str) -> None:
+    if reference.num_frames != frames:
+        raise ParameterError(f"the reference gives {reference.num_frames} frames at {rate:g} Hz, the "
                              f"stream decodes to {frames}: not the motion this stream was coded from",
                              path=path)
-    return prepared.motion
+
+
+def _original_reference(motion, seq, frames: int, path: str):
+    """The file's own samples at the stream's coded instants (module docstring)."""
+    from ..motion.signal import sample_original
+    _check_names(motion, seq, path)
+    rate = seq.frame_rate_num / seq.frame_rate_den
+    reference = sample_original(motion, rate)
+    if reference.num_frames != frames and abs(motion.frame_rate - rate) <= 1e-3 * rate:
+        # The encoder kept the input rate (--frame-rate 0); the stream's rate
+        # is that rate as a fraction, which may differ in the last digits.
+        reference = motion
+    _check_frames(reference, frames, rate, path)
+    return reference
+
+
+def _reference_note(file_rate: float, coded_rate: float) -> str:
+    from ..motion.signal import RATIO_TOLERANCE
+    ratio = file_rate / coded_rate
+    if abs(ratio - 1) <= RATIO_TOLERANCE:
+        return "every frame"
+    if abs(ratio - round(ratio)) <= RATIO_TOLERANCE * ratio:
+        return f"every {round(ratio)}th frame, no filter"
+    return f"{file_rate:g} Hz to {coded_rate:g} Hz by an unfiltered Catmull-Rom cubic"
+
+
+def _prepared_reference(motion, seq, frames: int, path: str):
+    """The reference as the encoder saw it: at the stream's rate, filtered, unwrapped."""
+    from ..encoder.prepare import prepare
+    _check_names(motion, seq, path)
+    rate = seq.frame_rate_num / seq.frame_rate_den
+    prepared = prepare(motion, frame_rate=rate)
+    if prepared.num_frames != frames and abs(motion.frame_rate - rate) <= 1e-3 * rate:
+        prepared = prepare(motion, frame_rate=None)
+    _check_frames(prepared, frames, rate, path)
+    return prepared
 
 
 def _length_unit_cm(unit: str, given: float | None) -> tuple[float, str]:
@@ -126,23 +175,31 @@ def _length_unit_cm(unit: str, given: float | None) -> tuple[float, str]:
 
 
 def format_report(r: dict) -> str:
-    def db(v) -> str:
-        return "inf (exact)" if v == float("inf") else f"{v:.2f} dB"
-
-    def cm(v) -> str:
-        return "n/a" if v is None else f"{v:.3f} cm"
-
     lines = [
         f"stream:        {r['stream']} ({r['stream_bytes']} bytes)",
         f"frames:        {r['frames']} at {r['frame_rate']:.6g} Hz ({r['duration_s']:.3f} s), {r['dofs']} DOFs",
         f"bit rate:      {r['bits_per_second']:.1f} bit/s, {r['bits_per_second_without_tables']:.1f} bit/s "
         f"without table units",
         f"bits/frame:    {r['bits_per_frame']:.1f}, {r['bits_per_frame_without_tables']:.1f} without table units",
-        f"SNR:           {db(r['snr_db'])}",
-        f"VPSNR:         {db(r['vpsnr_db'])}",
-        f"joint error:   RMS {cm(r['joint_rms_cm'])}, max {cm(r['joint_max_cm'])} "
-        f"(1 length unit = {r['length_unit_cm']:g} cm, {r['length_unit_note']})",
-        "unit bytes:    " + ", ".join(f"{k} {v}" for k, v in r["unit_bytes"].items()),
+        f"reference:     {r['reference']}",
+        *_metric_lines(r, ""),
+        f"               (1 length unit = {r['length_unit_cm']:g} cm, {r['length_unit_note']})",
     ]
+    if "prepared_reference" in r:
+        lines += ["against the encoder's prepared input (filtered, Euler-continuous; not the file):",
+                  *_metric_lines(r["prepared_reference"], "  ")]
+    lines.append("unit bytes:    " + ", ".join(f"{k} {v}" for k, v in r["unit_bytes"].items()))
     return "\n".join(lines)
 
+
+def _metric_lines(r: dict, indent: str) -> list[str]:
+    def db(v) -> str:
+        return "n/a" if v is None else "inf (exact)" if v == float("inf") else f"{v:.2f} dB"
+
+    def cm(v) -> str:
+        return "n/a" if v is None else f"{v:.3f} cm"
+
+    return [f"{indent}joint error:   RMS {cm(r['joint_rms_cm'])}, max {cm(r['joint_max_cm'])}",
+            f"{indent}pos. VPSNR:    {db(r['position_vpsnr_db'])}",
+            f"{indent}SNR:           {db(r['snr_db'])} (DOFs)",
+            f"{indent}VPSNR:         {db(r['vpsnr_db'])} (DOFs)"]

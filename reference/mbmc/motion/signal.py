@@ -109,6 +109,41 @@ def resample(motion: Motion, frame_rate: float) -> Motion:
     return _with_values(motion, values, new_rate)
 
 
+def sample_original(motion: Motion, frame_rate: float) -> Motion:
+    """The motion's own samples at the instants a coder at ``frame_rate`` codes.
+
+    This is the reference an honest error measure compares against: the
+    input as the user gave it, with no low-pass filter and no Euler-branch
+    or whole-turn change (``resample`` filters; the encoder also does both).
+    The instants and their count are those of ``resample``, so the frames
+    line up with any stream coded at ``frame_rate``:
+
+    * when old/new is an integer r (within RATIO_TOLERANCE), frames 0, r,
+      2r, ... are returned exactly (plain decimation);
+    * otherwise each instant is the Catmull-Rom cubic of step 3 of the
+      module docstring through the unfiltered input, rotations unwrapped
+      for the interpolation and shifted back by the whole turns of the
+      nearest input frame, so angles stay on the file's own branch; DOFs
+      constant over the clip are copied exactly.
+    """
+    new_rate = _check_rate(frame_rate, "frame_rate")
+    old_rate = _check_rate(motion.frame_rate, "motion.frame_rate")
+    source = motion.values
+    if source.shape[0] == 0:
+        return _with_values(motion, source.copy(), new_rate)
+    times, decimation = _output_times(source.shape[0], old_rate, new_rate)
+    if decimation:
+        return _with_values(motion, source[::decimation].copy(), new_rate)
+    mask = np.asarray(motion.skeleton.dof_is_rotation, dtype=bool)
+    turns = np.zeros(source.shape)
+    turns[:, mask] = _unwrap_turns(source[:, mask])
+    values = _catmull_rom(source + TURN * turns, times)
+    values -= TURN * turns[np.rint(times).astype(np.int64)]
+    constant = np.all(source == source[:1], axis=0)
+    values[:, constant] = source[0, constant]
+    return _with_values(motion, values, new_rate)
+
+
 def resampled_frame_count(num_frames: int, old_rate: float, new_rate: float) -> int:
     """floor((N - 1) * new / old) + 1 output frames (0 for an empty clip)."""
     old_rate, new_rate = _check_rate(old_rate, "old_rate"), _check_rate(new_rate, "new_rate")

@@ -1,0 +1,143 @@
+"""The CTC's configurations: each is a name, a list of knob values (low rate to
+high) and an encode function ``(clip, knob) -> Coded``.
+
+Adding one is a few lines::
+
+    @register("transform", knobs=(40, 34, 28, 22, 16, 10))
+    def transform(clip, qp):
+        result = encode(clip.motion, EncoderParams(mode="transform", qp=qp))
+        return mbmc_coded(result)
+
+Rules the measurement relies on (:mod:`.measure` checks the shape):
+
+* the reconstruction is in the clip's DOF units (degrees, file length units)
+  at the coded instants, ``clip.frames`` rows;
+* the rate counts every byte of the stream (``Coded.stream``: header,
+  payload, embedded tables); a coder that has no stream format gives
+  ``bits`` instead and says so in ``rate_note``;
+* a table or model file the stream references by hash goes into
+  ``side_bytes``, reported separately as a one-time cost;
+* trained state comes from ``clip.training_clips()``, never the coded clip.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from ..errors import ParameterError
+
+ANCHOR = "dct16"
+
+
+@dataclass
+class Coded:
+    """What a configuration returns for one clip at one knob value."""
+
+    reconstruction: np.ndarray        # (clip.frames, DOFs), DOF units
+    stream: bytes | None = None       # the whole stream, when there is one
+    bits: int | None = None           # otherwise the bits counted
+    side_bytes: int = 0               # one-time table/model file bytes (referenced by hash)
+
+    @property
+    def rate_bits(self) -> int:
+        if self.stream is not None:
+            return 8 * len(self.stream)
+        if self.bits is None:
+            raise ParameterError("a configuration returned neither a stream nor a bit count")
+        return int(self.bits)
+
+
+@dataclass(frozen=True)
+class Config:
+    name: str
+    knobs: tuple                      # low rate to high
+    encode: Callable[[Any, Any], Coded]
+    knob_name: str = "knob"
+    rate_note: str = "whole stream"   # what the rate counts, for the report
+    description: str = ""
+
+    def quick_knobs(self, count: int = 4) -> tuple:
+        """``count`` knob values spread over the list, both ends included."""
+        if len(self.knobs) <= count:
+            return tuple(self.knobs)
+        picks = np.rint(np.linspace(0, len(self.knobs) - 1, count)).astype(int)
+        return tuple(self.knobs[i] for i in picks)
+
+
+REGISTRY: dict[str, Config] = {}
+
+
+def register(name: str, knobs, *, knob_name: str = "knob", rate_note: str = "whole stream",
+             description: str = "") -> Callable:
+    """Decorator: add ``fn(clip, knob) -> Coded`` to the registry as ``name``."""
+    def wrap(fn):
+        REGISTRY[name] = Config(name, tuple(knobs), fn, knob_name, rate_note, description or (fn.__doc__ or "").strip())
+        return fn
+    return wrap
+
+
+def unregister(name: str) -> None:
+    REGISTRY.pop(name, None)
+
+
+def select(names=None) -> list[Config]:
+    """The named configurations (the anchor always first), or all of them."""
+    names = list(REGISTRY) if not names else [ANCHOR, *[n for n in names if n != ANCHOR]]
+    unknown = [n for n in names if n not in REGISTRY]
+    if unknown:
+        raise ParameterError(f"unknown configuration(s) {', '.join(unknown)}; known: {', '.join(REGISTRY)}")
+    return [REGISTRY[n] for n in names]
+
+
+def knob_label(config: Config, knob) -> str:
+    if isinstance(knob, dict):
+        return " ".join(f"{k}={v:g}" for k, v in knob.items())
+    return f"{config.knob_name}={knob:g}" if isinstance(knob, (int, float)) else f"{config.knob_name}={knob}"
+
+
+def mbmc_coded(result) -> Coded:
+    """An MBMC ``EncodeResult`` as a Coded: the whole stream, the decoder's output
+    dequantised, and any table file it references by hash as a side cost."""
+    from ..metrics import dequantise
+    # TableLibrary.tables: hash -> (unit type, payload); a table file adds a few
+    # bytes of unit header per table, not counted here.
+    side = sum(len(payload) for _, payload in result.library.tables.values())
+    return Coded(dequantise(result.reconstruction, result.prepared.steps), stream=result.stream,
+                 side_bytes=side)
+
+
+# -- the anchor ---------------------------------------------------------------------
+# Quantiser steps in degrees (translations: the same number in cm), coarse to fine.
+ANCHOR_Q = (128.0, 32.0, 8.0, 2.0, 0.5, 0.125)
+
+
+@register(ANCHOR, ANCHOR_Q, knob_name="q", rate_note="payload only (credited no header)")
+def dct16(clip, q: float) -> Coded:
+    """MPEG-4-BAP-like 16-frame DCT of mbmc.baselines.waveform on the reference
+    signal (rotations unwrapped by whole turns, nothing else); payload bits only."""
+    from ..baselines.waveform import WaveformParams, encode_waveform
+    from ..motion.signal import unwrap_angles
+    rotation = clip.reference.skeleton.dof_is_rotation
+    values = unwrap_angles(clip.reference.values, rotation)
+    coded = encode_waveform(values, rotation, WaveformParams(q, translation_q=q / clip.length_unit_cm))
+    return Coded(coded.reconstruction, bits=coded.bits)
+
+
+# -- MBMC as it is today ----------------------------------------------------------------
+# (quality, coefficients): the quality alone barely moves hybrid at K = 3
+# (issue 12), so the sweep raises K too.
+HYBRID_KNOBS = ({"Q": 0, "K": 1}, {"Q": 20, "K": 2}, {"Q": 20, "K": 3}, {"Q": 50, "K": 4},
+                {"Q": 80, "K": 6}, {"Q": 100, "K": 8})
+
+
+@register("hybrid", HYBRID_KNOBS, knob_name="QK")
+def hybrid(clip, knob: dict) -> Coded:
+    """Every group in hybrid mode through the public encoder API (as `mbmc encode
+    --mode hybrid --quality Q --coefficients K`); hybrid needs no tables."""
+    from ..encoder.encode import encode
+    from ..encoder.params import EncoderParams
+    params = EncoderParams(mode="hybrid", quality=knob["Q"], coefficients=knob["K"])
+    return mbmc_coded(encode(clip.motion, params))

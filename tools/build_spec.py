@@ -53,7 +53,7 @@ PACKAGE_DIR = REPO / "reference" / "mbmc"
 NORMATIVE = ("decoder", "syntax", "entropy/context.py", "entropy/range_decoder.py",
              "entropy/binarization.py")
 
-CLAUSE_RE = r"(?:[0-9]+(?:\.[0-9]+)*|[A-F](?:\.[0-9]+)*)"
+CLAUSE_RE = r"(?:[0-9]+(?:\.[0-9]+)*|[A-Z](?:\.[0-9]+)*)"
 HEADING_RE = re.compile(r"^(#{1,6})\s+(.*?)\s*$")
 NUMBERED_RE = re.compile(rf"^(?:Annex\s+)?({CLAUSE_RE})\s+(.*)$")
 REF_RE = re.compile(r"\[\[(clause|table|eq|fig|bib):([^\]]+)\]\]")

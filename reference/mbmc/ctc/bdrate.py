@@ -19,8 +19,10 @@ in quality than every cheaper point is dropped (it is dominated: a better
 operating point exists at lower rate; interpolation needs a monotone curve).
 Non-finite qualities (exact reconstructions) are dropped too. A BD-rate is
 'n/a', with the reason, when a curve keeps fewer than 2 points or the two
-quality ranges do not overlap; a result whose overlap is under 75% of the
-joint range is kept but flagged.
+quality ranges do not overlap. The overlap is the common quality range as a
+fraction of the narrower curve's range (1 when one curve lies within the
+other); a result on an overlap under 75% is kept but flagged, since it
+describes only that part of the narrower curve.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ METHOD = "pchip"
 class BdResult:
     percent: float | None             # None: n/a
     reason: str = ""                  # why n/a, or a flag (low overlap)
-    overlap: float = 0.0              # fraction of the joint quality range both cover
+    overlap: float = 0.0              # common quality range / the narrower curve's range
     dropped: int = 0                  # points dropped as dominated or non-finite
 
     def as_dict(self) -> dict:
@@ -79,7 +81,7 @@ def bd_rate(anchor_points: list[dict], test_points: list[dict], axis: str) -> Bd
         if len(q) < 2:
             return BdResult(None, f"{who} has {len(q)} usable point(s) on this axis", 0.0, dropped)
     low, high = max(qa[0], qt[0]), min(qa[-1], qt[-1])
-    span = max(qa[-1], qt[-1]) - min(qa[0], qt[0])
+    span = min(qa[-1] - qa[0], qt[-1] - qt[0])
     if high <= low:
         return BdResult(None, f"quality ranges do not overlap (anchor {qa[0]:.2f}..{qa[-1]:.2f}, "
                               f"test {qt[0]:.2f}..{qt[-1]:.2f} on the {axis} axis)", 0.0, dropped)

@@ -111,7 +111,7 @@ def mbmc_coded(result) -> Coded:
 
 # -- the anchor ---------------------------------------------------------------------
 # Quantiser steps in degrees (translations: the same number in cm), coarse to fine.
-ANCHOR_Q = (128.0, 32.0, 8.0, 2.0, 0.5, 0.125)
+ANCHOR_Q = (64.0, 16.0, 4.0, 1.0, 0.25, 0.0625)
 
 
 @register(ANCHOR, ANCHOR_Q, knob_name="q", rate_note="payload only (credited no header)")

@@ -55,8 +55,8 @@ def _bd_tables(results: dict) -> list[str]:
     axes = list(AXES)
     head = " | ".join(f"{c} {AXES[a][1].split(' (')[0]}" for c in bd for a in axes)
     lines = ["### G.7.1 BD-rate against the anchor, per clip", "",
-             "Negative: less rate than the anchor at equal quality. * : computed on less than 75% "
-             "overlap of the quality ranges (see the notes).", "",
+             "Negative: less rate than the anchor at equal quality. * : the common quality range is less "
+             "than 75% of the narrower curve's (see the notes).", "",
              f"| clip | type | {head} |", "|---|---|" + "---|" * (len(bd) * len(axes))]
     for name in _order(clips):
         cells = [fmt_bd(bd[c]["per_clip"].get(name, {}).get(a)) for c in bd for a in axes]

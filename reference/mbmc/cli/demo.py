@@ -22,6 +22,7 @@ DEMO_MODES = {
     "gesture": {"mode": "gesture"},
     "hybrid": {"mode": "hybrid"},
     "mixed": {"mode": "gesture", "group_modes": {"torso": "hybrid", "default": "gesture"}},
+    "transform": {"mode": "transform"},
 }
 
 

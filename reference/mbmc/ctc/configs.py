@@ -141,3 +141,47 @@ def hybrid(clip, knob: dict) -> Coded:
     from ..encoder.params import EncoderParams
     params = EncoderParams(mode="hybrid", quality=knob["Q"], coefficients=knob["K"])
     return mbmc_coded(encode(clip.motion, params))
+
+
+# -- transform mode ---------------------------------------------------------------------
+# qp, coarse to fine: 10 qp steps are 2^(10/8) = 2.4x in step size.
+TRANSFORM_QP = (82, 72, 62, 52, 42, 32, 22, 12)
+LAYOUT_TRAINING_CLIPS = 24   # training clips the family layout's weights and defaults are taken from
+_LAYOUTS: dict[str, object] = {}
+
+
+@register("transform", TRANSFORM_QP, knob_name="qp")
+def transform(clip, qp: int) -> Coded:
+    """The default encoder (`mbmc encode IN --qp QP`): transform mode, the layout carried
+    in the header, a random access point every 10 s."""
+    from ..encoder.encode import encode
+    from ..encoder.params import EncoderParams
+    return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp)))
+
+
+@register("transform_layout", TRANSFORM_QP, knob_name="qp",
+          rate_note="whole stream; the family layout file, named by hash, is a one-time side cost")
+def transform_layout(clip, qp: int) -> Coded:
+    """As `transform`, with the skeleton family's layout named by hash (`mbmc layout` on
+    training clips, `mbmc encode --layout`): the header drops to tens of bytes."""
+    from ..encoder.encode import encode
+    from ..encoder.params import EncoderParams
+    layout = family_layout_ref(clip)
+    coded = mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=layout)))
+    return coded
+
+
+def family_layout_ref(clip):
+    """The layout of the clip's family from its training clips (never the clip itself), cached."""
+    from ..encoder.layout_file import family_layout, layout_payload_ref
+    from ..encoder.prepare import prepare
+    from ..io.bvh import read_bvh
+    paths = clip.training_clips()
+    if not paths:
+        raise ParameterError(f"{clip.name}: no training clips for a family layout")
+    key = f"{clip.family}:{paths[0]}"
+    if key not in _LAYOUTS:
+        step = max(1, len(paths) // LAYOUT_TRAINING_CLIPS)
+        picked = paths[::step][:LAYOUT_TRAINING_CLIPS]
+        _LAYOUTS[key] = layout_payload_ref(family_layout([prepare(read_bvh(p)) for p in picked]))
+    return _LAYOUTS[key]

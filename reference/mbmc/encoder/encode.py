@@ -113,6 +113,7 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         # C.11 One transform group codes the whole body: shared contexts learn faster
         prepared = replace(prepared, group_names=["body"], group_dofs=[list(range(prepared.samples.shape[1]))])
         modes = [MODE_TRANSFORM]
+        tables = None  # transform mode uses no tables
     signature = LayoutSignature.of(prepared)
     if tables is None:
         tables = train_tables([prepared], params, modes)

@@ -99,3 +99,11 @@ def write_layout_file(path: str | Path, prepared_list) -> StreamLayout:
     layout = family_layout(prepared_list)
     write_bytes_atomic(path, layout_file_bytes(layout))
     return layout
+
+
+def layout_payload_ref(layout: StreamLayout) -> LayoutRef:
+    """The LayoutRef of a layout built here (what read_layout returns for its file)."""
+    payload = layout_payload(layout)
+    names = tuple(layout.skeleton.dof_names) if layout.skeleton is not None else tuple(layout.dof_names)
+    return LayoutRef(payload, names, tuple(layout.dof_steps), tuple(layout.dof_qp_offsets),
+                     tuple(layout.dof_defaults))

@@ -14,7 +14,7 @@ from .posture_coder import DEFAULT_DISTANCE, DEFAULT_TABLE_DISTANCE
 MODES = {"posture": MODE_POSTURE, "gesture": MODE_GESTURE, "hybrid": MODE_HYBRID,
          "transform": MODE_TRANSFORM}
 DEFAULT_QP = 40
-DEFAULT_BLOCK = 16
+DEFAULT_BLOCK = 32
 DEFAULT_RAP_INTERVAL = 10.0  # files; a 2 s interval costs about 10 % BD-rate (Annex G)
 
 

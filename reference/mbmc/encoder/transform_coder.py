@@ -26,7 +26,7 @@ from ..decoder.transform import QSTEP_BITS, QStep, TransformSize
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .stream_writer import CodedSegment
 
-DEFAULT_BLOCK = 16
+DEFAULT_BLOCK = 32
 DEFAULT_DEADZONE = 0.22   # rounding offset 0.5 - DEADZONE: small levels cost more than they give
 
 

@@ -59,7 +59,7 @@ class EncoderParams:
     #: Transform mode: base qp (8 per octave of step), block length, dead zone.
     qp: int = DEFAULT_QP
     block: int = DEFAULT_BLOCK
-    deadzone: float = 0.22
+    deadzone: float = 0.12
     #: Seconds between random access points (transform groups); 0: only at frame 0.
     rap_interval: float = DEFAULT_RAP_INTERVAL
     #: A layout (6.3.1) to name by hash instead of carrying: its qp offsets and defaults are used.

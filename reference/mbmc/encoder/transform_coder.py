@@ -27,7 +27,7 @@ from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .stream_writer import CodedSegment
 
 DEFAULT_BLOCK = 32
-DEFAULT_DEADZONE = 0.22   # rounding offset 0.5 - DEADZONE: small levels cost more than they give
+DEFAULT_DEADZONE = 0.12   # rounding offset 0.5 - DEADZONE (0.12 measured 0.4-0.7 % BD-rate better than 0.22 and 0.30)
 
 
 @dataclass

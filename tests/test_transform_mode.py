@@ -136,3 +136,14 @@ def test_a_layout_of_another_skeleton_is_refused(tmp_path):
     path.write_bytes(layout_file_bytes(layout))
     with pytest.raises(ParameterError):
         encode(motion, EncoderParams(mode="transform", layout=read_layout([path])))
+
+
+def test_seeking_decodes_one_interval_and_matches_the_full_decode():
+    from mbmc.seek import access_points, decode_from
+    result = encode(builtin_motion("walk"), EncoderParams(mode="transform", qp=30, rap_interval=1.0))
+    full = decode_stream(result.stream).samples()
+    points = access_points(result.stream)
+    assert [p.frame for p in points][:3] == [0, 32, 64]    # 1 s at 30 Hz, rounded to whole 32-frame blocks
+    for start in (0, 1, 30, 31, 45, 100):
+        first, frames = decode_from(result.stream, start, end_frame=start + 10)
+        assert np.array_equal(np.array(frames), full[start:start + 10]), start

@@ -29,12 +29,14 @@ class Case:
 SMALL_TABLES = {"max_posture_entries": 48, "max_gesture_entries": 12, "gesture_length": 16}
 
 
-def _enc(case_id, exercises, motion, seconds, train_on=None, **params) -> Case:
+def _enc(case_id, exercises, motion, seconds, train_on=None, layout_from=None, **params) -> Case:
     if case_id != "enc_gesture_walk":
         params = {**SMALL_TABLES, **params}
     recipe = {"generator": "encoder", "motion": motion, "seconds": seconds, "params": params}
     if train_on:
         recipe["train_on"] = train_on
+    if layout_from:
+        recipe["layout_from"] = layout_from
     return Case(case_id, "encoder", tuple(exercises), recipe)
 
 
@@ -66,6 +68,18 @@ ENCODER_CASES = [
     _enc("enc_no_skeleton", ["skeleton_present = 0"], "wave", 3.0, mode="hybrid", include_skeleton=False),
     _enc("enc_lag_bits_2", ["lag_bits 2 (short segments)"], "walk", 3.0, mode="posture", lag_bits=2),
     _enc("enc_level_3", ["level 3 declared above the level needed"], "wave", 2.0, mode="posture", level=3),
+    _enc("enc_transform_walk", ["transform mode", "per-DOF qp offsets", "random access points every 1 s",
+                                "contexts across units"], "walk", 4.0, mode="transform", qp=30, rap_interval=1.0,
+         file_unit_frames=40),
+    _enc("enc_transform_dance_fine", ["transform mode at fine qp (large levels)", "32-frame blocks"], "dance",
+         3.0, mode="transform", qp=6, rap_interval=0),
+    _enc("enc_transform_coarse_counting", ["transform mode at coarse qp (mostly zero counts)", "8-frame blocks"], "counting", 3.0, mode="transform",
+         qp=70, block=8),
+    _enc("enc_transform_layout_ref", ["layout named by hash (layout unit in the table file)",
+                                      "uniform DOF steps", "contiguous group"], "wave", 3.0,
+         layout_from=["walk", "dance"], mode="transform", qp=36),
+    _enc("enc_transform_live", ["live transform stream", "random access every 0.5 s"], "dance", 3.0,
+         mode="transform", qp=40, live=True, unit_frames=10, rap_interval=0.5, block=16),
 ]
 
 

@@ -72,6 +72,10 @@ def _encoder_case(recipe: dict) -> Built:
         others = [prepare(builtin_motion(m, seconds=6.0), frame_rate=params.frame_rate)
                   for m in recipe["train_on"]]
         tables = train_tables(others, params, modes)
+    if recipe.get("layout_from"):
+        from ..encoder.layout_file import family_layout, layout_payload_ref
+        params.layout = layout_payload_ref(family_layout(
+            [prepare(builtin_motion(m, seconds=6.0), frame_rate=params.frame_rate) for m in recipe["layout_from"]]))
     result = encode(motion, params, tables=tables)
     table_file = None
     if result.library.tables:

@@ -1,0 +1,64 @@
+"""Random access into a stream (informative use of clause 8.1.5).
+
+A random access point is a frame at which every group has a segment_data
+unit marked random_access. To decode from frame t a reader needs the units
+before the first segment_data unit (header, tables, layout) and the units
+from the last random access point at or before t; a decoder started there
+(``StreamDecoder(join=True)``) outputs the frames after the point, equal bit
+for bit to those of a decode from the start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .decoder.decoder import StreamDecoder, TableLibrary
+from .errors import ParameterError
+from .syntax import dsl
+from .syntax.bits import BitReader
+from .syntax.levels import LEVELS
+from .syntax.structures import SEGMENT_DATA_HEADER, UNIT_SEGMENT_DATA, level_limits
+from .syntax.units import split_units
+
+
+@dataclass(frozen=True)
+class AccessPoint:
+    frame: int      # the point's frame; decoding from it outputs frame + 1 onward (frame 0: from 0)
+    offset: int     # byte offset of its first unit
+
+
+def access_points(data: bytes) -> list[AccessPoint]:
+    """Every random access point of a stream, frame 0 first."""
+    units = list(split_units(data))
+    groups = None
+    by_frame: dict[int, list[int]] = {}
+    for u in units:
+        if u.unit_type != UNIT_SEGMENT_DATA:
+            continue
+        h = dsl.parse(SEGMENT_DATA_HEADER, BitReader(u.payload), limits=level_limits(max(LEVELS)))
+        if h["random_access"]:
+            by_frame.setdefault(h["first_frame"], []).append((h["seg_group"], u.offset))
+    if not by_frame:
+        return []
+    groups = len({g for g, _ in by_frame[min(by_frame)]})
+    return [AccessPoint(f, min(o for _, o in entries)) for f, entries in sorted(by_frame.items())
+            if len({g for g, _ in entries}) == groups]
+
+
+def decode_from(data: bytes, start_frame: int, *, library: TableLibrary | None = None,
+                end_frame: int | None = None) -> tuple[int, list[list[int]]]:
+    """(first frame, frames) decoded from the last access point that yields start_frame,
+    cut to start_frame .. end_frame - 1 (the end of the stream when end_frame is None)."""
+    points = access_points(data)
+    usable = [p for p in points if p.frame == 0 or p.frame < start_frame]
+    if not usable:
+        raise ParameterError("the stream has no random access point")
+    point = usable[-1]
+    units = list(split_units(data))
+    head_end = next((u.offset for u in units if u.unit_type == UNIT_SEGMENT_DATA), len(data))
+    decoder = StreamDecoder(library=library, join=point.frame > 0)
+    frames = decoder.feed(data[:head_end] + data[point.offset:])
+    frames.extend(decoder.finish())
+    first = point.frame + 1 if point.frame > 0 else 0
+    cut_end = len(frames) if end_frame is None else max(0, end_frame - first)
+    return start_frame, frames[start_frame - first:cut_end]

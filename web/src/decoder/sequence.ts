@@ -1,0 +1,107 @@
+// 7.3 Sequence header semantics: the checks the syntax table cannot express,
+// and the per-group facts the decoding process uses.
+
+import { BitstreamError, type ErrorClass } from "../errors.js";
+import { LEVELS, MODE_HYBRID, PROFILES, type Level } from "../levels.js";
+import type { SequenceHeaderSyntax } from "../syntax/sequence_header.js";
+import type { Unit } from "../syntax/units.js";
+
+export const MAX_HYBRID_LAG_BITS = 6;
+// 6.3.4 channel_type values (BVH channel names)
+export const CHANNEL_TYPES = ["Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"] as const;
+
+export interface GroupInfo {
+  index: number;
+  name: string;
+  mode: number;
+  dofs: number[];
+  lagBits: number;
+  blendLength: number;
+  numCoeffs: number;
+  coeffSteps: [number, number][]; // (rotation, translation) step per coefficient
+  dofKinds: number[];             // dof_kind of each of the group's DOFs
+  turns: number[];                // TurnSamples of each of the group's DOFs (7.3.2)
+}
+
+export interface SequenceInfo {
+  profile: number;
+  level: Level;
+  frameRateNum: number;
+  frameRateDen: number;
+  numFrames: number | null;
+  lengthUnit: string;
+  dofNames: string[];
+  dofKinds: number[];
+  dofSteps: [number, number][];   // (mantissa, exponent): step = mantissa x 10^exponent
+  groups: GroupInfo[];
+  header: SequenceHeaderSyntax;   // every parsed element, skeleton included
+}
+
+function fail(message: string, unit: Unit, element: string, cls: ErrorClass = "syntax"): BitstreamError {
+  return new BitstreamError(cls, message, { byteOffset: unit.payloadOffset, unit: "sequence_header", element });
+}
+
+export function turnSamples(kind: number, mantissa: number, exponent: number): number {
+  // 7.3.2 TurnSamples: the samples in 360 degrees of a rotation DOF whose step divides a
+  // turn exactly (360 x 10^-exponent / mantissa); 0 for every other DOF. 360 x 10^12 < 2^53.
+  if (kind !== 0 || exponent > 0) return 0;
+  const degrees = 360 * 10 ** -exponent;
+  if (degrees % mantissa !== 0) return 0;
+  return degrees / mantissa;
+}
+
+export function dofNames(h: SequenceHeaderSyntax): string[] {
+  // 7.3.4 With a skeleton, DOF i is named joint_name.channel of the i-th channel in joint order
+  if (!h.joints) return h.dof_name!;
+  return h.joints.flatMap((j) => j.channel_type.map((c) => `${j.joint_name}.${CHANNEL_TYPES[c]}`));
+}
+
+function groupInfo(g: number, h: SequenceHeaderSyntax, owner: number[], unit: Unit): GroupInfo {
+  // 7.3.3 One group: mode allowed by the profile, a hybrid group's lag_bits at most 6,
+  // no DOF in two groups (owner[d] is the group of DOF d)
+  const gh = h.groups[g];
+  if (!PROFILES[h.profile].modes.includes(gh.group_mode)) {
+    throw fail(`group ${g} uses mode ${gh.group_mode}, not allowed in profile ${h.profile}`, unit, "group_mode", "profile");
+  }
+  if (gh.group_mode === MODE_HYBRID && gh.lag_bits > MAX_HYBRID_LAG_BITS) {
+    throw fail(`hybrid group ${g} has lag_bits ${gh.lag_bits} > ${MAX_HYBRID_LAG_BITS}`, unit, "lag_bits", "level");
+  }
+  for (const d of gh.group_dof) {
+    if (owner[d] !== -1) throw fail(`DOF ${d} is in groups ${owner[d]} and ${g}`, unit, "group_dof", "range");
+    owner[d] = g;
+  }
+  return {
+    index: g, name: gh.group_name, mode: gh.group_mode, dofs: gh.group_dof, lagBits: gh.lag_bits,
+    blendLength: gh.blend_length, numCoeffs: gh.num_coeffs,
+    coeffSteps: gh.rotation_coeff_step.map((r, k) => [r, gh.translation_coeff_step[k]]),
+    dofKinds: gh.group_dof.map((d) => h.dof_kind[d]),
+    turns: gh.group_dof.map((d) => turnSamples(h.dof_kind[d], h.dof_step_mantissa[d], h.dof_step_exponent[d])),
+  };
+}
+
+function checkSkeleton(h: SequenceHeaderSyntax, unit: Unit): void {
+  // 7.3.4 The skeleton's channels, in joint order, are the DOFs in order (same dof_kind)
+  const kinds = h.joints!.flatMap((j) => j.channel_type.map((c) => (CHANNEL_TYPES[c].endsWith("rotation") ? 0 : 1)));
+  if (kinds.length !== h.dof_kind.length || kinds.some((k, i) => k !== h.dof_kind[i])) {
+    throw fail("the skeleton's channels do not match the DOF list", unit, "channel_type");
+  }
+}
+
+export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo {
+  // 7.3 Sequence header semantics, checked in the order of 7.3.3: groups, DOF names,
+  // a DOF in no group, then the skeleton
+  const owner = new Array<number>(h.dof_kind.length).fill(-1);
+  const groups = h.groups.map((_, g) => groupInfo(g, h, owner, unit));
+  const names = dofNames(h);
+  names.forEach((name, i) => {
+    if (!name || name.includes("\n")) throw fail(`DOF ${i} has an empty name or one with a line feed`, unit, "dof_name");
+  });
+  const orphan = owner.indexOf(-1);
+  if (orphan !== -1) throw fail(`DOF ${orphan} is in no group`, unit, "group_dof", "range");
+  if (h.joints) checkSkeleton(h, unit);
+  return {
+    profile: h.profile, level: LEVELS[h.level], frameRateNum: h.frame_rate_num, frameRateDen: h.frame_rate_den,
+    numFrames: h.num_frames, lengthUnit: h.length_unit, dofNames: names, dofKinds: h.dof_kind,
+    dofSteps: h.dof_step_mantissa.map((m, i) => [m, h.dof_step_exponent[i]]), groups, header: h,
+  };
+}

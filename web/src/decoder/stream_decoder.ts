@@ -1,0 +1,207 @@
+// 8.1 The decoding process: units in stream order, in pieces of any size; each
+// frame is output as soon as every group has reconstructed it (8.7).
+
+import { BitstreamError, type ErrorClass } from "../errors.js";
+import { MODE_GESTURE, MODE_HYBRID } from "../levels.js";
+import { RangeDecoder } from "../entropy/range_decoder.js";
+import { BitReader } from "../syntax/bits.js";
+import { parseSegmentDataHeader } from "../syntax/segment_data_header.js";
+import { parseSequenceHeader } from "../syntax/sequence_header.js";
+import { parseTableRef } from "../syntax/table_ref.js";
+import { TableLibrary } from "./table_library.js";
+import {
+  unitName, UnitReader, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
+  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF, type Unit,
+} from "../syntax/units.js";
+import { GroupReconstruction } from "./reconstruct.js";
+import { decodeSegmentPayload } from "./segments.js";
+import { sequenceInfo, type SequenceInfo } from "./sequence.js";
+import { parseTable, type GestureTable, type PostureTable } from "./tables.js";
+
+/** What a unit was, for players and tools (not part of the decoding process). */
+export interface UnitInfo {
+  type: number;
+  name: string;
+  offset: number;
+  size: number;          // whole unit: type, size code, payload, CRC
+  group?: number;        // segment_data, table units
+  segments?: number;     // segment_data
+}
+
+export class StreamDecoder {
+  seq: SequenceInfo | null = null;
+  readonly units: UnitInfo[] = [];
+  private readonly reader: UnitReader;
+  private groups: GroupReconstruction[] = [];
+  private readonly postureTables = new Map<number, PostureTable>();
+  private readonly gestureTables = new Map<number, GestureTable>();
+  private framesOut = 0;
+  private ended = false;
+
+  constructor(private readonly library: TableLibrary = new TableLibrary(), private readonly path?: string) {
+    this.reader = new UnitReader(path);
+  }
+
+  /** Add bytes; returns the frames (D samples each, DOF order) they complete. */
+  feed(data: Uint8Array): Int32Array[] {
+    // 8.1 Decoding process: each complete unit is decoded before the next is split off
+    const frames: Int32Array[] = [];
+    this.reader.push(data);
+    for (let unit = this.reader.next(); unit !== null; unit = this.reader.next()) {
+      this.decodeUnit(unit);
+      this.takeFrames(frames);
+    }
+    return frames;
+  }
+
+  /** The end of the input. */
+  finish(): Int32Array[] {
+    // 8.1 The stream ends at a unit boundary and with end_of_stream
+    this.reader.finish();
+    if (!this.ended) {
+      throw new BitstreamError("truncated", "stream has no end_of_stream unit", { path: this.path, byteOffset: this.reader.consumed });
+    }
+    return [];
+  }
+
+  private decodeUnit(unit: Unit): void {
+    // 8.1.1 Unit order: the sequence header first, nothing after end_of_stream
+    if (this.ended) throw this.error(unit, "unit after end_of_stream", "syntax");
+    if (this.seq === null && unit.unitType !== UNIT_SEQUENCE_HEADER) {
+      throw this.error(unit, "the first unit is not a sequence_header", "syntax");
+    }
+    const info: UnitInfo = { type: unit.unitType, name: unitName(unit.unitType), offset: unit.offset,
+                             size: unit.payloadOffset - unit.offset + unit.payload.length + 4 };
+    this.units.push(info);
+    switch (unit.unitType) {
+      case UNIT_SEQUENCE_HEADER: return this.sequenceHeader(unit);
+      case UNIT_POSTURE_TABLE:
+      case UNIT_GESTURE_TABLE: info.group = this.table(unit, unit.unitType, unit.payload); return;
+      case UNIT_TABLE_REF: info.group = this.tableRef(unit); return;
+      case UNIT_SEGMENT_DATA: this.segmentData(unit, info); return;
+      case UNIT_END_OF_STREAM: return this.endOfStream(unit);
+      default: return; // 8.1.2 A unit of a reserved type is skipped
+    }
+  }
+
+  private sequenceHeader(unit: Unit): void {
+    // 8.1.3 Sequence header: parse, check (7.3), bound unit sizes by MaxUnitSize
+    if (this.seq !== null) throw this.error(unit, "a second sequence_header", "syntax");
+    const r = new BitReader(unit.payload, "sequence_header", unit.payloadOffset);
+    const h = parseSequenceHeader(r);
+    this.expectEnd(r, unit);
+    this.seq = sequenceInfo(h, unit);
+    this.reader.maxUnitSize = this.seq.level.MaxUnitSize;
+    this.groups = this.seq.groups.map((g) => new GroupReconstruction(g));
+  }
+
+  private table(unit: Unit, unitType: number, payload: Uint8Array): number {
+    // 8.1.4 A table unit replaces the group's table of its kind
+    const posture = unitType === UNIT_POSTURE_TABLE;
+    const [g, table] = parseTable(posture, payload, this.seq!, unit, unitName(unitType));
+    if (table.kind === "posture") this.postureTables.set(g, table);
+    else this.gestureTables.set(g, table);
+    return g;
+  }
+
+  private tableRef(unit: Unit): number {
+    // 8.1.4 Table references: the library's table of that SHA-256 and unit_type, at this place
+    const r = new BitReader(unit.payload, "table_ref", unit.payloadOffset);
+    const ref = parseTableRef(r);
+    this.expectEnd(r, unit);
+    const found = this.library.get(ref.ref_hash);
+    if (found === undefined || found.unitType !== ref.ref_unit_type) {
+      throw this.error(unit, `referenced table ${TableLibrary.hashName(ref.ref_hash).slice(0, 16)}... is not available`, "missing_table");
+    }
+    return this.table(unit, found.unitType, found.payload);
+  }
+
+  private segmentData(unit: Unit, info: UnitInfo): void {
+    // 8.1.5 Segment data
+    const seq = this.seq!;
+    const r = new BitReader(unit.payload, "segment_data", unit.payloadOffset);
+    const header = parseSegmentDataHeader(r, seq.level);
+    const g = header.seg_group;
+    if (g >= this.groups.length) throw this.error(unit, `seg_group ${g} but the sequence has ${this.groups.length} groups`, "range");
+    info.group = g;
+    info.segments = header.num_segments;
+    const group = this.groups[g];
+    const mode = group.group.mode;
+    const expected = Math.max(group.nextFrame - 1, 0);
+    if (header.first_frame !== expected) {
+      throw this.error(unit, `first_frame ${header.first_frame} does not continue group ${g} (expected ${expected})`, "syntax");
+    }
+    const posture = this.postureTables.get(g);
+    const gesture = this.gestureTables.get(g);
+    if (mode !== MODE_HYBRID && posture === undefined) throw this.error(unit, `group ${g} has no posture table`, "missing_table");
+    if (mode === MODE_GESTURE && gesture === undefined) throw this.error(unit, `group ${g} has no gesture table`, "missing_table");
+    const start = r.pos >> 3;
+    const dec = new RangeDecoder(r.remaining(), "segment_data", unit.payloadOffset + start);
+    const lastFrame = (seq.numFrames ?? seq.level.MaxFrames) - 1;
+    const payload = decodeSegmentPayload(dec, group.group, header.num_segments, group.nextFrame === 0,
+      posture ? posture.entries.length : 0, gesture ? gesture.entries.length : 0, lastFrame - expected);
+    // 8.2.1 / 8.2.2 The initial sample, then each segment in order
+    if (payload.initialIndex !== null) group.start(posture!.entries[payload.initialIndex].slice());
+    else if (payload.initialValues !== null) group.start(payload.initialValues);
+    for (const segment of payload.segments) group.addSegment(segment, posture, gesture);
+    this.checkSkew(unit);
+  }
+
+  private checkSkew(unit: Unit): void {
+    // 8.1.5 No group's next_frame exceeds another's by more than MaxGroupSkew
+    let lo = Infinity, hi = -Infinity;
+    for (const g of this.groups) {
+      lo = Math.min(lo, g.nextFrame);
+      hi = Math.max(hi, g.nextFrame);
+    }
+    const skew = this.seq!.level.MaxGroupSkew;
+    if (hi - lo > skew) throw this.error(unit, `group frames differ by ${hi - lo}, more than MaxGroupSkew ${skew}`, "level");
+  }
+
+  private endOfStream(unit: Unit): void {
+    // 8.1.6 End of stream: an empty payload; every group finishes at the same frame (num_frames)
+    if (unit.payload.length) throw this.error(unit, "end_of_stream payload is not empty", "syntax");
+    const ends = new Set<number>();
+    for (const g of this.groups) {
+      g.finish();
+      ends.add(g.nextFrame);
+    }
+    if (ends.size !== 1 || ends.has(0)) {
+      throw this.error(unit, `groups end at different frames: ${[...ends].sort((a, b) => a - b).map((e) => e - 1).join(", ")}`, "syntax");
+    }
+    const frames = [...ends][0];
+    const n = this.seq!.numFrames;
+    if (n !== null && frames !== n) throw this.error(unit, `groups end at frame ${frames - 1}, num_frames is ${n}`, "syntax");
+    this.ended = true;
+  }
+
+  private takeFrames(out: Int32Array[]): void {
+    // 8.7 Output: the frames every group has reconstructed and not yet output, in DOF order
+    if (this.seq === null) return;
+    let until = Infinity;
+    for (const g of this.groups) until = Math.min(until, g.availableUntil);
+    const ready = until - this.framesOut;
+    if (ready <= 0) return;
+    const D = this.seq.dofNames.length;
+    const parts = this.groups.map((g) => g.take(ready));
+    for (let i = 0; i < ready; i++) {
+      const row = new Int32Array(D);
+      for (let gi = 0; gi < this.groups.length; gi++) {
+        const dofs = this.groups[gi].group.dofs;
+        const src = parts[gi][i];
+        for (let j = 0; j < dofs.length; j++) row[dofs[j]] = src[j];
+      }
+      out.push(row);
+    }
+    this.framesOut += ready;
+  }
+
+  private expectEnd(r: BitReader, unit: Unit): void {
+    // 8.1 Bytes of a header, table or table_ref payload after its trailing bits are a syntax error
+    if (r.bitsLeft) throw this.error(unit, `${r.bitsLeft >> 3} bytes after the end of the syntax`, "syntax");
+  }
+
+  private error(unit: Unit, message: string, cls: ErrorClass): BitstreamError {
+    return new BitstreamError(cls, message, { path: this.path, byteOffset: unit.offset, unit: unitName(unit.unitType) });
+  }
+}

@@ -1,0 +1,41 @@
+// 8.1.4 The table library: table unit payloads named by the SHA-256 of the
+// payload, from table files (streams holding a sequence header and tables).
+
+import { hex, sha256 } from "../syntax/sha256.js";
+import { splitUnits, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE } from "../syntax/units.js";
+
+export interface LibraryTable {
+  unitType: number;
+  payload: Uint8Array;
+}
+
+export class TableLibrary {
+  private readonly tables = new Map<string, LibraryTable>();
+
+  static hashName(hash: Uint8Array): string {
+    return hex(hash);
+  }
+
+  add(unitType: number, payload: Uint8Array): string {
+    // 8.1.4 A table is named by the SHA-256 of its unit payload
+    const name = hex(sha256(payload));
+    this.tables.set(name, { unitType, payload });
+    return name;
+  }
+
+  /** Add the table units of a table file; its other units are ignored. */
+  addFile(data: Uint8Array, path?: string): void {
+    // 8.1.4 A decoder may be given its library as table files
+    for (const unit of splitUnits(data, path)) {
+      if (unit.unitType === UNIT_POSTURE_TABLE || unit.unitType === UNIT_GESTURE_TABLE) this.add(unit.unitType, unit.payload);
+    }
+  }
+
+  get(hash: Uint8Array): LibraryTable | undefined {
+    return this.tables.get(hex(hash));
+  }
+
+  get size(): number {
+    return this.tables.size;
+  }
+}

@@ -1,0 +1,116 @@
+// 6.3.1 Sequence header syntax: the elements in table order, each range checked
+// as it is read; from `level` on, the level limits of Annex A apply.
+
+import { LEVELS, type Level } from "../levels.js";
+import type { BitReader } from "./bits.js";
+import { se, u, ue } from "./fields.js";
+
+export const MBMC_VERSION = 1;
+const S32_MIN = -(2 ** 31);
+const S32_MAX = 2 ** 31 - 1;
+
+export interface JointSyntax {
+  joint_name: string;
+  joint_parent_plus1: number;
+  offset: [number, number, number];       // units of 10^-4 length_unit
+  channel_type: number[];
+  end_site: [number, number, number] | null;
+}
+
+export interface GroupSyntax {
+  group_name: string;
+  group_mode: number;
+  group_dof: number[];
+  lag_bits: number;
+  blend_length: number;    // inferred 0 for posture groups (7.3.3)
+  num_coeffs: number;      // inferred 0 unless hybrid
+  rotation_coeff_step: number[];
+  translation_coeff_step: number[];
+}
+
+export interface SequenceHeaderSyntax {
+  mbmc_version: number;
+  profile: number;
+  level: number;
+  frame_rate_num: number;
+  frame_rate_den: number;
+  num_frames: number | null;   // null: frame_count_present is 0 (open-ended)
+  length_unit: string;
+  joints: JointSyntax[] | null; // null: skeleton_present is 0
+  dof_name: string[] | null;   // present only without a skeleton
+  dof_kind: number[];
+  dof_step_mantissa: number[];
+  dof_step_exponent: number[];
+  groups: GroupSyntax[];
+}
+
+function xyz(r: BitReader, prefix: string): [number, number, number] {
+  return [se(r, `${prefix}_x`, S32_MIN, S32_MAX), se(r, `${prefix}_y`, S32_MIN, S32_MAX),
+          se(r, `${prefix}_z`, S32_MIN, S32_MAX)];
+}
+
+export function parseSequenceHeader(r: BitReader): SequenceHeaderSyntax {
+  // 6.3.1 Sequence header syntax (trailing_bits included)
+  const mbmc_version = u(r, 8, "mbmc_version", 1, 1, "profile");
+  const profile = u(r, 8, "profile", 0, 2, "profile");
+  const level = u(r, 8, "level", 1, 3, "level");
+  const L: Level = LEVELS[level];
+  const frame_rate_num = ue(r, "frame_rate_num", 1, 2 ** 20);
+  const frame_rate_den = ue(r, "frame_rate_den", 1, 2 ** 20);
+  const frame_count_present = u(r, 1, "frame_count_present");
+  const num_frames = frame_count_present ? ue(r, "num_frames", 2, L.MaxFrames, "level") : null;
+  const length_unit = r.string("length_unit");
+  const skeleton_present = u(r, 1, "skeleton_present");
+  let joints: JointSyntax[] | null = null;
+  if (skeleton_present) {
+    const num_joints = ue(r, "num_joints", 1, L.MaxJoints, "level");
+    joints = [];
+    for (let n = 0; n < num_joints; n++) {
+      const joint_name = r.string("joint_name");
+      const joint_parent_plus1 = ue(r, "joint_parent_plus1", 0, n);
+      const offset = xyz(r, "offset");
+      const num_channels = u(r, 3, "num_channels", 0, 6);
+      const channel_type: number[] = [];
+      for (let c = 0; c < num_channels; c++) channel_type.push(u(r, 3, "channel_type", 0, 5));
+      const end_site = u(r, 1, "end_site_present") ? xyz(r, "end_site") : null;
+      joints.push({ joint_name, joint_parent_plus1, offset, channel_type, end_site });
+    }
+  }
+  const num_dofs = ue(r, "num_dofs", 1, L.MaxDofs, "level");
+  const dof_name: string[] | null = skeleton_present ? null : [];
+  const dof_kind: number[] = [];
+  const dof_step_mantissa: number[] = [];
+  const dof_step_exponent: number[] = [];
+  for (let i = 0; i < num_dofs; i++) {
+    if (dof_name) dof_name.push(r.string("dof_name"));
+    dof_kind.push(u(r, 1, "dof_kind"));
+    dof_step_mantissa.push(ue(r, "dof_step_mantissa", 1, 2 ** 20));
+    dof_step_exponent.push(se(r, "dof_step_exponent", -12, 6));
+  }
+  const num_groups = ue(r, "num_groups", 1, L.MaxGroups, "level");
+  const groups: GroupSyntax[] = [];
+  for (let g = 0; g < num_groups; g++) {
+    const group_name = r.string("group_name");
+    const group_mode = u(r, 2, "group_mode", 0, 2, "profile");
+    const group_num_dofs = ue(r, "group_num_dofs", 1, num_dofs);
+    const group_dof: number[] = [];
+    for (let j = 0; j < group_num_dofs; j++) group_dof.push(ue(r, "group_dof", 0, num_dofs - 1));
+    const lag_bits = u(r, 4, "lag_bits", 0, L.MaxLagBits, "level");
+    const blend_length = group_mode >= 1 ? ue(r, "blend_length", 0, L.MaxBlendLength, "level") : 0;
+    let num_coeffs = 0;
+    const rotation_coeff_step: number[] = [];
+    const translation_coeff_step: number[] = [];
+    if (group_mode === 2) {
+      num_coeffs = u(r, 4, "num_coeffs", 1, L.MaxCoeffs, "level");
+      for (let k = 0; k < num_coeffs; k++) {
+        rotation_coeff_step.push(ue(r, "rotation_coeff_step", 1, 2 ** 20));
+        translation_coeff_step.push(ue(r, "translation_coeff_step", 1, 2 ** 20));
+      }
+    }
+    groups.push({ group_name, group_mode, group_dof, lag_bits, blend_length, num_coeffs,
+                  rotation_coeff_step, translation_coeff_step });
+  }
+  r.trailingBits();
+  return { mbmc_version, profile, level, frame_rate_num, frame_rate_den, num_frames, length_unit,
+           joints, dof_name, dof_kind, dof_step_mantissa, dof_step_exponent, groups };
+}

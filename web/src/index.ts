@@ -67,7 +67,7 @@ export class MbmcDecoder {
 export function decode(bytes: Uint8Array, tables?: Tables): Decoded {
   const dec = new MbmcDecoder(tables);
   const rows = dec.feed(bytes);
-  rows.push(...dec.finish());
+  for (const row of dec.finish()) rows.push(row);
   const header = dec.header;
   if (header === null) throw new BitstreamError("truncated", "stream has no sequence header");
   const dofs = header.dofNames.length;

@@ -1,26 +1,45 @@
 // mbmc-decode INPUT OUTPUT [TABLES...]: decode a stream with the TypeScript
 // decoder and write the raw form of clause 8.7 (little-endian int32, frame
-// major). Table files may also be given as --tables FILE. Exit status 1 with
+// major). Table files may also be given as --tables FILE; --chunk N feeds the
+// stream to the streaming decoder N bytes at a time (the output must not
+// depend on N, clause E.1). Exit status 1 with
 // one line `mbmc: error: ... [class] ...` for an invalid stream or bad input,
 // 2 for bad usage.
 
 import { readFileSync, renameSync, writeFileSync } from "node:fs";
-import { BitstreamError, decode, TableLibrary } from "../index.js";
+import { BitstreamError, decode, MbmcDecoder, TableLibrary } from "../index.js";
 
 function usage(message: string): never {
   process.stderr.write(`usage: mbmc-decode INPUT OUTPUT [TABLES...]\nmbmc: error: ${message}\n`);
   process.exit(2);
 }
 
+function decodeInChunks(data: Uint8Array, library: TableLibrary, size: number): Int32Array {
+  const dec = new MbmcDecoder(library);
+  const rows: Int32Array[] = [];
+  for (let at = 0; at < data.length; at += size) {
+    for (const row of dec.feed(data.subarray(at, at + size))) rows.push(row);
+  }
+  for (const row of dec.finish()) rows.push(row);
+  const dofs = dec.header ? dec.header.dofNames.length : 0;
+  const out = new Int32Array(rows.length * dofs);
+  rows.forEach((row, f) => out.set(row, f * dofs));
+  return out;
+}
+
 function main(argv: string[]): number {
   const positional: string[] = [];
   const tables: string[] = [];
+  let chunk = 0;
   for (let i = 0; i < argv.length; i++) {
     if (argv[i] === "--tables") {
       if (i + 1 >= argv.length) usage("--tables needs a file");
       tables.push(argv[++i]);
+    } else if (argv[i] === "--chunk") {
+      chunk = Number(argv[++i]);
+      if (!Number.isInteger(chunk) || chunk < 1) usage("--chunk needs a whole number of bytes >= 1");
     } else if (argv[i] === "-h" || argv[i] === "--help") {
-      process.stdout.write("usage: mbmc-decode INPUT OUTPUT [TABLES...]\n"
+      process.stdout.write("usage: mbmc-decode [--chunk N] INPUT OUTPUT [TABLES...]\n"
         + "Decode an MBMC stream; OUTPUT gets the raw samples (little-endian int32, frame-major).\n");
       return 0;
     } else {
@@ -39,10 +58,10 @@ function main(argv: string[]): number {
     }
     current = input;
     const data = new Uint8Array(readFileSync(input));
-    const decoded = decode(data, library);
-    const raw = new Uint8Array(decoded.samples.length * 4);
+    const samples = chunk ? decodeInChunks(data, library, chunk) : decode(data, library).samples;
+    const raw = new Uint8Array(samples.length * 4);
     const view = new DataView(raw.buffer);
-    decoded.samples.forEach((v, i) => view.setInt32(4 * i, v, true));
+    samples.forEach((v, i) => view.setInt32(4 * i, v, true));
     // Written atomically, as the reference tools write their outputs.
     const tmp = `${output}.tmp-${process.pid}`;
     writeFileSync(tmp, raw);

@@ -1,0 +1,24 @@
+// Reads JSON cases from stdin ([name, args] each) and prints the TypeScript
+// decoder's result of each, one JSON array, for tests/test_web_decoder.py.
+import { readFileSync } from "node:fs";
+import * as t from "../dist/testing.js";
+
+const cases = JSON.parse(readFileSync(0, "utf8"));
+const out = cases.map(([name, args]) => {
+  if (name === "hermite_segment") {
+    const [v0, v1, s0, s1, lag] = args;
+    const rows = Array.from({ length: lag }, () => new Int32Array(1));
+    t.hermiteSegment(Int32Array.of(v0), Int32Array.of(v1), Float64Array.of(s0), Float64Array.of(s1), lag, rows);
+    return rows.map((r) => r[0]);
+  }
+  if (name === "warp_sample") return t.warpSample(Int32Array.from(args[0]), args[1], args[2]);
+  if (name === "inverse_dct") {
+    const res = new Float64Array(args[1]);
+    t.inverseDct(args[0], args[1], res);
+    return Array.from(res);
+  }
+  const fn = { key_slope: t.keySlope, end_slope: t.endSlope, window_weight: t.windowWeight, mix: t.mix,
+               Round2: t.Round2, RoundDiv: t.RoundDiv, WrapDiff: t.WrapDiff }[name];
+  return fn(...args);
+});
+process.stdout.write(JSON.stringify(out));

@@ -28,6 +28,7 @@ SUBCOMMANDS = [
     "eval",
     "conform",
     "vectors",
+    "view",
 ]
 
 

@@ -292,8 +292,8 @@ function showFacts(facts: Facts, name: string, referenceName: string | null, fra
     ["rate, tables in stream", `${facts.kbpsTables.toFixed(2)} kbit/s`],
     ["profile", facts.profile],
     ["level", String(facts.level)],
-    ["groups", facts.groups.map((g) => `${g.name}: ${g.mode} (${g.dofs} DOFs)`).join("; ")],
-    ["units", Object.entries(facts.units).map(([k, v]) => `${k} ×${v}`).join(", ")],
+    ["groups", facts.groups.map((g) => `${g.name}: ${g.mode} (${g.dofs} DOFs)`).join("\n")],
+    ["units", Object.entries(facts.units).map(([k, v]) => `${k} ×${v}`).join("\n")],
   ];
   if (facts.referencedTableBytes) rows.push(["referenced table files", `${facts.referencedTableBytes} bytes`]);
   if (referenceName) {

@@ -7,9 +7,9 @@ const cases = JSON.parse(readFileSync(0, "utf8"));
 const out = cases.map(([name, args]) => {
   if (name === "hermite_segment") {
     const [v0, v1, s0, s1, lag] = args;
-    const rows = Array.from({ length: lag }, () => new Int32Array(1));
-    t.hermiteSegment(Int32Array.of(v0), Int32Array.of(v1), Float64Array.of(s0), Float64Array.of(s1), lag, rows);
-    return rows.map((r) => r[0]);
+    const out = new Int32Array(lag);
+    t.hermiteSegment(Int32Array.of(v0), Int32Array.of(v1), Float64Array.of(s0), Float64Array.of(s1), lag, out, 0);
+    return Array.from(out);
   }
   if (name === "warp_sample") return t.warpSample(Int32Array.from(args[0]), args[1], args[2]);
   if (name === "inverse_dct") {

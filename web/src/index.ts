@@ -7,7 +7,7 @@
 // major: sample of DOF d at frame f is samples[f * dofs + d].
 
 import { BitstreamError } from "./errors.js";
-import { StreamDecoder, type UnitInfo } from "./decoder/stream_decoder.js";
+import { concat, StreamDecoder, type UnitInfo } from "./decoder/stream_decoder.js";
 import { TableLibrary } from "./decoder/table_library.js";
 import type { SequenceInfo } from "./decoder/sequence.js";
 
@@ -54,11 +54,14 @@ export class MbmcDecoder {
     return this.inner.units;
   }
 
-  feed(chunk: Uint8Array): Int32Array[] {
+  /** Add a chunk of the stream; returns the samples of the frames it completes,
+   * frame-major in DOF order (length a multiple of the number of DOFs, possibly 0). */
+  feed(chunk: Uint8Array): Int32Array {
     return this.inner.feed(chunk);
   }
 
-  finish(): Int32Array[] {
+  /** The end of the stream: checks that it ended properly; returns any frames left (none). */
+  finish(): Int32Array {
     return this.inner.finish();
   }
 }
@@ -66,12 +69,9 @@ export class MbmcDecoder {
 /** Decode a whole stream. Throws BitstreamError for a stream that violates the specification. */
 export function decode(bytes: Uint8Array, tables?: Tables): Decoded {
   const dec = new MbmcDecoder(tables);
-  const rows = dec.feed(bytes);
-  for (const row of dec.finish()) rows.push(row);
+  const samples = concat([dec.feed(bytes), dec.finish()]);
   const header = dec.header;
   if (header === null) throw new BitstreamError("truncated", "stream has no sequence header");
   const dofs = header.dofNames.length;
-  const samples = new Int32Array(rows.length * dofs);
-  rows.forEach((row, f) => samples.set(row, f * dofs));
-  return { frames: rows.length, dofs, samples, header, units: dec.units };
+  return { frames: samples.length / dofs, dofs, samples, header, units: dec.units };
 }

@@ -16,14 +16,14 @@ function usage(message: string): never {
 
 function decodeInChunks(data: Uint8Array, library: TableLibrary, size: number): Int32Array {
   const dec = new MbmcDecoder(library);
-  const rows: Int32Array[] = [];
-  for (let at = 0; at < data.length; at += size) {
-    for (const row of dec.feed(data.subarray(at, at + size))) rows.push(row);
-  }
-  for (const row of dec.finish()) rows.push(row);
-  const dofs = dec.header ? dec.header.dofNames.length : 0;
-  const out = new Int32Array(rows.length * dofs);
-  rows.forEach((row, f) => out.set(row, f * dofs));
+  const chunks: Int32Array[] = [];
+  for (let at = 0; at < data.length; at += size) chunks.push(dec.feed(data.subarray(at, at + size)));
+  chunks.push(dec.finish());
+  let n = 0;
+  for (const c of chunks) n += c.length;
+  const out = new Int32Array(n);
+  n = 0;
+  for (const c of chunks) { out.set(c, n); n += c.length; }
   return out;
 }
 

@@ -16,9 +16,10 @@ export function warpSample(column: Int32Array, k: number, lag: number): number {
   return column[i] + Math.floor(((column[i + 1] - column[i]) * f + 32768) / 65536);
 }
 
-/** 8.5.4 Frames 1 .. lag of a gesture segment (entry[j] is DOF j's column). */
+/** 8.5.4 Frames 1 .. lag of a gesture segment (entry[j] is DOF j's column); frame k goes
+ * to out[base + (k - 1) K ..]. */
 export function gestureSegment(entry: Int32Array[], prev: Int32Array, lag: number, blendLength: number,
-                               turns: number[], rows: Int32Array[]): void {
+                               turns: number[], out: Int32Array, base: number): void {
   // 8.5.4 Gesture segment: the warped entry, moved by whole turns next to prev, plus the
   // remaining start offset o_j faded out by the window over the first blend_length frames
   const K = prev.length;
@@ -30,17 +31,17 @@ export function gestureSegment(entry: Int32Array[], prev: Int32Array, lag: numbe
   }
   for (let k = 1; k <= lag; k++) {
     const weight = k < blendLength ? windowWeight(k, blendLength) : 0;
-    const row = rows[k - 1];
+    const row = base + (k - 1) * K;
     for (let j = 0; j < K; j++) {
       const value = warpSample(entry[j], k, lag) + shifts[j] + Math.floor((offsets[j] * weight + 16384) / 32768);
-      row[j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, value);
+      out[row + j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, value);
     }
   }
 }
 
-/** 8.5.5 Frames 1 .. lag of a posture fallback towards target. */
+/** 8.5.5 Frames 1 .. lag of a posture fallback towards target, into out from base. */
 export function fallbackSegment(target: Int32Array, prev: Int32Array, lag: number, turns: number[],
-                                rows: Int32Array[]): void {
+                                out: Int32Array, base: number): void {
   // 8.5.5 Posture fallback: mix(prev, near, W(k, lag)) with near the target moved by whole
   // turns next to prev (seed eq. 8-10)
   const K = prev.length;
@@ -48,7 +49,7 @@ export function fallbackSegment(target: Int32Array, prev: Int32Array, lag: numbe
   for (let j = 0; j < K; j++) near[j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + WrapDiff(target[j] - prev[j], turns[j]));
   for (let k = 1; k <= lag; k++) {
     const w = windowWeight(k, lag);
-    const row = rows[k - 1];
-    for (let j = 0; j < K; j++) row[j] = mix(prev[j], near[j], w);
+    const row = base + (k - 1) * K;
+    for (let j = 0; j < K; j++) out[row + j] = mix(prev[j], near[j], w);
   }
 }

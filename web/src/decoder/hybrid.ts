@@ -16,20 +16,22 @@ export function inverseDct(coeffs: ArrayLike<number>, size: number, out: Float64
   }
 }
 
-/** 8.6.3 Frames 1 .. lag of a hybrid segment; coeffs[j] are DOF j's dequantised coefficients. */
+/** 8.6.3 Frames 1 .. lag of a hybrid segment; coeffs[j] are DOF j's dequantised
+ * coefficients; frame k goes to out[base + (k - 1) K ..]. */
 export function hybridSegment(prev: Int32Array, coeffs: Float64Array[], lag: number, blendLength: number,
-                              rows: Int32Array[]): void {
+                              out: Int32Array, base: number): void {
   // 8.6.3 Hybrid segment: prev + res[k] + Round2(-res[0] W_B(k), 15) for k < blend_length, clipped
   const residual = new Float64Array(lag + 1);
   const weights = new Float64Array(lag + 1);
   for (let k = 1; k <= lag && k < blendLength; k++) weights[k] = windowWeight(k, blendLength);
-  for (let j = 0; j < prev.length; j++) {
+  const K = prev.length;
+  for (let j = 0; j < K; j++) {
     inverseDct(coeffs[j], lag + 1, residual);
     const offset = -residual[0];
     for (let k = 1; k <= lag; k++) {
       let value = prev[j] + residual[k];
       if (k < blendLength) value += Math.floor((offset * weights[k] + 16384) / 32768);  // |.| < 2^49
-      rows[k - 1][j] = value < SAMPLE_MIN ? SAMPLE_MIN : value > SAMPLE_MAX ? SAMPLE_MAX : value;
+      out[base + (k - 1) * K + j] = value < SAMPLE_MIN ? SAMPLE_MIN : value > SAMPLE_MAX ? SAMPLE_MAX : value;
     }
   }
 }

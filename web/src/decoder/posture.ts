@@ -64,9 +64,10 @@ function hermiteBig(v0: number, d: number, tan0: number, tan1: number, h01: numb
   return Clip3(SAMPLE_MIN, SAMPLE_MAX, Number(value));
 }
 
-/** 8.4.4 Frames 1 .. lag from keys v0 to v1 with slopes s0, s1, written into rows. */
+/** 8.4.4 Frames 1 .. lag from keys v0 to v1 with slopes s0, s1; frame k goes to
+ * out[base + (k - 1) K ..], K = v0.length. */
 export function hermiteSegment(v0: Int32Array, v1: Int32Array, s0: Float64Array, s1: Float64Array,
-                               lag: number, rows: Int32Array[]): void {
+                               lag: number, out: Int32Array, base: number): void {
   // 8.4.4 Hermite segment reconstruction (seed eqs. 8-5, 8-6):
   // w = v0 + Round2(h01 (v1 - v0) 2^8 + h10 S0 r + h11 S1 r, 28), clipped
   const basis = hermiteBasis(lag);
@@ -87,7 +88,7 @@ export function hermiteSegment(v0: Int32Array, v1: Int32Array, s0: Float64Array,
       } else {
         value = hermiteBig(a, d, tan0, tan1, h01, h10, h11);
       }
-      rows[k][j] = value;
+      out[base + k * K + j] = value;
     }
   }
 }

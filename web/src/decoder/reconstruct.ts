@@ -1,6 +1,10 @@
 // 8.2 Group reconstruction: a group's segments become samples in frame order.
 // A posture group runs one segment behind its input (8.4.1): the slope at a key
 // needs the key after it.
+//
+// The reconstructed frames not yet output ("ready") are kept in one flat
+// buffer, frame-major, K samples a frame, so that reconstruction allocates
+// nothing per frame.
 
 import { Clip3, WrapDiff } from "../conventions.js";
 import { MODE_POSTURE, SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
@@ -17,11 +21,12 @@ interface Key {
 }
 
 export class GroupReconstruction {
-  nextFrame = 0;              // the first frame not yet coded
-  private ready: Int32Array[] = [];   // reconstructed frames not yet output
-  private readyHead = 0;      // ready[readyHead] is frame readyStart
-  readyStart = 0;
+  nextFrame = 0;                      // the first frame not yet coded
+  readyStart = 0;                     // frame of the first ready frame
   last: Int32Array | null = null;     // the sample at frame nextFrame - 1
+  private buf: Int32Array;            // ready frames: buf[(head + i) K + j] is frame readyStart + i
+  private head = 0;
+  private count = 0;
   private keys: Key[] = [];           // posture mode: at most three keys
   private pendingSlope: Float64Array | null = null;
   private readonly K: number;
@@ -29,13 +34,34 @@ export class GroupReconstruction {
   constructor(readonly group: GroupInfo) {
     // 8.2 Group state, set when the sequence header is decoded
     this.K = group.dofs.length;
+    this.buf = new Int32Array(this.K * 256);
+  }
+
+  /** Room for n more frames at the end of ready; returns the offset of the first. */
+  private reserve(n: number): number {
+    const K = this.K;
+    if ((this.head + this.count + n) * K > this.buf.length) {
+      const needed = (this.count + n) * K;
+      const target = needed * 2 > this.buf.length ? new Int32Array(Math.max(needed * 2, this.buf.length)) : this.buf;
+      if (target === this.buf) this.buf.copyWithin(0, this.head * K, (this.head + this.count) * K);
+      else target.set(this.buf.subarray(this.head * K, (this.head + this.count) * K));
+      this.buf = target;
+      this.head = 0;
+    }
+    return (this.head + this.count) * K;
+  }
+
+  private appended(n: number): void {
+    this.count += n;
+    const end = (this.head + this.count) * this.K;
+    this.last = this.buf.slice(end - this.K, end);
   }
 
   start(values: Int32Array): void {
     // 8.2.1 Initial sample (frame 0): last, the first ready frame, the first posture key
-    this.last = values;
     this.nextFrame = 1;
-    this.ready.push(values);
+    this.buf.set(values, this.reserve(1));
+    this.appended(1);
     if (this.group.mode === MODE_POSTURE) this.keys = [{ frame: 0, values }];
   }
 
@@ -45,24 +71,17 @@ export class GroupReconstruction {
     if (segment.kind === KIND_POSTURE) {
       this.addKey(this.nextFrame - 1 + lag, posture!.entries[segment.index]);
     } else {
-      const rows = this.newRows(lag);
+      const base = this.reserve(lag);
       if (segment.kind === KIND_GESTURE) {
-        gestureSegment(gesture!.entries[segment.index], this.last!, lag, this.group.blendLength, this.group.turns, rows);
+        gestureSegment(gesture!.entries[segment.index], this.last!, lag, this.group.blendLength, this.group.turns, this.buf, base);
       } else if (segment.kind === KIND_FALLBACK) {
-        fallbackSegment(posture!.entries[segment.index], this.last!, lag, this.group.turns, rows);
+        fallbackSegment(posture!.entries[segment.index], this.last!, lag, this.group.turns, this.buf, base);
       } else {
-        hybridSegment(this.last!, segment.coeffs, lag, this.group.blendLength, rows);
+        hybridSegment(this.last!, segment.coeffs, lag, this.group.blendLength, this.buf, base);
       }
-      for (const row of rows) this.ready.push(row);
-      this.last = rows[lag - 1];
+      this.appended(lag);
     }
     this.nextFrame += lag;
-  }
-
-  private newRows(count: number): Int32Array[] {
-    const rows: Int32Array[] = new Array(count);
-    for (let i = 0; i < count; i++) rows[i] = new Int32Array(this.K);
-    return rows;
   }
 
   private addKey(frame: number, entry: Int32Array): void {
@@ -70,15 +89,17 @@ export class GroupReconstruction {
     // keys are known the segment from the first to the second is reconstructed
     const prev = this.keys[this.keys.length - 1].values;
     const turns = this.group.turns;
-    const values = new Int32Array(this.K);
-    for (let j = 0; j < this.K; j++) values[j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + WrapDiff(entry[j] - prev[j], turns[j]));
+    const K = this.K;
+    const values = new Int32Array(K);
+    for (let j = 0; j < K; j++) {
+      values[j] = turns[j] === 0 ? entry[j] : Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + WrapDiff(entry[j] - prev[j], turns[j]));
+    }
     this.keys.push({ frame, values });
     if (this.keys.length === 3) {
       const [k0, k1, k2] = this.keys;
-      const slope = new Float64Array(this.K);
-      for (let j = 0; j < this.K; j++) {
-        slope[j] = keySlope(k0.values[j], k1.values[j], k2.values[j], k1.frame - k0.frame, k2.frame - k1.frame);
-      }
+      const slope = new Float64Array(K);
+      const r1 = k1.frame - k0.frame, r2 = k2.frame - k1.frame;
+      for (let j = 0; j < K; j++) slope[j] = keySlope(k0.values[j], k1.values[j], k2.values[j], r1, r2);
       this.postureSegment(slope);
       this.keys.shift();
     }
@@ -94,9 +115,9 @@ export class GroupReconstruction {
       this.pendingSlope = new Float64Array(this.K);
       for (let j = 0; j < this.K; j++) this.pendingSlope[j] = endSlope(k0.values[j], k1.values[j], lag);
     }
-    const rows = this.newRows(lag);
-    hermiteSegment(k0.values, k1.values, this.pendingSlope, slopeEnd, lag, rows);
-    for (const row of rows) this.ready.push(row);
+    const base = this.reserve(lag);
+    hermiteSegment(k0.values, k1.values, this.pendingSlope, slopeEnd, lag, this.buf, base);
+    this.count += lag;  // `last` stays the newest key, which posture mode keeps ahead of ready
     this.pendingSlope = slopeEnd;
   }
 
@@ -113,18 +134,23 @@ export class GroupReconstruction {
 
   /** Frames before this one are reconstructed. */
   get availableUntil(): number {
-    return this.readyStart + this.ready.length - this.readyHead;
+    return this.readyStart + this.count;
   }
 
-  /** The next `count` reconstructed frames, removed from ready. */
-  take(count: number): Int32Array[] {
-    const rows = this.ready.slice(this.readyHead, this.readyHead + count);
-    this.readyHead += count;
-    this.readyStart += count;
-    if (this.readyHead > 1024 && this.readyHead * 2 > this.ready.length) {
-      this.ready = this.ready.slice(this.readyHead);
-      this.readyHead = 0;
+  /** Move the next n ready frames into out (D samples a frame, from frame offset 0),
+   * each sample j to DOF group_dof[j] (8.7). */
+  take(n: number, out: Int32Array, D: number): void {
+    const K = this.K;
+    const dofs = this.group.dofs;
+    const buf = this.buf;
+    let src = this.head * K;
+    for (let i = 0; i < n; i++) {
+      const row = i * D;
+      for (let j = 0; j < K; j++) out[row + dofs[j]] = buf[src + j];
+      src += K;
     }
-    return rows;
+    this.head += n;
+    this.count -= n;
+    this.readyStart += n;
   }
 }

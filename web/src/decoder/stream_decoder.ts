@@ -42,26 +42,29 @@ export class StreamDecoder {
     this.reader = new UnitReader(path);
   }
 
-  /** Add bytes; returns the frames (D samples each, DOF order) they complete. */
-  feed(data: Uint8Array): Int32Array[] {
+  /** Add bytes; returns the samples of the frames they complete, frame-major in DOF
+   * order (length a multiple of num_dofs; empty when no frame is complete). */
+  feed(data: Uint8Array): Int32Array {
     // 8.1 Decoding process: each complete unit is decoded before the next is split off
-    const frames: Int32Array[] = [];
+    const chunks: Int32Array[] = [];
     this.reader.push(data);
     for (let unit = this.reader.next(); unit !== null; unit = this.reader.next()) {
       this.decodeUnit(unit);
-      this.takeFrames(frames);
+      const frames = this.takeFrames();
+      if (frames) chunks.push(frames);
     }
-    return frames;
+    return concat(chunks);
   }
 
-  /** The end of the input. */
-  finish(): Int32Array[] {
+  /** The end of the input; returns the samples of any frames still held (none: every
+   * frame is output after the end_of_stream unit). */
+  finish(): Int32Array {
     // 8.1 The stream ends at a unit boundary and with end_of_stream
     this.reader.finish();
     if (!this.ended) {
       throw new BitstreamError("truncated", "stream has no end_of_stream unit", { path: this.path, byteOffset: this.reader.consumed });
     }
-    return [];
+    return new Int32Array(0);
   }
 
   private decodeUnit(unit: Unit): void {
@@ -175,25 +178,18 @@ export class StreamDecoder {
     this.ended = true;
   }
 
-  private takeFrames(out: Int32Array[]): void {
+  private takeFrames(): Int32Array | null {
     // 8.7 Output: the frames every group has reconstructed and not yet output, in DOF order
-    if (this.seq === null) return;
+    if (this.seq === null) return null;
     let until = Infinity;
     for (const g of this.groups) until = Math.min(until, g.availableUntil);
     const ready = until - this.framesOut;
-    if (ready <= 0) return;
+    if (ready <= 0) return null;
     const D = this.seq.dofNames.length;
-    const parts = this.groups.map((g) => g.take(ready));
-    for (let i = 0; i < ready; i++) {
-      const row = new Int32Array(D);
-      for (let gi = 0; gi < this.groups.length; gi++) {
-        const dofs = this.groups[gi].group.dofs;
-        const src = parts[gi][i];
-        for (let j = 0; j < dofs.length; j++) row[dofs[j]] = src[j];
-      }
-      out.push(row);
-    }
+    const out = new Int32Array(ready * D);
+    for (const g of this.groups) g.take(ready, out, D);
     this.framesOut += ready;
+    return out;
   }
 
   private expectEnd(r: BitReader, unit: Unit): void {
@@ -204,4 +200,18 @@ export class StreamDecoder {
   private error(unit: Unit, message: string, cls: ErrorClass): BitstreamError {
     return new BitstreamError(cls, message, { path: this.path, byteOffset: unit.offset, unit: unitName(unit.unitType) });
   }
+}
+
+/** One array of the chunks' samples, in order. */
+export function concat(chunks: Int32Array[]): Int32Array {
+  if (chunks.length === 1) return chunks[0];
+  let n = 0;
+  for (const c of chunks) n += c.length;
+  const out = new Int32Array(n);
+  n = 0;
+  for (const c of chunks) {
+    out.set(c, n);
+    n += c.length;
+  }
+  return out;
 }

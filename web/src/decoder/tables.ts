@@ -45,17 +45,35 @@ export function checkColumns(t: TableHeaderSyntax, unit: Unit, name: string): vo
   });
 }
 
-export function readTableRows(r: BitReader, rows: number, t: TableHeaderSyntax): Int32Array[] {
-  // 8.3.1 Table sample values: rows of table_num_dofs values, column_min[j] + u(column_bits[j]);
-  // a column of 0 bits holds column_min in every row and occupies no bits
-  const coded = t.column_bits.map((b, j) => (b > 0 ? j : -1)).filter((j) => j >= 0);
-  const template = Int32Array.from(t.column_min);
-  const out: Int32Array[] = new Array(rows);
-  for (let row = 0; row < rows; row++) {
-    const values = template.slice();
-    for (const j of coded) values[j] = t.column_min[j] + r.u(t.column_bits[j], "entry_value");
-    out[row] = values;
+export function readTableRows(r: BitReader, rows: number, t: TableHeaderSyntax): Int32Array {
+  // 8.3.1 Table sample values: rows of table_num_dofs values, column_min[j] + u(column_bits[j]),
+  // returned flat (row-major); a column of 0 bits holds column_min and occupies no bits.
+  // The only error reading the rows can meet is running out of bits, so that is checked
+  // once for all of them, and the bits are then read without a check per value.
+  const K = t.table_num_dofs;
+  const out = new Int32Array(rows * K);
+  let rowBits = 0;
+  for (const b of t.column_bits) rowBits += b;
+  if (rows * rowBits > r.bitsLeft) {
+    throw r.error(`the table's ${rows} rows need ${rows * rowBits} bits, ${r.bitsLeft} left`, "entry_value", "truncated");
   }
+  const data = r.data;
+  let pos = r.pos;
+  for (let row = 0, o = 0; row < rows; row++) {
+    for (let j = 0; j < K; j++, o++) {
+      let n = t.column_bits[j];
+      let value = 0;
+      while (n > 0) {
+        const inByte = 8 - (pos & 7);
+        const take = inByte < n ? inByte : n;
+        value = (value << take) | ((data[pos >> 3] >> (inByte - take)) & ((1 << take) - 1));  // n <= 24: 32-bit safe
+        pos += take;
+        n -= take;
+      }
+      out[o] = t.column_min[j] + value;
+    }
+  }
+  r.pos = pos;
   r.trailingBits();
   return out;
 }
@@ -77,22 +95,30 @@ export function parseTable(posture: boolean, payload: Uint8Array, seq: SequenceI
   if (r.bitsLeft) {
     throw new BitstreamError("syntax", `${r.bitsLeft >> 3} bytes after the end of the table`, { byteOffset: unit.payloadOffset, unit: name });
   }
-  if (posture) return [g, { kind: "posture", entries: tableRows }];
+  if (posture) {
+    const K = t.table_num_dofs;
+    const entries = Array.from({ length: t.num_entries }, (_, m) => tableRows.subarray(m * K, (m + 1) * K));
+    return [g, { kind: "posture", entries }];
+  }
   return [g, gestureTable(tableRows, t)];
 }
 
-export function gestureTable(rows: Int32Array[], t: TableHeaderSyntax): GestureTable {
-  // 8.3.1 Gesture table: sample t of entry m is row m x entry_length + t
+export function gestureTable(rows: Int32Array, t: TableHeaderSyntax): GestureTable {
+  // 8.3.1 Gesture table: sample t of entry m is row m x entry_length + t; stored as one
+  // column of L samples per DOF (the time warp's operand), all in one array
   const L = t.entry_length;
+  const K = t.table_num_dofs;
+  const columns = new Int32Array(rows.length);
   const entries: Int32Array[][] = [];
-  for (let m = 0; m < t.num_entries; m++) {
-    const columns: Int32Array[] = [];
-    for (let j = 0; j < t.table_num_dofs; j++) {
-      const c = new Int32Array(L);
-      for (let s = 0; s < L; s++) c[s] = rows[m * L + s][j];
-      columns.push(c);
+  for (let m = 0, o = 0; m < t.num_entries; m++) {
+    const entry: Int32Array[] = [];
+    for (let j = 0; j < K; j++) {
+      const c = columns.subarray(o, o + L);
+      for (let s = 0; s < L; s++) c[s] = rows[(m * L + s) * K + j];
+      entry.push(c);
+      o += L;
     }
-    entries.push(columns);
+    entries.push(entry);
   }
   return { kind: "gesture", length: L, entries };
 }

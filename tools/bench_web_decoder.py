@@ -108,12 +108,15 @@ def main() -> int:
             cli_s = time.perf_counter() - t
             same = hashlib.md5(raw.read_bytes()).hexdigest() == raw_md5(samples)
             ts_s = bench["median_ms"] / 1000
+            best_s = bench["min_ms"] / 1000
             print(f"{mode:8s} {clip.name}: {samples.shape[1]} DOFs, {samples.shape[0]} frames at 30 Hz "
                   f"({seconds:.1f} s), {len(result.stream)} bytes; same samples: {same}")
             print(f"         Python reference decode {python_s:7.3f} s = {seconds / python_s:9.1f}x real time")
-            print(f"         TypeScript (node, warm) {ts_s:7.4f} s = {seconds / ts_s:9.1f}x real time "
-                  f"(first decode {bench['first_ms'] / 1000:.4f} s = {seconds / (bench['first_ms'] / 1000):.1f}x); "
-                  f"{python_s / ts_s:.0f}x the Python reference")
+            print(f"         TypeScript (node, warm) {ts_s:7.4f} s = {seconds / ts_s:9.1f}x real time, median of "
+                  f"{args.repeats} (best {best_s:.4f} s = {seconds / best_s:.1f}x); {python_s / ts_s:.0f}x the "
+                  f"Python reference")
+            print(f"         TypeScript first decode {bench['first_ms'] / 1000:7.4f} s = "
+                  f"{seconds / (bench['first_ms'] / 1000):9.1f}x real time (before the JIT has warmed up)")
             print(f"         TypeScript CLI, cold start {cli_s:7.3f} s = {seconds / cli_s:9.1f}x real time "
                   f"(node start-up, file I/O and raw output included)")
             if not same:
@@ -137,10 +140,41 @@ def page_size(motion: Motion, tmp: Path) -> None:
     page_bytes = page.stat().st_size
     embedded = len(base64.b64encode(result.stream))
     player = (WEB / "dist" / "player.js").stat().st_size
+    load = _page_load_ms(page, tmp)
     print(f"page for a {clip.duration:.1f} s clip ({clip.values.shape[1]} DOFs, hybrid, with reference): "
           f"{page_bytes / 1e6:.3f} MB; stream {len(result.stream)} bytes ({embedded} in base64); "
           f"page without the stream {(page_bytes - embedded) / 1e6:.3f} MB, of which the player script "
           f"{player / 1e6:.3f} MB")
+    if load is not None:
+        print(f"page in headless Chromium: first pose drawn {load['ready']:.0f} ms after navigation started "
+              f"(in-page decode {load['decode']:.0f} ms); frames advancing: {load['advancing']}")
+
+
+def _page_load_ms(page: Path, tmp: Path) -> dict | None:
+    """Open the page from file:// in headless Chromium (when installed) and read the player's
+    own clock: milliseconds from navigation start to the first pose drawn."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from cdp_pipe import CHROMIUM, Browser
+    if not CHROMIUM.exists():
+        print("page load: /usr/bin/chromium is absent; not measured")
+        return None
+    browser = Browser(tmp / "chromium-profile")
+    try:
+        browser.attach_page()
+        browser.send("Page.enable")
+        browser.send("Page.navigate", {"url": page.as_uri()})
+        for _ in range(600):
+            if browser.evaluate("!!(window.mbmcPlayer && window.mbmcPlayer.readyMs)"):
+                break
+            browser.evaluate("new Promise(r => setTimeout(r, 20))")
+        ready = browser.evaluate("window.mbmcPlayer.readyMs")
+        decode = browser.evaluate("window.mbmcPlayer.decodeMs")
+        first = browser.evaluate("window.mbmcPlayer.frame")
+        browser.evaluate("new Promise(r => setTimeout(r, 300))")
+        advancing = browser.evaluate(f"window.mbmcPlayer.frame !== {first}")
+    finally:
+        browser.close()
+    return {"ready": ready, "decode": decode, "advancing": advancing}
 
 
 if __name__ == "__main__":

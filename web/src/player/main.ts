@@ -94,6 +94,8 @@ class Player {
   playing = true;
   speed = 1;
   framesShown = 0;        // frames drawn so far (tests read it to see the animation advance)
+  readyMs = 0;
+  decodeMs = 0;
   private clock = 0;      // playback position in frames (fractional)
   private last = 0;
   private readonly renderer: THREE.WebGLRenderer;
@@ -382,6 +384,9 @@ function start(): void {
   else $("status").textContent = `decoded ${decoded.frames} frames in ${decodeMs.toFixed(1)} ms by the in-page TypeScript decoder`;
   const player = new Player(decoded, facts, decodedPositions, referencePositions, parents, referenceParents,
                             jointErrors, frameErrors, errorScale);
+  // Milliseconds from the start of navigation to the first pose drawn (read by tools/bench_web_decoder.py).
+  player.readyMs = performance.now();
+  player.decodeMs = decodeMs;
   (window as any).mbmcPlayer = player;
   wireControls(player);
   const loop = (now: number) => {

@@ -136,3 +136,42 @@ def test_view_rejects_a_bad_stream_in_one_line(tmp_path):
     assert result.stderr.startswith("mbmc: error: ") and "[crc]" in result.stderr
     assert result.stderr.count("\n") == 1
     assert not (tmp_path / "p.html").exists()
+
+
+def test_pages_of_referenced_tables_and_of_a_stream_without_skeleton(tmp_path):
+    # The page decodes with the table files given to mbmc view; a stream without a
+    # skeleton gets its facts and a message instead of a figure, and no error either way.
+    cases = {"enc_tables_referenced": ["--tables", str(REPO / "bitstreams" / "enc_tables_referenced" / "tables" /
+                                                      "tables.mbmc")],
+             "enc_no_skeleton": []}
+    pages = {}
+    for case, extra in cases.items():
+        pages[case] = tmp_path / f"{case}.html"
+        subprocess.run([sys.executable, "-m", "mbmc.cli.main", "view", str(REPO / "bitstreams" / case / "stream.mbmc"),
+                        *extra, "-o", str(pages[case])], check=True, capture_output=True)
+    browser = Browser(tmp_path / "profile")
+    try:
+        browser.attach_page()
+        for domain in ("Runtime", "Log", "Page"):
+            browser.send(f"{domain}.enable")
+        seen = {}
+        for case, page in pages.items():
+            browser.send("Page.navigate", {"url": page.as_uri()})
+            _wait(browser, f"location.href === {json.dumps(page.as_uri())} && window.mbmcPlayer && "
+                           "(window.mbmcPlayer.framesShown > 0 || window.mbmcPlayer.error)")
+            seen[case] = browser.evaluate("({error: window.mbmcPlayer.error || null, "
+                                          "frames: window.mbmcPlayer.decoded.frames, "
+                                          "status: document.getElementById('status').textContent, "
+                                          "facts: document.getElementById('facts').textContent})")
+        events = browser.events
+    finally:
+        browser.close()
+    expected = {case: json.loads((REPO / "bitstreams" / case / "case.json").read_text())["expected"]["frames"]
+                for case in cases}
+    for case in cases:
+        assert seen[case]["error"] is None and seen[case]["frames"] == expected[case], seen[case]
+    assert "table_ref" in seen["enc_tables_referenced"]["facts"]
+    assert "no skeleton" in seen["enc_no_skeleton"]["status"]
+    errors = [e for e in events if e.get("method") == "Runtime.exceptionThrown"
+              or (e.get("method") == "Runtime.consoleAPICalled" and e["params"]["type"] in ("error", "assert"))]
+    assert not errors, json.dumps(errors)[:2000]

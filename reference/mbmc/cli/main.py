@@ -29,6 +29,7 @@ SUBCOMMANDS = [
     "eval",
     "conform",
     "vectors",
+    "view",
 ]
 
 

@@ -2,19 +2,35 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
 DEFAULT_SUITE = Path(__file__).resolve().parents[3] / "bitstreams"
 
+TEMPLATE_RULES = """\
+The decoder command template:
+  - is split into words by POSIX shell rules; no shell runs unless the
+    template calls one (sh -c '...');
+  - {input}, {output} or {tables} standing as a whole word is replaced by the
+    value as one argument, whatever it contains; {tables} must stand alone and
+    becomes FLAG PATH for each of the case's table files (nothing if none);
+  - {input} or {output} inside a longer word (--out={output}, an sh -c
+    script) is replaced by the shell-quoted value (ordinary paths unchanged);
+  - is expanded in one pass: a value is never scanned for placeholders again.
+Table files named in case.json must lie inside the package; a case whose
+case.json is malformed or points outside fails. The decoder runs in its own
+process group, killed when it times out or exits; its stdout and stderr are
+kept only in part (first and last 64 kB)."""
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "conform", help="check a decoder against the conformance package",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Run DECODER on every case of the package with a time limit and compare its output "
-                    "with the expected samples bit for bit; invalid streams must be rejected. {input}, "
-                    "{output} and a token {tables} (the case's table files, each after --tables) are "
-                    "replaced in the command. Exit status 1 if any case fails.")
+                    "with the expected samples bit for bit; invalid streams must be rejected. Exit status 1 "
+                    "if any case fails.\n\n" + TEMPLATE_RULES)
     p.add_argument("--decoder", required=True, metavar="'CMD {input} {output}'",
                    help="decoder command template, e.g. 'mbmc decode {input} -o {output} {tables} --quiet'")
     p.add_argument("--output-format", choices=("raw", "exr"), default="raw",

@@ -1,11 +1,12 @@
 """The conformance checker: runs any decoder command over the package.
 
-The decoder is a command template. ``{input}`` is replaced by the stream's
-path, ``{output}`` by the path the decoder must write (ending in ``.raw`` or
-``.exr``), and a token ``{tables}`` by the case's table files, each
-preceded by the tables flag (``--tables`` unless told otherwise; an empty
-flag passes bare paths). Cases with table files are cases whose streams
-name tables by hash; a template without ``{tables}`` fails them.
+The decoder is a command template (rules in
+:mod:`mbmc.conformance.decoder_command`). ``{input}`` is replaced by the
+stream's path, ``{output}`` by the path the decoder must write (ending in
+``.raw`` or ``.exr``), and a word ``{tables}`` by the case's table files,
+each preceded by the tables flag (``--tables`` unless told otherwise; an
+empty flag passes bare paths). Cases with table files are cases whose
+streams name tables by hash; a template without ``{tables}`` fails them.
 
 A decodable case passes when the decoder exits 0 and its output holds
 exactly the expected samples (raw: the MD5 of the raw form, then the
@@ -13,15 +14,17 @@ samples; exr: the samples read back). An invalid case passes when the
 decoder exits non-zero without crashing (no signal, no Python traceback);
 when its stderr carries a ``[class]`` tag, as ``mbmc decode`` prints, the
 class must be the expected one.
+
+The checker survives the decoder and the suite: a decoder that hangs,
+crashes, prints binary or gigabytes, writes garbage or huge output, or
+leaves children running fails its case (:mod:`.bounded_process`,
+:mod:`.case_output`), and so does a case whose ``case.json`` is malformed
+or names files outside the suite (:mod:`.suite`); the run goes on.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import re
-import shlex
-import subprocess
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -29,13 +32,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.sax.saxutils import quoteattr, escape
 
-import numpy as np
+from ..errors import ParameterError
+from .bounded_process import run_bounded
+from .case_output import check_decoded
+from .decoder_command import expand as expand_words, parse_template
+from .suite import ERROR_CLASSES, Case, load_suite
 
-from ..errors import MbmcError, ParameterError
-from .trace_map import locate, read_trace
-
-ERROR_CLASSES = ("crc", "truncated", "range", "level", "profile", "syntax", "missing_table")
 _CLASS_TAG = re.compile(r"\[(" + "|".join(ERROR_CLASSES) + r")\]")
+# Characters XML 1.0 cannot hold; a decoder's stderr may carry any of them.
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+__all__ = ["Result", "expand", "load_suite", "run_case", "run_suite", "format_table", "write_junit"]
 
 
 @dataclass
@@ -47,55 +54,46 @@ class Result:
     seconds: float
 
 
-def load_suite(suite: Path, only: list[str] | None = None) -> list[tuple[Path, dict]]:
-    suite = Path(suite)
-    if not suite.is_dir():
-        raise ParameterError(f"{suite}: no such conformance package folder")
-    cases = []
-    for meta_path in sorted(suite.glob("*/case.json")):
-        meta = json.loads(meta_path.read_text())
-        if only is None or meta["id"] in only:
-            cases.append((meta_path.parent, meta))
-    if not cases:
-        raise ParameterError(f"{suite}: no cases (folders with case.json)")
-    return cases
-
-
 def expand(template: str, stream: Path, output: Path, tables: list[Path], tables_flag: str = "--tables") -> list[str]:
-    argv = []
-    for token in shlex.split(template):
-        if token == "{tables}":
-            for t in tables:
-                argv += ([tables_flag] if tables_flag else []) + [str(t)]
-        else:
-            argv.append(token.replace("{input}", str(stream)).replace("{output}", str(output)))
-    return argv
+    """The argv of one case for ``template`` (see decoder_command)."""
+    return expand_words(parse_template(template), stream, output, tables, tables_flag)
 
 
-def run_case(folder: Path, meta: dict, template: str, *, output_format: str = "raw", timeout: float = 60.0,
+def check_timeout(timeout: float) -> float:
+    # NaN compares false with everything, so "not 0 < t" also catches it.
+    if not 0 < timeout < float("inf"):
+        raise ParameterError(f"--timeout must be a positive number of seconds, not {timeout!r}")
+    return timeout
+
+
+def run_case(case: Case, words: list[str], *, output_format: str = "raw", timeout: float = 60.0,
              tables_flag: str = "--tables") -> Result:
     start = time.monotonic()
+    if case.problem:
+        return _result(case, "fail", f"case.json: {case.problem}", start)
+    meta = case.meta
     with tempfile.TemporaryDirectory(prefix="mbmc-conform-") as tmp:
         output = Path(tmp) / f"decoded.{output_format}"
-        tables = [folder / t for t in meta.get("tables", [])]
-        argv = expand(template, folder / "stream.mbmc", output, tables, tables_flag)
+        argv = expand_words(words, case.folder / "stream.mbmc", output, case.tables, tables_flag)
         try:
-            proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return _result(meta, "fail", f"timed out after {timeout:g} s", start)
+            proc = run_bounded(argv, timeout)
         except OSError as exc:
-            return _result(meta, "fail", f"cannot run {argv[0]!r}: {exc.strerror or exc}", start)
+            return _result(case, "fail", f"cannot run {argv[0]!r}: {exc.strerror or exc}", start)
+        if proc.timed_out:
+            return _result(case, "fail", f"timed out after {timeout:g} s (its process group was killed)", start)
         if meta["expected"]["result"] == "error":
             status, detail = _check_error(meta, proc)
+        elif proc.returncode != 0:
+            status, detail = "fail", f"exit status {proc.returncode}: {_last_line(proc.stderr)}"
         else:
-            status, detail = _check_decode(folder, meta, proc, output, output_format)
-        if status == "fail" and tables and "{tables}" not in template:
+            status, detail = check_decoded(case.folder, meta["expected"], output, output_format)
+        if status == "fail" and case.tables and "{tables}" not in words:
             detail += " (the stream references tables by hash; add {tables} to the decoder command)"
-        return _result(meta, status, detail, start)
+        return _result(case, status, detail, start)
 
 
-def _result(meta, status, detail, start) -> Result:
-    return Result(meta["id"], meta["kind"], status, detail, time.monotonic() - start)
+def _result(case: Case, status, detail, start) -> Result:
+    return Result(case.case_id, case.kind, status, detail, time.monotonic() - start)
 
 
 def _last_line(text: str) -> str:
@@ -117,63 +115,25 @@ def _check_error(meta: dict, proc) -> tuple[str, str]:
     return "pass", f"rejected [{tag[1] if tag else 'untagged'}]"
 
 
-def _check_decode(folder: Path, meta: dict, proc, output: Path, fmt: str) -> tuple[str, str]:
-    if proc.returncode != 0:
-        return "fail", f"exit status {proc.returncode}: {_last_line(proc.stderr)}"
-    if not output.is_file():
-        return "fail", f"decoder exited 0 but wrote no {output.name}"
-    expected = meta["expected"]
-    dofs = expected["dofs"]
-    try:
-        if fmt == "raw":
-            data = output.read_bytes()
-            if hashlib.md5(data).hexdigest() == expected["md5"]:
-                return "pass", "raw MD5 matches"
-            if len(data) % (4 * dofs):
-                return "fail", f"raw output of {len(data)} bytes is not whole frames of {dofs} DOFs"
-            actual = np.frombuffer(data, dtype="<i4").reshape(-1, dofs)
-        else:
-            from ..io.exr import read_samples_exr
-            actual = read_samples_exr(output).samples
-    except MbmcError as exc:
-        return "fail", f"cannot read the output: {exc}"
-    from ..io.exr import read_samples_exr
-    want = read_samples_exr(folder / "expected.exr").samples
-    return _compare(folder, want, actual)
-
-
-def _compare(folder: Path, want: np.ndarray, actual: np.ndarray) -> tuple[str, str]:
-    if actual.ndim != 2 or actual.shape[1] != want.shape[1]:
-        return "fail", f"output has shape {actual.shape}, expected {want.shape}"
-    n = min(len(want), len(actual))
-    diff = np.argwhere(want[:n] != actual[:n])
-    if len(diff):
-        f, d = (int(x) for x in diff[0])
-        where = locate(read_trace(folder / "trace.txt"), f, d)
-        return "fail", (f"first difference at frame {f}, DOF {d}: expected {int(want[f, d])}, got "
-                        f"{int(actual[f, d])}; {len(diff)} samples differ; produced by {where}")
-    if len(want) != len(actual):
-        return "fail", f"{len(actual)} frames, expected {len(want)} (the first {n} match)"
-    return "pass", "samples match"
-
-
 def run_suite(suite: Path, template: str, *, output_format: str = "raw", timeout: float = 60.0, jobs: int = 1,
               only: list[str] | None = None, stop_on_fail: bool = False, tables_flag: str = "--tables",
               progress=None) -> list[Result]:
     if output_format not in ("raw", "exr"):
         raise ParameterError(f"output format must be raw or exr, not {output_format!r}")
-    if "{input}" not in template or "{output}" not in template:
-        raise ParameterError("the decoder command must contain {input} and {output}")
+    words = parse_template(template)
+    check_timeout(timeout)
+    if jobs < 1:
+        raise ParameterError(f"--jobs must be at least 1, not {jobs}")
     cases = load_suite(suite, only)
     results: list[Result] = []
     failed = False
 
-    def one(item):
+    def one(case):
         if stop_on_fail and failed:
             return None
-        return run_case(*item, template, output_format=output_format, timeout=timeout, tables_flag=tables_flag)
+        return run_case(case, words, output_format=output_format, timeout=timeout, tables_flag=tables_flag)
 
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
         for result in pool.map(one, cases):
             if result is None:
                 continue
@@ -202,10 +162,12 @@ def write_junit(path: Path, results: list[Result]) -> None:
            f'<testsuite name="mbmc-conformance" tests="{len(results)}" failures="{failures}" errors="0" '
            f'time="{total:.3f}">']
     for r in results:
-        head = f'  <testcase classname={quoteattr("conformance." + r.kind)} name={quoteattr(r.case_id)} ' \
+        head = f'  <testcase classname={quoteattr(_NOT_XML.sub("?", "conformance." + r.kind))} ' \
+               f'name={quoteattr(_NOT_XML.sub("?", r.case_id))} ' \
                f'time="{r.seconds:.3f}"'
         if r.status == "fail":
-            out.append(f'{head}>\n    <failure message={quoteattr(r.detail[:500])}>{escape(r.detail)}'
+            detail = _NOT_XML.sub("?", r.detail)
+            out.append(f'{head}>\n    <failure message={quoteattr(detail[:500])}>{escape(detail)}'
                        f'</failure>\n  </testcase>')
         else:
             out.append(f"{head}/>")

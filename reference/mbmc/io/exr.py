@@ -130,22 +130,26 @@ def write_samples_exr(path: str | os.PathLike, samples, *, dof_names, dof_units,
         raise ExrError(f"cannot write the file: {exc}", path=str(path)) from exc
 
 
-def read_samples_exr(path: str | os.PathLike) -> ExrSamples:
-    """Read an MBMC sample file; raises ExrError if it is missing, unreadable
-    or not laid out as the module docstring says."""
+def read_samples_exr(path: str | os.PathLike, *, max_samples: int = MAX_SAMPLES) -> ExrSamples:
+    """Read an MBMC sample file; raises ExrError if it is missing, unreadable,
+    not laid out as the module docstring says, or its header declares more
+    than ``max_samples`` samples (checked before the pixels are read, so a
+    caller that knows how many samples to expect bounds the memory used)."""
     where = str(path)
     if not Path(path).is_file():
         raise ExrError("no such file", path=where)
     header_file = _open(path, header_only=True)
-    if len(header_file.parts) != 1:
-        raise ExrError(f"expected a single-part image, found {len(header_file.parts)} parts",
-                       path=where)
-    header = header_file.header()
+    try:
+        parts = len(header_file.parts)
+        header = header_file.header() if parts == 1 else {}
+    except Exception as exc:  # noqa: BLE001 - the binding raises ValueError/RuntimeError on damage
+        raise ExrError(f"not a readable OpenEXR file ({exc})", path=where) from exc
+    if parts != 1:
+        raise ExrError(f"expected a single-part image, found {parts} parts", path=where)
     _check_layout(header, where)
-    frames, dofs = _table_shape(header, where)
+    frames, dofs = _table_shape(header, where, min(max_samples, MAX_SAMPLES))
     meta = _read_meta(header, dofs, where)
-    channel = _open(path, header_only=False).channels()[CHANNEL]
-    pixels = np.asarray(channel.pixels)
+    pixels = _read_pixels(path, where)
     if pixels.dtype != np.uint32:
         pixel_type = _PIXEL_TYPES.get(pixels.dtype.str, str(pixels.dtype))
         raise ExrError(f"channel {CHANNEL!r} has pixel type {pixel_type}, expected UINT",
@@ -224,6 +228,15 @@ def _check_extra(extra: dict | None) -> dict:
 # --- reading helpers -------------------------------------------------------
 
 
+def _read_pixels(path, where: str) -> np.ndarray:
+    try:
+        return np.asarray(_open(path, header_only=False).channels()[CHANNEL].pixels)
+    except ExrError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a truncated file fails here, as ValueError or RuntimeError
+        raise ExrError(f"the pixels cannot be read ({exc})", path=where) from exc
+
+
 def _open(path, *, header_only: bool):
     try:
         return OpenEXR.File(str(path), separate_channels=True, header_only=header_only)
@@ -249,12 +262,12 @@ def _check_layout(header: dict, where: str) -> None:
         raise ExrError(f"channel {CHANNEL!r} is subsampled", path=where)
 
 
-def _table_shape(header: dict, where: str) -> tuple[int, int]:
+def _table_shape(header: dict, where: str, max_samples: int) -> tuple[int, int]:
     low, high = header["dataWindow"]
     width, height = int(high[0]) - int(low[0]) + 1, int(high[1]) - int(low[1]) + 1
-    if width < 1 or height < 1 or width * height > MAX_SAMPLES:
+    if width < 1 or height < 1 or width * height > max_samples:
         raise ExrError(f"data window {width} x {height} is empty or larger than "
-                       f"{MAX_SAMPLES} samples", path=where)
+                       f"{max_samples} samples", path=where)
     frames = _int_attribute(header, ATTR_NUM_FRAMES, where)
     expected_height = frames if frames else 1
     if frames < 0 or height != expected_height:

@@ -183,13 +183,39 @@ def stream_file(tmp_path) -> pathlib.Path:
     return path
 
 
-@pytest.mark.parametrize("suffix, method", [(".raw", "write_bytes"), (".bvh", "write_text")])
-def test_failed_decode_keeps_the_old_output(stream_file, tmp_path, capsys, monkeypatch, suffix, method):
+class _HalfWritingFile:
+    """An open file whose first write stores half its data, then fails (disk full)."""
+
+    def __init__(self, f):
+        self.f = f
+
+    def write(self, data):
+        self.f.write(data[:len(data) // 2])
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return self.f.__exit__(*exc)
+
+
+def _fail_raw_writes(monkeypatch):
+    # Raw output is written a batch of frames at a time to an open file (mbmc.io.decoded_sink).
+    import mbmc.io.decoded_sink as sink
+    monkeypatch.setattr(sink, "open", lambda path, mode: _HalfWritingFile(open(path, mode)), raising=False)
+
+
+def _fail_text_writes(monkeypatch):
+    monkeypatch.setattr(pathlib.Path, "write_text", failing_after(
+        pathlib.Path.write_text, OSError(errno.ENOSPC, "No space left on device")))
+
+
+@pytest.mark.parametrize("suffix, fail_writes", [(".raw", _fail_raw_writes), (".bvh", _fail_text_writes)])
+def test_failed_decode_keeps_the_old_output(stream_file, tmp_path, capsys, monkeypatch, suffix, fail_writes):
     out = tmp_path / f"out{suffix}"
     out.write_bytes(GOOD)
-    real = getattr(pathlib.Path, method)
-    monkeypatch.setattr(pathlib.Path, method,
-                        failing_after(real, OSError(errno.ENOSPC, "No space left on device")))
+    fail_writes(monkeypatch)
     got, _, err = run(["decode", stream_file, "-o", out], capsys)
     monkeypatch.undo()
     assert_one_line_error(got, err, 1, "space")
@@ -218,8 +244,8 @@ def test_failed_exr_write_keeps_the_old_output(stream_file, tmp_path, capsys, mo
 
 
 def test_decode_error_leaves_no_output(tmp_path, capsys):
-    """A stream that fails to decode writes nothing at all (decoding
-    finishes before the output is opened)."""
+    """A stream that fails to decode writes nothing at all (frames go to a
+    temporary file as they are decoded; it is removed on the error)."""
     bad = tmp_path / "bad.mbmc"
     bad.write_bytes(b"MBMC\x01\x02")
     out = tmp_path / "o.raw"

@@ -5,6 +5,8 @@ parameter) is raised as a subclass of :class:`MbmcError`, carrying the place
 where it was found, so the CLI can print one line and exit 1.
 """
 
+import contextlib
+
 
 class MbmcError(Exception):
     """Base class of every error MBMC raises on bad input."""
@@ -83,3 +85,16 @@ class BitstreamError(MbmcError):
         place = self.where()
         text = f"[{self.error_class}] {self.message}"
         return f"{place}: {text}" if place else text
+
+
+@contextlib.contextmanager
+def naming_file(path):
+    """Give errors that do not name a file the name of ``path``: the layers
+    inside a unit's payload (bit reader, syntax, arithmetic decoder) see
+    only bytes, so their callers, who know the file, attach it."""
+    try:
+        yield
+    except MbmcError as exc:
+        if exc.path is None:
+            exc.path = str(path)
+        raise

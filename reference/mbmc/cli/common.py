@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from ..errors import MbmcError, ParameterError
+from ..errors import MbmcError, ParameterError, naming_file
 
 BUILTIN_PREFIX = "builtin:"
 
@@ -103,3 +103,14 @@ def check_output_suffix(path: str, allowed: tuple[str, ...]) -> str:
 def require_file(path: str) -> None:
     if not Path(path).is_file():
         raise MbmcError("no such file", path=path)
+
+
+
+def load_tables(paths):
+    """The table library of ``--tables`` files, each error naming its file."""
+    from ..decoder.decoder import TableLibrary, load_table_library
+    library = TableLibrary()
+    for path in paths or []:
+        with naming_file(path):
+            library.tables.update(load_table_library([path]).tables)
+    return library

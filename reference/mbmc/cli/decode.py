@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+import contextlib
 
 from .common import print_result
+
+# Stream bytes fed to the decoder at a time; a unit's frames come out when it is complete.
+READ_CHUNK_BYTES = 1 << 16
 
 
 def register(subparsers) -> None:
@@ -22,17 +25,36 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..decoder.decoder import decode_stream, load_table_library
-    from ..io.decoded import OUTPUT_SUFFIXES, write_decoded
-    from ..io.raw import raw_md5
-    from .common import check_output_suffix
+    from .common import check_output_suffix, load_tables
+    from ..errors import naming_file
+    from ..io.decoded import OUTPUT_SUFFIXES
     check_output_suffix(args.output, OUTPUT_SUFFIXES)
-    library = load_table_library(args.tables)
-    data = Path(args.input).read_bytes()
-    decoded = decode_stream(data, library=library, path=args.input)
-    samples = decoded.samples()
-    write_decoded(args.output, decoded.seq, samples)
+    library = load_tables(args.tables)
+    with naming_file(args.input):
+        seq, sink = decode_file(args.input, args.output, library)
     if not args.quiet:
-        print_result({"output": args.output, "frames": samples.shape[0], "dofs": samples.shape[1],
-                      "raw_md5": raw_md5(samples)}, args.json)
+        print_result({"output": args.output, "frames": sink.frames, "dofs": seq.num_dofs,
+                      "raw_md5": sink.samples_md5()}, args.json)
     return 0
+
+
+def decode_file(stream_path: str, output: str, library):
+    """Decode ``stream_path`` into ``output`` a chunk at a time: frames go to
+    the output sink as the decoder completes them, so memory is bounded by
+    what one unit produces, not by the stream's length."""
+    from ..decoder.decoder import StreamDecoder
+    from ..io.decoded_sink import as_frame_array, open_sink
+    decoder = StreamDecoder(library=library, path=stream_path)
+    with open(stream_path, "rb") as f, contextlib.ExitStack() as outputs:
+        sink = None
+        while chunk := f.read(READ_CHUNK_BYTES):
+            frames = decoder.feed(chunk)
+            if frames:
+                if sink is None:   # the sequence header is known once frames come out
+                    sink = outputs.enter_context(open_sink(output, decoder.seq))
+                sink.add(as_frame_array(frames, decoder.seq.num_dofs))
+                del frames   # the Python lists are the big part: free them before the next unit
+        decoder.finish()
+        if sink is None:   # cannot happen for a valid stream (num_frames >= 2), kept for safety
+            sink = outputs.enter_context(open_sink(output, decoder.seq))
+    return decoder.seq, sink

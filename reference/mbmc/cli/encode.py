@@ -22,12 +22,25 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..encoder.encode import encode
+    from ..encoder.input_checks import check_skeleton_fits
+    from ..encoder.prepare import prepare
     from ..encoder.table_file import merge_table_files
+    from .progress import Stages
     params = encoder_params(args)
-    motion = load_motion(args.input)
+    stages = Stages("mbmc encode")
+    with stages.step(f"reading {args.input}"):
+        motion = load_motion(args.input)
+    check_skeleton_fits(motion, with_skeleton=params.include_skeleton)
     tables, _ = merge_table_files(args.tables)
-    result = encode(motion, params, tables=tables)
-    write_bytes_atomic(args.output, result.stream)
+    with stages.step("preparing (resampling, quantising)"):
+        prepared = prepare(motion, frame_rate=params.frame_rate)
+    # encode() trains the tables (unless given), codes every group and checks
+    # the stream with the reference decoder; it reports nothing while it runs.
+    with stages.step("training tables, coding and verifying" if tables is None else "coding and verifying"):
+        result = encode(motion, params, tables=tables, prepared=prepared)
+    with stages.step(f"writing {args.output}"):
+        write_bytes_atomic(args.output, result.stream)
+    stages.done()
     print_result(summary(result, args.output), args.json)
     return 0
 

@@ -51,14 +51,18 @@ def run(args: argparse.Namespace) -> int:
 def evaluate_stream(stream_path: str, reference_path: str, *, tables=None,
                     length_unit_cm: float | None = None) -> dict:
     """The figures ``eval`` prints, as the dict ``--json`` prints (before json_safe)."""
-    from ..decoder.decoder import decode_stream, load_table_library
+    from ..decoder.decoder import decode_stream
+    from ..errors import naming_file
+    from .common import load_tables
     from ..io.bvh import read_bvh
     from ..metrics import dequantise, evaluate
     from ..syntax.units import split_units
 
     data = Path(stream_path).read_bytes()
-    units = split_units(data, path=stream_path)
-    decoded = decode_stream(data, library=load_table_library(tables), path=stream_path)
+    library = load_tables(tables)
+    with naming_file(stream_path):
+        units = split_units(data, path=stream_path)
+        decoded = decode_stream(data, library=library, path=stream_path)
     seq = decoded.seq
     samples = decoded.samples()
     reference = _prepared_reference(read_bvh(reference_path), seq, samples.shape[0], reference_path)

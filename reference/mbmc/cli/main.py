@@ -12,7 +12,9 @@ Each subcommand lives in its own module under ``mbmc.cli`` and provides
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import signal
 import sys
 
 from ..errors import MbmcError
@@ -51,6 +53,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    with _terminate_as_exit():
+        return _run(args)
+
+
+def _run(args) -> int:
     try:
         return int(args.func(args) or 0)
     except MbmcError as exc:
@@ -67,9 +74,34 @@ def main(argv: list[str] | None = None) -> int:
         name = getattr(exc, "filename", None)
         print(f"mbmc: error: {name + ': ' if name else ''}{exc.strerror or exc}", file=sys.stderr)
         return 1
+    except MemoryError:
+        if args.debug:
+            raise
+        print("mbmc: error: out of memory (the input is too large for this machine)", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("mbmc: interrupted", file=sys.stderr)
         return 130
+
+
+class _Terminated(SystemExit):
+    """SIGTERM as an exception, so finally blocks (temporary outputs) run."""
+
+
+@contextlib.contextmanager
+def _terminate_as_exit():
+    def handler(signum, frame):
+        print("mbmc: terminated", file=sys.stderr)
+        raise _Terminated(128 + signum)
+    try:
+        old = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread (main() called from a worker): leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 if __name__ == "__main__":

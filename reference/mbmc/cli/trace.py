@@ -23,13 +23,15 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from ..decoder.decoder import decode_stream, load_table_library
-    from ..errors import BitstreamError
-    library = load_table_library(args.tables)
+    from ..decoder.decoder import decode_stream
+    from ..errors import BitstreamError, naming_file
+    from .common import load_tables
+    library = load_tables(args.tables)
     trace: list = []
     error = None
     try:
-        decode_stream(Path(args.input).read_bytes(), library=library, trace=trace, path=args.input)
+        with naming_file(args.input):
+            decode_stream(Path(args.input).read_bytes(), library=library, trace=trace, path=args.input)
     except BitstreamError as exc:  # print what was parsed, then report the error
         error = exc
     for entry in trace:

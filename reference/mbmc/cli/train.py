@@ -19,6 +19,7 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
+    from ..encoder.input_checks import check_skeleton_fits
     from ..encoder.prepare import prepare
     from ..encoder.table_file import table_file_bytes
     from ..encoder.training import train_tables
@@ -27,7 +28,9 @@ def run(args) -> int:
     progress = Progress("preparing clips", len(args.clips))
     prepared = []
     for i, clip in enumerate(args.clips):
-        prepared.append(prepare(load_motion(clip), frame_rate=params.frame_rate))
+        motion = load_motion(clip)
+        check_skeleton_fits(motion, with_skeleton=params.include_skeleton)   # before any training
+        prepared.append(prepare(motion, frame_rate=params.frame_rate))
         progress.update(i + 1)
     progress.done()
     modes = [params.mode_of(n) for n in prepared[0].group_names]

@@ -24,6 +24,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..errors import ParameterError
+from .input_checks import check_skeleton_fits, check_values, coded_frame_count
 from ..motion.euler import continuous_euler
 from ..motion.groups import GroupMap, default_group_map, side_hint_from_name
 from ..motion.motion import Motion
@@ -99,6 +100,10 @@ def prepare(motion: Motion, *, frame_rate: float | None = 30.0, group_map: Group
             translation_step: tuple[int, int] = DEFAULT_TRANSLATION_STEP) -> PreparedMotion:
     if motion.num_frames < 2:
         raise ParameterError(f"{motion.name or 'motion'}: {motion.num_frames} frames; at least 2 are needed")
+    # Cheap checks first: nothing below runs on an input that cannot be coded.
+    check_skeleton_fits(motion, with_skeleton=False)   # joints: by callers that code the skeleton
+    check_values(motion)
+    coded_frame_count(motion, frame_rate)
     motion = Motion(motion.skeleton, motion.frame_rate, continuous_euler(motion.skeleton, motion.values),
                     motion.length_unit, motion.name)
     if frame_rate is not None and abs(frame_rate - motion.frame_rate) > 1e-6 * frame_rate:

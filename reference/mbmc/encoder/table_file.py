@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..decoder.decoder import StreamDecoder, TableLibrary, load_table_library
-from ..errors import MbmcError
+from ..errors import MbmcError, naming_file
 from ..syntax.structures import STREAM_SIGNATURE, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEQUENCE_HEADER
 from ..syntax.units import build_unit
 from .encode import build_layout, choose_level
@@ -39,6 +39,11 @@ def read_table_file(path: str | Path) -> tuple[TableSet, TableLibrary]:
 
     The file is read by the normative decoder itself (a stream that stops
     after its table units), so a table file is checked exactly as a stream is."""
+    with naming_file(path):
+        return _read_table_file(path)
+
+
+def _read_table_file(path: str | Path) -> tuple[TableSet, TableLibrary]:
     data = Path(path).read_bytes()
     decoder = StreamDecoder(path=str(path))
     decoder.feed(data)

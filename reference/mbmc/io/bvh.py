@@ -7,10 +7,14 @@ or spaces, CRLF/LF/CR line endings mixed in one file, ``Frames:`` and
 ``1.2e-14`` or ``.0083333``. Everything else is an error that names the
 line (1-based, counting CRLF, LF and lone CR as one line break each).
 
-The MOTION block is most of the file, so it is converted with numpy in one
-go; the slower per-line scan runs only to explain a failure. The ``Frames:``
-header is never trusted for allocation: it is compared with the number of
-data lines actually present.
+A file is read line by line, never whole; the MOTION block, most of the
+file, goes into one preallocated array a block of lines at a time
+(``mbmc.io.bvh_frames``), so parsing takes about the array's memory, 8 bytes
+a value. The ``Frames:`` header is never trusted for allocation. Inputs are
+bounded before the work: regular files of at most MAX_BVH_BYTES, joints
+nested at most MAX_JOINT_DEPTH deep, and a Frame Time from MIN_FRAME_TIME
+to MAX_FRAME_TIME. (Whether OFFSETs and values fit a stream is the
+encoder's check, ``mbmc.encoder.prepare``.)
 
 BVH carries no length unit; motions read here get ``length_unit="unit"``
 and callers who know better override it.
@@ -21,6 +25,8 @@ from __future__ import annotations
 import math
 import os
 import re
+import stat
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,19 +35,24 @@ import numpy as np
 from ..errors import BvhError, ParameterError
 from ..motion.motion import Motion
 from ..motion.skeleton import ALL_CHANNELS, Joint, Skeleton
+from ..syntax.levels import LEVELS
 from .atomic import write_text_atomic
+from .bvh_frames import FrameTable, parse_number, read_frame_lines
 
 __all__ = ["read_bvh", "parse_bvh_text", "format_bvh", "write_bvh"]
 
-# A decimal number as BVH files write it. Python's float() also takes
-# "nan", "inf" and "1_000"; none of those belong in a BVH file.
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _FRAMES = re.compile(r"Frames\s*:\s*(\S*)\s*(.*)")
 _FRAME_TIME = re.compile(r"Frame\s+Time\s*:\s*(\S*)\s*(.*)")
-# Characters a MOTION block made only of decimal numbers can contain.
-_NOT_NUMERIC_CHARS = str.maketrans("", "", "0123456789eE+-. \t\n")
 _CHANNEL_BY_LOWER = {c.lower(): c for c in ALL_CHANNELS}
 _MAX_CHANNELS = 6
+
+# Input limits, checked before the work they bound.
+MAX_BVH_BYTES = 1 << 30            # 1 GiB: parsing takes about 1-2x this in memory
+MAX_HIERARCHY_CHARS = 64 << 20     # a 10,000-joint hierarchy is about 2 MB
+# Joints nested deeper than any level's MaxJoints cannot be coded; the
+# limit also keeps every recursive walk of the skeleton far from Python's.
+MAX_JOINT_DEPTH = max(level.MaxJoints for level in LEVELS.values())
+MIN_FRAME_TIME, MAX_FRAME_TIME = 1e-6, 3600.0   # 1 MHz .. one frame an hour
 
 
 # --------------------------------------------------------------------------
@@ -51,30 +62,93 @@ _MAX_CHANNELS = 6
 def read_bvh(source: str | os.PathLike, *, path_for_errors: str | None = None) -> Motion:
     """Read a BVH file (a path) or BVH text (a ``str`` holding a line break
     or starting with ``HIERARCHY``). Errors name ``path_for_errors``, which
-    defaults to the path as given."""
+    defaults to the path as given. A file is read line by line; it must be
+    a regular file of at most MAX_BVH_BYTES."""
     if isinstance(source, str) and ("\n" in source or "\r" in source
                                     or source.lstrip().startswith("HIERARCHY")):
         return parse_bvh_text(source, path=path_for_errors)
-    data = Path(source).read_bytes()
-    motion = parse_bvh_text(_decode(data), path=path_for_errors or str(source))
+    where = path_for_errors or str(source)
+    size = _checked_size(source, where)
+    # Joint names are occasionally Latin-1, which decodes any byte string:
+    # a file that is not UTF-8 is read again as Latin-1.
+    for encoding in ("utf-8", "latin-1"):
+        try:
+            # newline=None: CRLF, LF and lone CR each end a line, as in parse_bvh_text.
+            with open(source, encoding=encoding, newline=None) as f:
+                _check_regular(os.fstat(f.fileno()), where)
+                motion = _parse_lines((line.removesuffix("\n") for line in f), size, where)
+            break
+        except UnicodeDecodeError:
+            continue
     motion.name = Path(source).stem
     return motion
 
 
 def parse_bvh_text(text: str, path: str | None = None) -> Motion:
     """Parse BVH text. ``path`` is used in error messages and as the name."""
-    lines = text.removeprefix("\ufeff").replace("\r\n", "\n").replace("\r", "\n").split("\n")
-    motion_index = _find_motion_line(lines)
-    header_end = motion_index if motion_index is not None else len(lines)
-    skeleton = _HierarchyParser(lines[:header_end], path, motion_index).parse()
+    if len(text) > MAX_BVH_BYTES:
+        raise BvhError(f"{len(text)} characters is more than the {MAX_BVH_BYTES} a BVH input may have",
+                       path=path)
+    lines = text.replace("\r\n", "\n").replace("\r", "\n").split("\n")
+    return _parse_lines(iter(lines), len(text), path)
+
+
+def _checked_size(source, where: str) -> int:
+    """The file's size; BvhError for what is not a regular file or too big,
+    found before anything is read (a device such as /dev/zero never ends,
+    and opening a FIFO would wait for a writer)."""
+    try:
+        info = os.stat(source)
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, where) from None
+    _check_regular(info, where)
+    return info.st_size
+
+
+def _check_regular(info: os.stat_result, where: str) -> None:
+    if not stat.S_ISREG(info.st_mode):
+        raise BvhError("not a regular file (a folder, device or pipe); BVH input must be a file",
+                       path=where)
+    if info.st_size > MAX_BVH_BYTES:
+        raise BvhError(f"{info.st_size} bytes is more than the {MAX_BVH_BYTES} bytes "
+                       f"(1 GiB) a BVH input may have", path=where)
+
+
+def _parse_lines(lines: Iterator[str], size: int, path: str | None) -> Motion:
+    """Parse BVH from its lines (without line ends); ``size`` bounds the
+    number of frame lines the input can hold."""
+    numbered = enumerate(lines, 1)
+    header, motion_line, motion_alone = _hierarchy_lines(numbered, path)
+    skeleton = _HierarchyParser(header, path, motion_line).parse()
     if skeleton.num_dofs == 0:
         raise BvhError("the hierarchy declares no channels, so there is no motion to read",
-                       path=path, line=_last_content_line(lines[:header_end]))
-    frame_time, data_lines = _read_motion_header(lines, motion_index, path)
-    values = _read_frames(data_lines, skeleton.num_dofs, path)
+                       path=path, line=_last_content_line(header))
+    if not motion_alone:
+        raise BvhError("unexpected text after MOTION", path=path, line=motion_line)
+    frame_time, table = _read_motion_header(numbered, motion_line, skeleton.num_dofs, size, path)
+    values = read_frame_lines(numbered, table)
     name = Path(path).stem if path else ""
     return Motion(skeleton=skeleton, frame_rate=1.0 / frame_time, values=values,
                   length_unit="unit", name=name)
+
+
+def _hierarchy_lines(numbered: Iterator[tuple[int, str]],
+                     path: str | None) -> tuple[list[str], int | None, bool]:
+    """The lines before ``MOTION``, MOTION's 1-based line number (None if
+    there is none) and whether that line holds nothing else."""
+    header: list[str] = []
+    chars = 0
+    for number, line in numbered:
+        if number == 1:
+            line = line.removeprefix("\ufeff")
+        if line.split()[:1] == ["MOTION"]:
+            return header, number, line.split() == ["MOTION"]
+        header.append(line)
+        chars += len(line) + 1
+        if chars > MAX_HIERARCHY_CHARS:
+            raise BvhError(f"no MOTION line in the first {MAX_HIERARCHY_CHARS} characters "
+                           f"(a hierarchy is far smaller)", path=path, line=number)
+    return header, None, False
 
 
 def _decode(data: bytes) -> str:
@@ -83,13 +157,6 @@ def _decode(data: bytes) -> str:
         return data.decode("utf-8")
     except UnicodeDecodeError:
         return data.decode("latin-1")
-
-
-def _find_motion_line(lines: list[str]) -> int | None:
-    for i, line in enumerate(lines):
-        if line.split()[:1] == ["MOTION"]:
-            return i
-    return None
 
 
 def _last_content_line(lines: list[str]) -> int:
@@ -105,16 +172,6 @@ def _is_count(token: str) -> bool:
     return token.isascii() and token.isdigit()
 
 
-def _parse_number(token: str, what: str, path: str | None, line: int) -> float:
-    if not _NUMBER.fullmatch(token):
-        raise BvhError(f"{what}: expected a number, found {token!r}", path=path, line=line)
-    value = float(token)
-    if not math.isfinite(value):
-        raise BvhError(f"{what}: {token!r} is too large to be a finite number",
-                       path=path, line=line)
-    return value
-
-
 @dataclass
 class _Token:
     text: str
@@ -128,9 +185,9 @@ class _HierarchyParser:
     arguments must sit on the statement's own line, which is what lets a
     short ``CHANNELS`` or ``OFFSET`` line be reported as such."""
 
-    def __init__(self, lines: list[str], path: str | None, motion_index: int | None):
+    def __init__(self, lines: list[str], path: str | None, motion_line: int | None):
         self.path = path
-        self.motion_line = None if motion_index is None else motion_index + 1
+        self.motion_line = motion_line
         self.eof_line = _last_content_line(lines) if lines else 1
         self.tokens = [_Token(t, n) for n, line in enumerate(lines, 1) for t in line.split()]
         self.pos = 0
@@ -175,11 +232,11 @@ class _HierarchyParser:
         first = self.next("HIERARCHY")
         if first.text != "HIERARCHY":
             raise self.error(f"expected HIERARCHY, found {first.text!r}", first.line)
-        self.joint_block(self.expect_keyword("ROOT"), parent=-1)
+        self.joint_block(self.expect_keyword("ROOT"), parent=-1, depth=1)
         while (token := self.peek()) is not None:
             if token.text == "ROOT":
                 self.pos += 1
-                self.joint_block(token, parent=-1)
+                self.joint_block(token, parent=-1, depth=1)
             elif token.text == "}":
                 raise self.error("unbalanced braces: '}' without a matching '{'", token.line)
             else:
@@ -195,8 +252,12 @@ class _HierarchyParser:
             raise self.error(f"expected {keyword}, found {token.text!r}", token.line)
         return token
 
-    def joint_block(self, keyword: _Token, parent: int) -> None:
-        """``ROOT|JOINT name { OFFSET ... CHANNELS ... children }``."""
+    def joint_block(self, keyword: _Token, parent: int, depth: int) -> None:
+        """``ROOT|JOINT name { OFFSET ... CHANNELS ... children }``; ``depth``
+        counts the joints from the root (1) down to this one."""
+        if depth > MAX_JOINT_DEPTH:
+            raise self.error(f"joints nested more than {MAX_JOINT_DEPTH} deep (the most joints any "
+                             f"level allows)", keyword.line)
         name = self.joint_name(keyword)
         index = len(self.joints)
         self.joints.append(Joint(name=name, parent=parent, offset=(0.0, 0.0, 0.0)))
@@ -214,7 +275,7 @@ class _HierarchyParser:
                 seen_channels = self.once(seen_channels, token, name)
                 self.joints[index].channels = self.channels(token)
             elif token.text == "JOINT":
-                self.joint_block(token, parent=index)
+                self.joint_block(token, parent=index, depth=depth + 1)
             elif token.text == "End":
                 self.end_site(token, index)
             else:
@@ -247,7 +308,7 @@ class _HierarchyParser:
         args = self.rest_of_line(keyword.line)
         if len(args) != 3:
             raise self.error(f"OFFSET needs 3 numbers, found {len(args)}", keyword.line)
-        x, y, z = (_parse_number(a.text, "OFFSET", self.path, a.line) for a in args)
+        x, y, z = (parse_number(a.text, "OFFSET", self.path, a.line) for a in args)
         return (x, y, z)
 
     def channels(self, keyword: _Token) -> list[str]:
@@ -290,47 +351,31 @@ class _HierarchyParser:
                              closing.line)
 
 
-@dataclass
-class _DataLines:
-    """The non-blank lines after ``Frame Time:`` and where they came from."""
-
-    texts: list[str]
-    numbers: list[int]  # 1-based line numbers
-    frames_declared: int
-    frames_line: int
-    eof_line: int
-
-
-def _read_motion_header(lines: list[str], motion_index: int | None,
-                        path: str | None) -> tuple[float, _DataLines]:
-    """Parse ``MOTION``, ``Frames:`` and ``Frame Time:``; return the frame
-    time and the data lines that follow."""
-    assert motion_index is not None  # the hierarchy parser demands MOTION
-    if lines[motion_index].split() != ["MOTION"]:
-        raise BvhError("unexpected text after MOTION", path=path, line=motion_index + 1)
-    rest = [(n, line) for n, line in enumerate(lines[motion_index + 1:], motion_index + 2)
-            if line.strip()]
-    eof_line = rest[-1][0] if rest else motion_index + 1
-    frames_text, frames_line = _header_field(rest, 0, _FRAMES, "Frames:", eof_line, path)
+def _read_motion_header(numbered: Iterator[tuple[int, str]], motion_line: int, num_dofs: int,
+                        size: int, path: str | None) -> tuple[float, FrameTable]:
+    """Parse ``Frames:`` and ``Frame Time:`` (the first two non-blank lines
+    after MOTION); return the frame time and the table for the frame lines."""
+    frames_text, frames_line = _header_field(numbered, _FRAMES, "Frames:", motion_line, path)
     if not _is_count(frames_text):
         raise BvhError(f"Frames: expected a whole number, found {frames_text!r}",
                        path=path, line=frames_line)
-    time_text, time_line = _header_field(rest, 1, _FRAME_TIME, "Frame Time:", eof_line, path)
-    frame_time = _parse_number(time_text, "Frame Time", path, time_line)
-    if frame_time <= 0 or not math.isfinite(1.0 / frame_time):
-        raise BvhError(f"Frame Time must be a positive number of seconds, found {time_text}",
-                       path=path, line=time_line)
-    data = rest[2:]
-    return frame_time, _DataLines(texts=[t for _, t in data], numbers=[n for n, _ in data],
-                                  frames_declared=int(frames_text), frames_line=frames_line,
-                                  eof_line=eof_line)
+    time_text, time_line = _header_field(numbered, _FRAME_TIME, "Frame Time:", frames_line, path)
+    frame_time = parse_number(time_text, "Frame Time", path, time_line)
+    if not MIN_FRAME_TIME <= frame_time <= MAX_FRAME_TIME:
+        raise BvhError(f"Frame Time must be a positive number of seconds from {MIN_FRAME_TIME:g} "
+                       f"to {MAX_FRAME_TIME:g}, found {time_text}", path=path, line=time_line)
+    return frame_time, FrameTable(num_dofs, int(frames_text), frames_line, size, path)
 
 
-def _header_field(rest: list[tuple[int, str]], k: int, pattern: re.Pattern, label: str,
-                  eof_line: int, path: str | None) -> tuple[str, int]:
-    if k >= len(rest):
-        raise BvhError(f"unexpected end of file: expected '{label}'", path=path, line=eof_line)
-    number, line = rest[k]
+def _header_field(numbered: Iterator[tuple[int, str]], pattern: re.Pattern, label: str,
+                  last_line: int, path: str | None) -> tuple[str, int]:
+    """The value of the next non-blank line, which must be ``label value``;
+    ``last_line`` is where the end of the file is reported."""
+    for number, line in numbered:
+        if line.strip():
+            break
+    else:
+        raise BvhError(f"unexpected end of file: expected '{label}'", path=path, line=last_line)
     match = pattern.fullmatch(line.strip())
     if match is None:
         raise BvhError(f"expected '{label} <value>', found {line.strip()[:40]!r}",
@@ -340,48 +385,6 @@ def _header_field(rest: list[tuple[int, str]], k: int, pattern: re.Pattern, labe
     if not match.group(1):
         raise BvhError(f"{label} has no value", path=path, line=number)
     return match.group(1), number
-
-
-def _read_frames(data: _DataLines, num_dofs: int, path: str | None) -> np.ndarray:
-    """Frames x DOFs values. Each line's value count is checked first (cheap,
-    and it names the line); the numbers are then converted in one numpy call,
-    with a per-line scan to explain a failure."""
-    for text, number in zip(data.texts, data.numbers):
-        count = len(text.split())
-        if count != num_dofs:
-            raise BvhError(f"frame line has {count} values, expected {num_dofs} "
-                           f"(one per channel)", path=path, line=number)
-    _check_frame_count(len(data.texts), data, path)
-    block = "\n".join(data.texts)
-    values = None
-    if not block.translate(_NOT_NUMERIC_CHARS):  # only digits, signs, '.', 'e'
-        try:
-            values = np.array(block.split(), dtype=np.float64)
-        except ValueError:
-            values = None
-    if values is None or not np.isfinite(values).all():
-        _explain_bad_number(data, path)
-    return values.reshape(len(data.texts), num_dofs)
-
-
-def _check_frame_count(actual: int, data: _DataLines, path: str | None) -> None:
-    declared = data.frames_declared
-    if declared > actual:
-        raise BvhError(f"Frames: says {declared} but only {actual} frame lines follow "
-                       f"(file truncated?)", path=path, line=data.frames_line)
-    if declared < actual:
-        raise BvhError(f"frame line {declared + 1} is beyond Frames: {declared} "
-                       f"(line {data.frames_line})", path=path, line=data.numbers[declared])
-
-
-def _explain_bad_number(data: _DataLines, path: str | None) -> None:
-    """Find the first value that is not a finite decimal number and raise."""
-    for text, number in zip(data.texts, data.numbers):
-        for column, token in enumerate(text.split(), 1):
-            _parse_number(token, f"value {column}", path, number)
-    # The fast path and this scan disagree: report it rather than guess.
-    raise BvhError("MOTION block could not be converted to numbers", path=path,
-                   line=data.numbers[0] if data.numbers else data.eof_line)
 
 
 # --------------------------------------------------------------------------

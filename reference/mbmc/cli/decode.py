@@ -6,9 +6,6 @@ import contextlib
 
 from .common import print_result
 
-# Stream bytes fed to the decoder at a time; a unit's frames come out when it is complete.
-READ_CHUNK_BYTES = 1 << 16
-
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("decode", help="decode an .mbmc stream to .exr, .raw or .bvh",
@@ -39,16 +36,17 @@ def run(args) -> int:
 
 
 def decode_file(stream_path: str, output: str, library):
-    """Decode ``stream_path`` into ``output`` a chunk at a time: frames go to
+    """Decode ``stream_path`` into ``output`` a unit at a time: frames go to
     the output sink as the decoder completes them, so memory is bounded by
     what one unit produces, not by the stream's length."""
     from ..decoder.decoder import StreamDecoder
     from ..io.decoded_sink import as_frame_array, open_sink
+    from ..io.stream_chunks import unit_pieces
     decoder = StreamDecoder(library=library, path=stream_path)
     with open(stream_path, "rb") as f, contextlib.ExitStack() as outputs:
         sink = None
-        while chunk := f.read(READ_CHUNK_BYTES):
-            frames = decoder.feed(chunk)
+        for piece in unit_pieces(f):   # no piece completes more than one unit
+            frames = decoder.feed(piece)
             if frames:
                 if sink is None:   # the sequence header is known once frames come out
                     sink = outputs.enter_context(open_sink(output, decoder.seq))

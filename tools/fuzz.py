@@ -3,11 +3,13 @@
 Usage::
 
     python tools/fuzz.py --target decoder|bvh --minutes N [--corpus DIR] [--seed S]
+    python tools/fuzz.py --target decoder --runs 200 --no-atheris   # a fixed number of inputs (CI)
     python tools/fuzz.py --target decoder --replay FILE...   # re-run saved inputs
 
 The contract under test: for any input bytes, ``decode_stream`` (decoder)
 or ``parse_bvh_text`` (bvh) returns or raises an ``MbmcError``; never
-another exception, never more than ``--timeout`` seconds (default 5) and
+another exception, never more than ``--timeout`` CPU seconds (default 5;
+CPU time, so a loaded machine does not turn slowness into findings) and
 never a large allocation (``--rss-mb``, default 1500 MB of growth).
 Every input that breaks the contract is saved to
 ``tests/fuzz_corpus/<target>/`` (named by its SHA-1), where
@@ -50,14 +52,18 @@ TINY_BVH = ("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n"
             "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
             "\tJOINT Chest\n\t{\n\t\tOFFSET 0 10 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
             "\t\tJOINT Head\n\t\t{\n\t\t\tOFFSET 0 5 0\n\t\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
-            "\t\t\tEnd Site\n\t\t\t{\n\t\t\t\tOFFSET 0 3 0\n\t\t\t}\n\t\t}\n\t}\n}\n"
-            "MOTION\nFrames: 2\nFrame Time: 0.0333333\n" + " ".join(["0"] * 12) + "\n"
-            + " ".join(["1.5"] * 12) + "\n")
+            "\t\t\tEnd Site\n\t\t\t{\n\t\t\t\tOFFSET 0 3 0\n\t\t\t}\n\t\t}\n\t}\n"
+            "\tJOINT LeftArm\n\t{\n\t\tOFFSET 5 8 0\n\t\tCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            "\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 4 0 0\n\t\t}\n\t}\n}\n"
+            "MOTION\nFrames: 2\nFrame Time: 0.0333333\n" + " ".join(["0"] * 15) + "\n"
+            + " ".join(["1.5"] * 15) + "\n")
 
 
 def tiny_motion(frames: int = 20):
-    """A 3-joint, 12-DOF motion: streams of a few hundred bytes that decode
-    in milliseconds, so the fuzzer runs thousands of inputs a minute."""
+    """A 4-joint, 15-DOF motion: streams of a few hundred bytes that decode
+    in milliseconds, so the fuzzer runs thousands of inputs a minute. Hips
+    branches (Chest-Head, LeftArm), so the default group map gives it the
+    groups root, torso, head and left_arm, which the mixed seed names."""
     import numpy as np
     from mbmc.io.bvh import parse_bvh_text
     from mbmc.motion.motion import Motion
@@ -243,19 +249,19 @@ class Checker:
         self.found: dict[str, str] = {}
         self.started = time.monotonic()
         self.base_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        signal.signal(signal.SIGALRM, _alarm)
+        signal.signal(signal.SIGPROF, _alarm)
 
     def check(self, data: bytes) -> str | None:
         from mbmc.errors import MbmcError
         self.runs += 1
         problem = key = None
-        signal.setitimer(signal.ITIMER_REAL, self.timeout)
+        signal.setitimer(signal.ITIMER_PROF, self.timeout)   # CPU time of the process
         try:
             self.run(data)
         except MbmcError:
             pass
         except _Timeout:
-            problem = key = f"took more than {self.timeout:g} s"
+            problem = key = f"took more than {self.timeout:g} CPU seconds"
         except MemoryError:
             problem = key = "MemoryError"
         except Exception as exc:  # noqa: BLE001 - this is what we are looking for
@@ -266,7 +272,7 @@ class Checker:
             problem = f"{type(exc).__name__}: {str(exc)[:200]} ({where})"
             key = f"{type(exc).__name__} at {where}"
         finally:
-            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.setitimer(signal.ITIMER_PROF, 0)
         rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
         if problem is None and rss - self.base_rss > self.rss_limit_kb:
             problem = key = f"peak RSS grew by {(rss - self.base_rss) // 1024} MB"
@@ -300,7 +306,8 @@ def fuzz_with_atheris(args, checker: Checker, seeds: list[bytes]) -> None:
 
     def test_one(data: bytes) -> None:
         checker.check(data)
-        if time.monotonic() > deadline:
+        done = checker.runs >= args.runs if args.runs is not None else time.monotonic() > deadline
+        if done:
             # libFuzzer ends the process itself; report first, then leave.
             print_report(args, checker, "atheris")
             sys.stdout.flush()
@@ -328,7 +335,7 @@ def fuzz_randomly(args, checker: Checker, seeds: list[bytes]) -> None:
     max_len = max(len(s) for s in seeds) * 2
     pool = list(seeds)
     deadline = time.monotonic() + 60 * args.minutes
-    while time.monotonic() < deadline:
+    while checker.runs < args.runs if args.runs is not None else time.monotonic() < deadline:
         data = rng.choice(pool)
         for _ in range(rng.choice((1, 1, 2, 3))):
             data = mutate(data, rng, byte_mutator, max_len)
@@ -344,7 +351,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--corpus", type=Path, default=DEFAULT_CORPUS,
                         help="where failing inputs are saved, under <target>/ (default tests/fuzz_corpus)")
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--timeout", type=float, default=5.0, help="seconds an input may take")
+    parser.add_argument("--runs", type=int, help="stop after this many inputs instead of --minutes")
+    parser.add_argument("--timeout", type=float, default=5.0, help="CPU seconds an input may take")
     parser.add_argument("--rss-mb", type=int, default=1500, help="peak RSS growth that counts as a finding")
     parser.add_argument("--no-atheris", action="store_true", help="use the random mutator")
     parser.add_argument("--workdir", help="libFuzzer's working corpus (default /tmp/mbmc_fuzz_<target>)")

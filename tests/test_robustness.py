@@ -12,9 +12,12 @@ Three parts:
   broke the contract, saved by ``tools/fuzz.py``) is replayed, and a short
   seeded random-mutation loop runs the fuzzer's mutations without atheris.
 
-The bounds are generous (seconds, tens of MB) so that the tests are
-deterministic on a loaded machine; they catch hangs and blow-ups, not
-slowness. Figures come from ``tools/peak_memory.py`` and ``tools/fuzz.py``.
+The bounds are generous (CPU seconds, tens of MB) so that the tests are
+deterministic on a loaded machine: time bounds count the process's CPU
+time (ITIMER_PROF), which other jobs on the machine do not inflate, with
+margins of about ten times what a decode takes. They catch hangs and
+blow-ups, not slowness. Figures come from ``tools/peak_memory.py`` and
+``tools/fuzz.py``.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import contextlib
 import functools
 import random
 import signal
+import time
 import tracemalloc
 import zlib
 from pathlib import Path
@@ -48,8 +52,9 @@ from mbmc.syntax.structures import (CONSTANT_LIMITS, GESTURE_TABLE, POSTURE_TABL
 from mbmc.syntax.units import build_unit, split_units
 
 CORPUS = Path(__file__).parent / "fuzz_corpus"
-DECODE_SECONDS = 2.0     # one decode of a small (about 1 s) stream
-HOSTILE_SECONDS = 3.0    # refusing a hand-built hostile stream
+# CPU seconds (about 10x what tracemalloc-traced decodes take here).
+DECODE_SECONDS = 20.0    # one decode of a small (about 1 s) stream
+HOSTILE_SECONDS = 30.0   # refusing a hand-built hostile stream
 MEMORY_MB = 50
 
 
@@ -59,8 +64,8 @@ class Overrun(Exception):
 
 @contextlib.contextmanager
 def bounded(seconds: float | None = DECODE_SECONDS, megabytes: float = MEMORY_MB):
-    """Fail if the block runs longer than ``seconds`` (SIGALRM, so a hang
-    becomes a test failure; None: no time bound) or its traced peak
+    """Fail if the block uses more than ``seconds`` of CPU time (SIGPROF, so
+    a hang becomes a test failure; None: no time bound) or its traced peak
     allocation exceeds ``megabytes``."""
     tracemalloc.start()
     try:
@@ -79,14 +84,14 @@ def bounded(seconds: float | None = DECODE_SECONDS, megabytes: float = MEMORY_MB
 def timed(seconds: float = DECODE_SECONDS):
     """Only the time bound of :func:`bounded` (inside an enclosing ``bounded``)."""
     def alarm(signum, frame):
-        raise Overrun(f"took more than {seconds} s")
-    old = signal.signal(signal.SIGALRM, alarm)
-    signal.setitimer(signal.ITIMER_REAL, seconds)
+        raise Overrun(f"took more than {seconds} CPU seconds")
+    old = signal.signal(signal.SIGPROF, alarm)
+    signal.setitimer(signal.ITIMER_PROF, seconds)   # CPU time: a loaded machine does not trip it
     try:
         yield
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, old)
 
 
 def decode_or_error(data: bytes, library=None) -> None:
@@ -331,9 +336,16 @@ def test_splitting_many_small_units_is_not_quadratic():
     of small units many minutes. (Fixed: the reader keeps a start offset and
     copies only each unit's header and payload.)"""
     from mbmc.syntax.units import UnitReader
-    stream = STREAM_SIGNATURE + build_unit(0x20, b"x" * 36) * 40000
-    with timed(5.0):   # tracemalloc would slow the fixed version down too
-        assert len(list(UnitReader().feed(stream))) == 40000
+
+    def cpu_seconds(units: int) -> float:
+        stream = STREAM_SIGNATURE + build_unit(0x20, b"x" * 36) * units
+        start = time.process_time()
+        assert len(list(UnitReader().feed(stream))) == units
+        return time.process_time() - start
+    # Four times the units: four times the CPU time if linear, sixteen if
+    # quadratic. A ratio of CPU times, measured together, holds on a loaded machine.
+    small, large = cpu_seconds(10000), cpu_seconds(40000)
+    assert large < 8 * small + 0.5, f"10000 units: {small:.2f} s, 40000 units: {large:.2f} s"
 
 
 def test_unit_size_code_longer_than_four_bytes_is_refused():

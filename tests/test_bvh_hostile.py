@@ -9,7 +9,6 @@ what it must refuse.
 from __future__ import annotations
 
 import functools
-import time
 
 import pytest
 from hypothesis import example, given, settings, strategies as st
@@ -112,10 +111,15 @@ def test_frame_lines_that_disagree_with_the_hierarchy():
 
 @pytest.mark.parametrize("frames", ["999999999999", "1" + "0" * 100, "4"])
 def test_absurd_frame_counts_are_refused_without_allocating(frames):
+    import tracemalloc
     line = FIRST_FRAME_LINE - 2
-    start = time.perf_counter()
-    refused(with_line(SMALL, line, f"Frames: {frames}"), line, "truncated")
-    assert time.perf_counter() - start < 1.0
+    tracemalloc.start()
+    try:
+        refused(with_line(SMALL, line, f"Frames: {frames}"), line, "truncated")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 1e6, f"{peak} bytes allocated for a 3-frame file"
 
 
 @pytest.mark.parametrize("frames", ["-3", "3.5", "\u00b2", "three", ""])

@@ -29,7 +29,7 @@ NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _NOT_NUMERIC_CHARS = str.maketrans("", "", "0123456789eE+-. \t\n")
 # Values converted per numpy call: big enough to amortise the call, small
 # enough that the block's token strings (~60 bytes each) stay a few MB.
-BLOCK_VALUES = 1 << 16
+BLOCK_VALUES = 1 << 13
 
 
 def parse_number(token: str, what: str, path: str | None, line: int) -> float:

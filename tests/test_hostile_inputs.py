@@ -290,3 +290,14 @@ def test_unit_pieces_pass_broken_framing_on_whole(tail):
     data = b"MBMC" + build_unit(1, b"xyz") + tail
     assert b"".join(unit_pieces(io.BytesIO(data))) == data
 
+
+
+def test_exr_output_beyond_its_sample_limit_is_refused_while_decoding(tmp_path, long_stream, monkeypatch):
+    import mbmc.io.decoded_sink as sink
+    from mbmc.cli.decode import decode_file
+    from mbmc.decoder.decoder import TableLibrary
+    from mbmc.errors import ParameterError
+    monkeypatch.setattr(sink, "MAX_SAMPLES", 5000)   # the stream decodes to 30000
+    with pytest.raises(ParameterError, match="more than 5000 samples"):
+        decode_file(str(long_stream), str(tmp_path / "o.exr"), TableLibrary())
+    assert list(tmp_path.iterdir()) == []

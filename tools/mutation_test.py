@@ -12,7 +12,7 @@ the first case whose outcome differs from the package's expectation.
 A mutant is *killed* when some case decodes to a different MD5, raises an
 exception (for a decodable case), is accepted or rejected with another error
 class (for an invalid case), or crashes; *timed out* when the child runs
-past the timeout (counted as detected); *survived* otherwise.
+past the timeout, in CPU seconds (counted as detected); *survived* otherwise.
 
 Operators (each mutant changes one node): arithmetic and bitwise operator
 swaps, comparison swaps (< <=, > >=, == !=, in / not in, is / is not),
@@ -42,7 +42,9 @@ import importlib.abc
 import importlib.util
 import json
 import multiprocessing
+import math
 import random
+import signal
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -344,11 +346,20 @@ def _fresh_mbmc(module: str | None, source: str | None) -> None:
         sys.meta_path.insert(0, _MutantFinder(module, source))
 
 
-def _child(conn, module, source, cases):
+# A child that has used its CPU time is stopped by SIGXCPU (RLIMIT_CPU), so
+# load on the machine does not turn a slow survivor into a timeout; the
+# parent kills a child only after WALL_FACTOR x the limit of wall-clock
+# time, for one that hangs without using the CPU.
+WALL_FACTOR = 20
+
+
+def _child(conn, module, source, cases, cpu_seconds):
     """Runs in a forked process: import the mutant, run the cases, send (case, detail) or None."""
     try:
         import resource
         resource.setrlimit(resource.RLIMIT_AS, (6 << 30, 6 << 30))
+        limit = math.ceil(cpu_seconds)   # whole seconds; a forked child's CPU time starts at 0
+        resource.setrlimit(resource.RLIMIT_CPU, (limit, limit + 5))
     except (ImportError, ValueError, OSError):
         pass
     sys.setrecursionlimit(3000)
@@ -399,7 +410,8 @@ class Runner:
             while pending and len(live) < self.jobs and (deadline is None or time.monotonic() < deadline):
                 m = pending.pop(0)
                 parent, child = self.ctx.Pipe(duplex=False)
-                proc = self.ctx.Process(target=_child, args=(child, m.module, m.source, self.order()))
+                proc = self.ctx.Process(target=_child, args=(child, m.module, m.source, self.order(),
+                                                             self.timeout))
                 proc.start()
                 child.close()
                 live[parent] = (proc, m, time.monotonic())
@@ -414,13 +426,18 @@ class Runner:
                     try:
                         message = conn.recv()
                     except EOFError:
-                        message = ("<child>", f"child died (exit {proc.exitcode})")
-                    if message is None:
+                        proc.join()
+                        message = "cpu" if proc.exitcode == -signal.SIGXCPU else \
+                            ("<child>", f"child died (exit {proc.exitcode})")
+                    if message == "cpu":
+                        outcome = Outcome(m.id, "timeout", detail=f"over {self.timeout:g} CPU seconds",
+                                          seconds=now - start)
+                    elif message is None:
                         outcome = Outcome(m.id, "survived", seconds=now - start)
                     else:
                         outcome = Outcome(m.id, "killed", message[0], message[1], now - start)
                         self.kills[message[0]] = self.kills.get(message[0], 0) + 1
-                elif now - start > self.timeout:
+                elif now - start > WALL_FACTOR * self.timeout:
                     proc.kill()
                     outcome = Outcome(m.id, "timeout", detail=f"over {self.timeout:g} s", seconds=now - start)
                 if outcome is not None:
@@ -470,7 +487,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0, help="seed of the sample")
     ap.add_argument("--only", action="append", help="run only this mutant id (module:number), repeatable")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--timeout", type=float, default=None, help="seconds per mutant (default: 10 x baseline)")
+    ap.add_argument("--timeout", type=float, default=None, help="CPU seconds per mutant (default: 10 x baseline)")
     ap.add_argument("--max-minutes", type=float, default=None, help="stop starting mutants after this")
     ap.add_argument("--suite", type=Path, default=SUITE)
     ap.add_argument("--json", type=Path, help="write every outcome (and survivors' diffs) here")

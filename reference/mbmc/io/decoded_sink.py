@@ -27,6 +27,7 @@ import numpy as np
 from ..errors import ParameterError
 from .atomic import atomic_path
 from .decoded import OUTPUT_SUFFIXES, write_decoded
+from .exr import MAX_SAMPLES
 from .raw import RAW_DTYPE, RawError
 
 # Frames by which a TableSink's array grows at least (and at least by half its size).
@@ -99,9 +100,15 @@ class TableSink(_Sink):
         self.seq = seq
         self.frames = 0
         self._table = np.empty((0, seq.num_dofs), dtype=np.int32)
+        # An EXR holds at most MAX_SAMPLES: refuse as soon as the output
+        # passes it, not after holding all of a longer stream.
+        self.max_frames = MAX_SAMPLES // seq.num_dofs if path.lower().endswith(".exr") else None
 
     def add(self, frames: np.ndarray) -> None:
         end = self.frames + len(frames)
+        if self.max_frames is not None and end > self.max_frames:
+            raise ParameterError(f"{self.path}: more than {MAX_SAMPLES} samples, the most an MBMC EXR "
+                                 f"file holds; write .raw instead")
         if end > len(self._table):
             grown = max(end, len(self._table) + max(GROW_FRAMES, len(self._table) // 2))
             table = np.empty((grown, self.seq.num_dofs), dtype=np.int32)

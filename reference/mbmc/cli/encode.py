@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from ..io.atomic import write_bytes_atomic
 from .common import add_encoder_options, encoder_params, load_motion, print_result
 
@@ -22,19 +24,33 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..encoder.encode import encode
+    from ..encoder.input_checks import check_skeleton_fits
+    from ..encoder.prepare import prepare
     from ..encoder.table_file import merge_table_files
+    from .progress import Stages
     params = encoder_params(args)
-    motion = load_motion(args.input)
+    stages = Stages("mbmc encode")
+    with stages.step(f"reading {args.input}"):
+        motion = load_motion(args.input)
+    check_skeleton_fits(motion, with_skeleton=params.include_skeleton)
     tables, _ = merge_table_files(args.tables)
+    with stages.step("preparing (resampling, quantising)"):
+        prepared = prepare(motion, frame_rate=params.frame_rate)
     if args.target_rate is not None or args.target_error is not None:
-        import sys
         from ..encoder.rate_control import encode_to_target
-        result = encode_to_target(motion, params, target_rate=args.target_rate, target_error=args.target_error,
-                                  length_unit_cm=args.length_unit_cm, tables=tables,
-                                  progress=lambda line: print(f"mbmc encode: {line}", file=sys.stderr))
+        with stages.step("choosing the qp for the target"):
+            result = encode_to_target(motion, params, target_rate=args.target_rate,
+                                      target_error=args.target_error, length_unit_cm=args.length_unit_cm,
+                                      tables=tables, progress=lambda line: print(f"mbmc encode: {line}",
+                                                                                 file=sys.stderr))
     else:
-        result = encode(motion, params, tables=tables)
-    write_bytes_atomic(args.output, result.stream)
+        # encode() trains the tables (unless given), codes every group and checks
+        # the stream with the reference decoder; it reports nothing while it runs.
+        with stages.step("training tables, coding and verifying" if tables is None else "coding and verifying"):
+            result = encode(motion, params, tables=tables, prepared=prepared)
+    with stages.step(f"writing {args.output}"):
+        write_bytes_atomic(args.output, result.stream)
+    stages.done()
     print_result(summary(result, args.output), args.json)
     return 0
 

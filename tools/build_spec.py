@@ -14,6 +14,8 @@ sequence. Directives the build expands:
 ``{{code:DOTTED.NAME}}``     source text of a function, method or class, read with inspect.getsource
 ``{{docstring:MODULE}}``     a module's docstring, quoted (the output formats of mbmc.io.raw / mbmc.io.exr)
 ``{{table:NAME}}``           a table generated from the code (see GENERATED_TABLES)
+``{{=EXPR}}``                inline, also inside equations: the value of EXPR over the constants of
+                             the normative code (CONSTANTS), e.g. ``{{=T_BITS+SLOPE_BITS}}``
 ``[[clause:8.4.4]]``, ``[[table:ID]]``, ``[[eq:ID]]``, ``[[fig:ID]]``, ``[[bib:ID]]``  cross references
 ``$...$``, ``$$...$$ {#eq:ID}`` equations (MathML, offline, via latex2mathml)
 ``Table: caption {#table:ID}``  caption of the hand-written table that follows
@@ -22,7 +24,9 @@ sequence. Directives the build expands:
 ``[N] {#bib:ID} text``       a bibliography entry (bibliography.md)
 
 Any broken reference, unknown directive, missing figure or out-of-sequence
-clause number fails the build with the file and line (exit 1).
+clause number fails the build with the file and line (exit 1), and so does
+a ``{{code:...}}`` function printed under a clause other than the one its
+first-line comment cites.
 """
 
 from __future__ import annotations
@@ -57,6 +61,7 @@ CLAUSE_RE = r"(?:[0-9]+(?:\.[0-9]+)*|[A-F](?:\.[0-9]+)*)"
 HEADING_RE = re.compile(r"^(#{1,6})\s+(.*?)\s*$")
 NUMBERED_RE = re.compile(rf"^(?:Annex\s+)?({CLAUSE_RE})\s+(.*)$")
 REF_RE = re.compile(r"\[\[(clause|table|eq|fig|bib):([^\]]+)\]\]")
+VALUE_RE = re.compile(r"\{\{=([^}]+)\}\}")
 DIRECTIVE_RE = re.compile(r"\{\{(syntax|code|docstring|table):([^}]+)\}\}")
 CAPTION_RE = re.compile(r"^Table:\s*(.*?)\s*\{#table:([\w.-]+)\}\s*$")
 FIGURE_RE = re.compile(r"^!\[(.*?)\]\((.*?)\)\{#fig:([\w.-]+)\}\s*$")
@@ -188,6 +193,21 @@ def first_clause_comment(lines: list[str], node) -> str | None:
     return m.group(1) if m else None
 
 
+def printed_clause(obj) -> str | None:
+    """The clause a function's first line cites (:func:`first_clause_comment`),
+    read from its module's source so that a comment directly above the
+    ``def`` counts too."""
+    target = inspect.unwrap(obj)
+    path = inspect.getsourcefile(target)
+    lines = Path(path).read_text(encoding="utf-8").splitlines()
+    tree = ast.parse("\n".join(lines))
+    qualname = f"{target.__module__}.{target.__qualname__}"
+    for node, qual in _functions(tree, target.__module__):
+        if qual == qualname:
+            return first_clause_comment(lines, node)
+    return None
+
+
 def _functions(tree, module: str):
     for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
@@ -239,8 +259,10 @@ def render_syntax(name: str, caption: str, anchor: str) -> str:
         text = html.escape(r.text)
         if r.descriptor:  # a syntax element
             text = f'<span class="element">{text}</span>'
-        body.append([f'<span class="syn">{pad}{text}</span>', html.escape(r.descriptor), html.escape(r.legal)])
-    return html_table(anchor, caption, ["Syntax element", "Descriptor", "Legal range"], body, "syntax")
+        body.append([f'<span class="syn">{pad}{text}</span>', html.escape(r.descriptor), html.escape(r.legal),
+                     f"<code>{html.escape(r.error_class)}</code>" if r.error_class else ""])
+    return html_table(anchor, caption, ["Syntax element", "Descriptor", "Legal range", "Error class"], body,
+                      "syntax")
 
 
 def _levels_table():
@@ -299,9 +321,9 @@ def _dct_table():
     return ["N", "k", "DCT_BASIS[N][k][i], i = 0 .. N - 1"], rows
 
 
-def _constants_table():
-    """Named constants of the normative code, with the module that defines them."""
-    entries = [
+# Named constants of the normative code, with the module that defines them:
+# the constants table of clause 4.9, and the names a {{=EXPR}} may use.
+CONSTANTS = [
         ("mbmc.syntax.levels", "SAMPLE_BITS"), ("mbmc.syntax.levels", "SAMPLE_MIN"),
         ("mbmc.syntax.levels", "SAMPLE_MAX"), ("mbmc.syntax.levels", "MAX_TRANSFORM_SIZE"),
         ("mbmc.syntax.structures", "OFFSET_DECIMALS"), ("mbmc.syntax.dsl", "MAX_STRING_BYTES"),
@@ -322,9 +344,53 @@ def _constants_table():
         ("mbmc.decoder.segments", "KIND_FALLBACK"), ("mbmc.decoder.segments", "KIND_HYBRID"),
         ("mbmc.syntax.levels", "MODE_POSTURE"), ("mbmc.syntax.levels", "MODE_GESTURE"),
         ("mbmc.syntax.levels", "MODE_HYBRID"),
-    ]
+]
+
+
+def constant_value(name: str) -> int:
+    for module, n in CONSTANTS:
+        if n == name:
+            return getattr(importlib.import_module(module), name)
+    raise KeyError(name)
+
+
+def evaluate_value(expr: str, where: str) -> int:
+    """The value of a ``{{=EXPR}}``: integers, names of CONSTANTS, + - * // << and parentheses."""
+    def ev(node):
+        if isinstance(node, ast.Expression):
+            return ev(node.body)
+        if isinstance(node, ast.Constant) and isinstance(node.value, int):
+            return node.value
+        if isinstance(node, ast.Name):
+            try:
+                return constant_value(node.id)
+            except KeyError:
+                raise BuildError(where, f"{{{{={expr}}}}}: {node.id} is not a constant of the normative code "
+                                        f"(add it to CONSTANTS)") from None
+        if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
+            return -ev(node.operand)
+        ops = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lambda a, b: a * b,
+               ast.FloorDiv: lambda a, b: a // b, ast.LShift: lambda a, b: a << b}
+        if isinstance(node, ast.BinOp) and type(node.op) in ops:
+            return ops[type(node.op)](ev(node.left), ev(node.right))
+        raise BuildError(where, f"{{{{={expr}}}}}: only integers, constants and + - * // << are allowed")
+    try:
+        tree = ast.parse(expr.strip(), mode="eval")
+    except SyntaxError:
+        raise BuildError(where, f"{{{{={expr}}}}} is not an expression") from None
+    return ev(tree)
+
+
+def expand_values(line: str, where: str) -> str:
+    """Replace every ``{{=EXPR}}`` by its value, so that numerals of equations and
+    text that are constants of the code are read from the code."""
+    return VALUE_RE.sub(lambda m: str(evaluate_value(m.group(1), where)), line)
+
+
+def _constants_table():
+    """Named constants of the normative code, with the module that defines them."""
     rows = []
-    for module, name in entries:
+    for module, name in CONSTANTS:
         value = getattr(importlib.import_module(module), name)
         shown = f"0x{value:X}" if name == "MASK32" else str(value)
         rows.append([f"<code>{name}</code>", shown, f"<code>{module}</code>"])
@@ -353,6 +419,7 @@ class Builder:
         self.fig_no = 0
         self.eq_no = 0
         self.refs: list[tuple[str, str, str, int]] = []   # kind, key, file, line
+        self.current_clause: str | None = None   # the clause being rendered
 
     # -- placeholders keep generated HTML away from the Markdown converter
     def hold(self, fragment: str) -> str:
@@ -477,9 +544,11 @@ class Builder:
             if in_code:
                 code_buf.append(line)
                 continue
+            line = expand_values(line, where)
             m = HEADING_RE.match(line)
             if m:
                 c = next(clause_iter)
+                self.current_clause = c.number
                 tag = f"h{min(c.level + 1, 6)}"
                 num = f'<span class="num">{html.escape(c.number if not c.number.isalpha() else "Annex " + c.number)}</span> ' \
                     if c.number else ""
@@ -588,6 +657,11 @@ class Builder:
                 return self.release_refs(html_table(t.anchor, f"{t.text} — {caption}", header, rows, css), where)
             if kind == "code":
                 obj = resolve_object(name)
+                cited = printed_clause(obj)
+                if cited != self.current_clause:
+                    raise BuildError(where, f"{{{{code:{name}}}}} is printed under clause {self.current_clause}, "
+                                            f"but its first line cites {cited or 'no clause'}: print it "
+                                            f"under the clause it cites, or correct its comment")
                 source = textwrap.dedent(inspect.getsource(obj)).rstrip()
                 module = inspect.getmodule(obj).__name__
                 self.out.code_included.append(name)

@@ -36,6 +36,7 @@ class TraceEntry:
     value: object
 
     def line(self) -> str:
+        # E.4 One trace line: unit index, unit type name, bit offset, name = value
         value = self.value.hex() if isinstance(self.value, bytes) else self.value
         return f"{self.unit_index:5d} {self.unit:<16} {self.bit_offset:10d}  {self.name} = {value}"
 

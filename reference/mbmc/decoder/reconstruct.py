@@ -20,6 +20,7 @@ from .segments import KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE
 
 class GroupReconstruction:
     def __init__(self, group):
+        # 8.2 Group reconstruction: the state of one group, set when the sequence header is decoded
         self.group = group
         self.next_frame = 0        # the first frame not yet coded (segment data continues here)
         self.ready: list[list[int]] = []   # reconstructed samples not yet taken by the output
@@ -55,6 +56,7 @@ class GroupReconstruction:
         self.next_frame += lag
 
     def _emit(self, rows: list[list[int]]) -> None:
+        # 8.2.2 The appended frames go to ready; the last of them becomes last
         self.ready.extend(rows)
         self.last = rows[-1]
 
@@ -75,7 +77,7 @@ class GroupReconstruction:
         self.last = values
 
     def _posture_segment(self, slope_end: list[int]) -> None:
-        # Reconstruct keys[0] -> keys[1] with the slope at keys[1] given.
+        # 8.4.1 Reconstruct keys[0] -> keys[1] with the slope at keys[1] given.
         (f0, v0), (f1, v1) = self.keys[0], self.keys[1]
         if self.pending_slope is None:
             self.pending_slope = [end_slope(v0[j], v1[j], f1 - f0) for j in range(len(v0))]

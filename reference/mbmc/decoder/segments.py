@@ -43,6 +43,7 @@ class _Models:
     """9.8.1 The contexts of one segment_data unit, in their initial state."""
 
     def __init__(self, group, posture_entries: int, gesture_entries: int):
+        # 9.8.1 Contexts of a segment_data unit, all in their initial state
         self.posture_bits = CeilLog2(posture_entries)
         self.gesture_bits = CeilLog2(gesture_entries)
         self.lag = new_tree_contexts(group.lag_bits)

@@ -82,7 +82,7 @@ def gesture_table(rows: list, t: dict) -> GestureTable:
 
 
 def parse_table(posture: bool, payload: bytes, seq, unit, name: str, trace=None):
-    # 8.1.4 A table unit's payload: header fields, checks before the entries are read, entries
+    # 8.3.1 A table unit is parsed in three steps: header fields, checks before the entries are read, entries
     reader = BitReader(payload, unit=name, base_offset=unit.payload_offset)
     values = dsl.parse(POSTURE_TABLE_HEADER if posture else GESTURE_TABLE_HEADER, reader,
                        limits=level_limits(seq.level.level), trace=trace)

@@ -28,6 +28,7 @@ def quality_steps(quality: float, num_coeffs: int) -> list[tuple[int, int]]:
     12.5 quality points below doubles the step; higher frequencies get
     coarser steps (1 + k/2), the eye being less sensitive to their errors.
     """
+    # C.9 Bit allocation: the coefficient steps of a quality setting
     base = 2.0 ** ((100.0 - quality) / 12.5)
     return [(max(1, int(round(base * (1 + k / 2)))), max(1, int(round(base * (1 + k / 2)))))
             for k in range(num_coeffs)]

@@ -150,7 +150,7 @@ class _Ctx:
 def parse(syntax: Syntax, reader: BitReader, *, limits: dict[str, int] | None = None,
           level_lookup: Callable[[int], dict[str, int]] | None = None,
           trace: TraceFn | None = None) -> dict:
-    # 6 Syntax structures: elements read in table order, ranges checked as read
+    # 8.1 Parsing a payload: elements read in table order, ranges checked as read, then trailing_bits
     ctx = _Ctx(dict(limits or {}), level_lookup, trace)
     values: dict = {}
     _parse_body(syntax.body, reader, [values], ctx)
@@ -161,7 +161,7 @@ def parse(syntax: Syntax, reader: BitReader, *, limits: dict[str, int] | None = 
 
 
 def _parse_body(body, reader: BitReader, frames: list[dict], ctx: _Ctx) -> None:
-    # 6 Syntax structures: fields, conditions and loops (a loop's count is checked first)
+    # 8.1 Parsing a payload: fields, conditions and loops (a loop's count is checked first)
     scope = Scope(frames, ctx.limits)
     for element in body:
         if isinstance(element, Field):
@@ -226,7 +226,7 @@ def _read_descriptor(desc, reader: BitReader, scope: Scope, name: str):
 
 
 def _parse_field(f: Field, reader: BitReader, frames: list[dict], scope: Scope, ctx: _Ctx) -> None:
-    # 7.1 A syntax element outside its legal range makes the stream non-conforming
+    # 8.1 Parsing a payload: an element outside its legal range is an error of the element's class
     start = reader.pos
     value = _read_descriptor(f.descriptor, reader, scope, f.name)
     if f.legal is not None:
@@ -314,12 +314,15 @@ class Row:
     text: str
     descriptor: str = ""
     legal: str = ""
+    error_class: str = ""   # the class of the error a value outside ``legal`` gives
 
 
 def render_rows(syntax: Syntax) -> list[Row]:
     """The rows of the spec's syntax table for ``syntax``, in the manner of
-    AV1: the syntax element or control statement, its descriptor, and its
-    legal range."""
+    AV1: the syntax element or control statement, its descriptor, its legal
+    range and the error class of a value outside it (every element with a
+    legal range shows its class, the default ``range`` included). A loop
+    with a bound on its count shows the bound, class ``level``, on its row."""
     rows = [Row(0, f"{syntax.name}( ) {{")]
     _render_body(syntax.body, 1, rows)
     if syntax.byte_aligned_end:
@@ -331,13 +334,16 @@ def render_rows(syntax: Syntax) -> list[Row]:
 def _render_body(body, depth: int, rows: list[Row]) -> None:
     for element in body:
         if isinstance(element, Field):
-            rows.append(Row(depth, element.name, element.descriptor.spec(), element.range_text()))
+            rows.append(Row(depth, element.name, element.descriptor.spec(), element.range_text(),
+                            element.error_class if element.legal is not None else ""))
         elif isinstance(element, If):
             rows.append(Row(depth, f"if ( {element.condition} ) {{"))
             _render_body(element.body, depth + 1, rows)
             rows.append(Row(depth, "}"))
         elif isinstance(element, Loop):
             i = element.index
-            rows.append(Row(depth, f"for ( {i} = 0; {i} < {element.count}; {i}++ ) {{"))
+            bound = "" if element.max_count is None else f"{element.count} <= {element.max_count}"
+            rows.append(Row(depth, f"for ( {i} = 0; {i} < {element.count}; {i}++ ) {{", "", bound,
+                            "level" if bound else ""))
             _render_body(element.body, depth + 1, rows)
             rows.append(Row(depth, "}"))

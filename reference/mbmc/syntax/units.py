@@ -60,7 +60,7 @@ def unit_name(unit_type: int) -> str:
 
 
 def unit_crc(header: bytes, payload: bytes) -> int:
-    # 6.1 unit_crc: CRC-32 (ISO-HDLC) of unit_type, the unit_size code and the payload
+    # 8.1 The CRC that unit_crc must equal (7.1): CRC-32/ISO-HDLC of unit_type, the unit_size code and the payload
     return zlib.crc32(payload, zlib.crc32(header)) & 0xFFFFFFFF
 
 
@@ -74,7 +74,7 @@ def _read_header(data: bytes, pos: int, stream_offset: int = 0,
                  path: str | None = None) -> tuple[int, int, int] | None:
     """(unit_type, unit_size, header length) or None when more bytes are needed;
     ``stream_offset`` is the stream offset of ``data[0]``, for errors."""
-    # 6.1 Unit header: unit_type, then unit_size in at most 4 LEB128 bytes
+    # 8.1 Splitting the stream into units: unit_type, then unit_size in at most 4 LEB128 bytes
     if pos >= len(data):
         return None
     for n in range(1, MAX_SIZE_CODE_BYTES + 1):
@@ -135,7 +135,7 @@ class UnitReader:
         self.consumed += n
 
     def _next_unit(self) -> Unit | None:
-        # 6.1 One unit: header, size limit, payload, CRC check
+        # 8.1 Splitting the stream into units: header, size limit, payload, CRC check
         base = self.start
         head = _read_header(bytes(self.buffer[base:base + 2 + MAX_SIZE_CODE_BYTES]), 0, self.consumed, self.path)
         if head is None:
@@ -161,7 +161,7 @@ class UnitReader:
 
     def finish(self) -> None:
         """Call at the end of the input: leftover bytes are a truncated unit."""
-        # 6.2 A stream ends at a unit boundary
+        # 8.1 Splitting the stream into units: the stream ends at a unit boundary
         if not self.signature_seen:
             raise BitstreamError("stream is shorter than its signature", error_class="truncated",
                                  path=self.path, byte_offset=self.consumed)

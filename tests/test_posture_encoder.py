@@ -184,6 +184,7 @@ def test_distance_extremes():
 
 @SETTINGS
 @given(frames_array(min_frames=2, max_frames=150), st.floats(0, 5), st.integers(1, 20))
+@example(np.zeros((2, 1)), 1.1620799877565508e-212, 2)   # d * d underflows to 0
 def test_max_entries_is_respected(positions, d, max_entries):
     kept, used = select_postures_fitted(positions, d, max_entries=max_entries)
     assert 1 <= kept.shape[0] <= max_entries

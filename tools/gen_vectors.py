@@ -4,6 +4,11 @@
     python tools/gen_vectors.py --check    # regenerate into a temp dir, compare byte for byte (exit 1 on any difference)
     python tools/gen_vectors.py --case ID  # only these cases (with --check: compare only them)
 
+Besides the case folders it writes README.md, lists/ (cases per profile and
+per level) and SHA256SUMS (every file of the package; ``--check`` compares
+it like every other file, and ``conformance/run_conformance.py --check``
+verifies a copy of the package against it).
+
 Every expected output comes from the reference decoder. EXR bytes are
 compared byte for byte too: the same OpenEXR build writes the same bytes.
 """
@@ -22,7 +27,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "reference"))
 
 from mbmc.conformance.cases import ALL_CASES  # noqa: E402
-from mbmc.conformance.package import build_case, write_case, write_readme  # noqa: E402
+from mbmc.conformance.package import build_case, write_case, write_index  # noqa: E402
 
 
 def generate(root: Path, only: list[str] | None = None, verbose: bool = True) -> list[dict]:
@@ -35,7 +40,7 @@ def generate(root: Path, only: list[str] | None = None, verbose: bool = True) ->
         if verbose:
             print(f"{case.id:40s} {time.monotonic() - start:6.2f} s", file=sys.stderr)
     if not only:
-        write_readme(root, metas)
+        write_index(root)   # README.md, lists/, SHA256SUMS
     return metas
 
 
@@ -75,6 +80,8 @@ def main(argv=None) -> int:
             if child.is_dir() and (child / "case.json").exists():
                 shutil.rmtree(child)
     metas = generate(target, args.case, not args.quiet)
+    if args.case:
+        write_index(target)   # the index covers every case folder, old and new
     size = sum(p.stat().st_size for p in target.rglob("*") if p.is_file())
     print(f"wrote {len(metas)} cases, {size / 1e6:.2f} MB, in {time.monotonic() - start:.1f} s")
     return 0

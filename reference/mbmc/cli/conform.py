@@ -24,6 +24,10 @@ def register(subparsers) -> None:
     p.add_argument("--timeout", type=float, default=60.0, metavar="S", help="time limit per case (default 60 s)")
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="cases run in parallel (default 1)")
     p.add_argument("--case", action="append", metavar="ID", help="run only this case (repeatable)")
+    p.add_argument("--profile", type=int, metavar="P",
+                   help="only the cases a decoder of profile P must pass (bitstreams/lists/profile_P.txt)")
+    p.add_argument("--level", type=int, metavar="L",
+                   help="only the cases a decoder of level L must pass (bitstreams/lists/level_L.txt)")
     p.add_argument("--tables-flag", default="--tables", metavar="FLAG",
                    help="option put before each table file where {tables} stands ('' for bare paths)")
     p.add_argument("--stop-on-fail", action="store_true", help="stop after the first failing case")
@@ -34,7 +38,7 @@ def run(args) -> int:
     from ..conformance.checker import format_table, run_suite, write_junit
     results = run_suite(Path(args.suite), args.decoder, output_format=args.output_format, timeout=args.timeout,
                         jobs=args.jobs, only=args.case, stop_on_fail=args.stop_on_fail,
-                        tables_flag=args.tables_flag)
+                        tables_flag=args.tables_flag, profile=args.profile, level=args.level)
     print(format_table(results))
     if args.junit:
         write_junit(Path(args.junit), results)

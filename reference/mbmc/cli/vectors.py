@@ -21,7 +21,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..conformance.cases import Case
-    from ..conformance.package import build_case, write_case, write_readme
+    from ..conformance.package import build_case, write_case, write_index
     from ..conformance.stress import random_recipe
     from ..errors import ParameterError
     if args.count < 1:
@@ -34,6 +34,6 @@ def run(args) -> int:
         case = Case(f"vec_p{args.profile}_l{args.level}_s{seed}", "stress",
                     (f"random stress stream, profile {args.profile}, level {args.level}, seed {seed}",), recipe)
         metas.append(write_case(out, case, build_case(case)))
-    write_readme(out, metas)
+    write_index(out)   # README.md, lists/, SHA256SUMS
     print(f"wrote {len(metas)} cases to {out}")
     return 0

@@ -258,6 +258,28 @@ INVALID_CASES = [
 
 
 
+def _describe(changes: dict) -> str:
+    """The changes of an edge case, named as the trace names the elements (E.4):
+    ``dof_`` keys are of DOF 0, ``group_`` of group 0, ``coeff_`` of its first
+    coefficient step, ``joint_`` of joint 0."""
+    prefixes = {"dof": "dofs[0].", "group": "groups[0].", "coeff": "groups[0].coeff_steps[0].",
+                "joint": "joints[0]."}
+    parts = []
+    for key, value in changes.items():
+        part, _, name = key.partition("_")
+        where = prefixes.get(part, "")
+        name = name if where else key
+        if isinstance(value, list):
+            if not value:
+                continue   # the emptied loop of a count set to 0
+            fields = sorted({k for item in value for k in item})
+            for f in fields:
+                parts.append(f"{where}{name}[].{f} = {', '.join(repr(item[f]) for item in value)}")
+        else:
+            parts.append(f"{where}{name} = {value!r}")
+    return ", ".join(parts)
+
+
 def _edge_cases() -> list[Case]:
     """Cases exactly at each level limit and legal bound, and just past it (see invalid.py)."""
     from ..syntax.levels import LEVELS
@@ -274,7 +296,7 @@ def _edge_cases() -> list[Case]:
             out.append(_inv(f"limit_{limit}_l{level}_at", cls, f"{limit} = {value} exactly at level {level}, {then}"))
             out.append(_inv(f"limit_{limit}_l{level}_past", "level", f"{limit} + 1 = {value + 1} at level {level}"))
     for name, changes, cls in HEADER_EDGES + SKELETON_EDGES:
-        what = ", ".join(f"{k} = {v!r}" for k, v in changes.items() if not isinstance(v, list))
+        what = _describe(changes)
         then = " (at its bound), then the stream ends" if cls == "truncated" else ""
         out.append(_inv(f"edge_{name}", cls, f"sequence_header {what}{then}"))
     for name, cls in TABLE_EDGES:
@@ -291,7 +313,26 @@ INVALID_CASES += _edge_cases() + [
     _inv("first_unit_size_over_2_24", "level", "first unit header claims 2^24 + 1 bytes"),
     _inv("first_unit_size_2_24_truncated", "truncated",
          "first unit header claims 2^24 bytes (4-byte unit_size code), the stream ends"),
+    _inv("bad_signature_only", "syntax", "a stream of exactly 4 bytes that are not the signature"),
+    _inv("string_too_long_truncated", "range",
+         "a string count of 65, then the payload ends (the count is checked before the bytes are read)"),
+    _inv("overread_5", "truncated",
+         "arithmetic decoder reads exactly 5 bytes past the payload (st_overread_exactly_4 without its last byte)"),
+    _inv("table_ref_to_stream_table", "missing_table",
+         "table_ref to a table carried by a table unit of the same stream (stream tables do not join the library)"),
+    _inv("bypass_value_reaches_range", "syntax",
+         "a sign bypass bit with R odd and V = R - 1: V reaches R after the subtraction (the check of 9.5)"),
+    _inv("table_file_crc", "crc", "the table file the stream needs has a unit with a wrong unit_crc"),
+    _inv("table_file_same_payload_other_type", "missing_table",
+         "the table file holds the referenced posture table, then a gesture_table unit with the same payload: "
+         "the later unit wins, so the posture table_ref finds no posture table"),
 ]
+
+# Valid streams written by the hand-made builders of invalid.py.
+STRESS_CASES.append(Case("st_overread_exactly_4", "stress",
+                         ("trailing-zero stripping: the encoder stripped 4 zero bytes and kept a 5th",
+                          "arithmetic decoder reads exactly MAX_OVERREAD = 4 bytes past the payload"),
+                         {"generator": "invalid", "mutation": "overread_exactly_4"}))
 
 # Cases whose required behaviour the reference decoder does not show yet; kept
 # out of the package until it is fixed (see conformance/README.md).

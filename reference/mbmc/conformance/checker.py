@@ -47,17 +47,31 @@ class Result:
     seconds: float
 
 
-def load_suite(suite: Path, only: list[str] | None = None) -> list[tuple[Path, dict]]:
+def load_suite(suite: Path, only: list[str] | None = None, *, profile: int | None = None,
+               level: int | None = None) -> list[tuple[Path, dict]]:
+    """The cases of the package; with ``profile`` / ``level``, those a decoder of that
+    profile and level must pass (the package's lists/, :func:`.package.in_profile_list`)."""
+    from ..syntax.levels import LEVELS, PROFILES
+    from .package import in_level_list, in_profile_list
     suite = Path(suite)
     if not suite.is_dir():
         raise ParameterError(f"{suite}: no such conformance package folder")
+    if profile is not None and profile not in PROFILES:
+        raise ParameterError(f"--profile must be one of {sorted(PROFILES)}, not {profile}")
+    if level is not None and level not in LEVELS:
+        raise ParameterError(f"--level must be one of {sorted(LEVELS)}, not {level}")
     cases = []
     for meta_path in sorted(suite.glob("*/case.json")):
         meta = json.loads(meta_path.read_text())
-        if only is None or meta["id"] in only:
-            cases.append((meta_path.parent, meta))
+        if only is not None and meta["id"] not in only:
+            continue
+        if profile is not None and not in_profile_list(meta, profile):
+            continue
+        if level is not None and not in_level_list(meta, level):
+            continue
+        cases.append((meta_path.parent, meta))
     if not cases:
-        raise ParameterError(f"{suite}: no cases (folders with case.json)")
+        raise ParameterError(f"{suite}: no cases (folders with case.json) selected")
     return cases
 
 
@@ -159,12 +173,12 @@ def _compare(folder: Path, want: np.ndarray, actual: np.ndarray) -> tuple[str, s
 
 def run_suite(suite: Path, template: str, *, output_format: str = "raw", timeout: float = 60.0, jobs: int = 1,
               only: list[str] | None = None, stop_on_fail: bool = False, tables_flag: str = "--tables",
-              progress=None) -> list[Result]:
+              progress=None, profile: int | None = None, level: int | None = None) -> list[Result]:
     if output_format not in ("raw", "exr"):
         raise ParameterError(f"output format must be raw or exr, not {output_format!r}")
     if "{input}" not in template or "{output}" not in template:
         raise ParameterError("the decoder command must contain {input} and {output}")
-    cases = load_suite(suite, only)
+    cases = load_suite(suite, only, profile=profile, level=level)
     results: list[Result] = []
     failed = False
 

@@ -873,6 +873,10 @@ SKELETON_EDGES = [
                        "joint_end_site_z": 1 << 31}, "range"),
     ("num_channels_7", {"joint_num_channels": 7, "joint_channels": [{"channel_type": 3}] * 7}, "range"),
     ("channel_type_6", {"joint_channels": [{"channel_type": 3}, {"channel_type": 6}]}, "range"),
+    # 7.3.2: the derived DOF names joint_name.channel must hold no line feed ...
+    ("joint_name_line_feed", {"joint_joint_name": "a\nb"}, "syntax"),
+    # ... but may start with an empty joint_name (".Xrotation" is not empty)
+    ("joint_name_empty", {"joint_joint_name": ""}, "truncated"),
 ]
 
 
@@ -984,3 +988,199 @@ MUTATIONS.update({fn.__name__: fn for fn in (table_column_overflow, live_no_segm
                                              posture_group_never_started, ue_prefix_33_in_num_frames,
                                              header_truncated_in_ue, first_unit_size_over_2_24,
                                              first_unit_size_2_24_truncated)})
+
+
+# -- cases that settle questions of the text (issue 14) ---------------------------------
+
+def bad_signature_only():
+    # exactly four bytes, not the signature: the signature is compared as soon as four
+    # bytes are there ([syntax]), not only when a unit follows ([truncated])
+    return b"MBMX"
+
+
+def string_too_long_truncated():
+    # a string count of 65 and then the payload ends: the count is checked before the
+    # bytes are read, so [range] (4.10.4), not [truncated]
+    w = _header_prefix()
+    w.ue(65)
+    for _ in range(3):
+        w.u(8, 0x41)
+    return _prefix_unit(w)
+
+
+def _zero_run_payloads() -> tuple[int, bytes]:
+    """(n, payload): the fewest posture keys of index 0 (lag_bits 0, a 2-entry table)
+    whose arithmetic-coded payload, as the encoder writes it, is not empty. All its
+    bits are 0, so the encoder's output is zero bytes, of which it strips at most
+    MAX_OVERREAD (C.2): the payload is the one zero byte it had to keep."""
+    layout = GroupLayout("g0", 0, [0], 0)
+
+    def payload(n: int) -> tuple[bytes, bytes]:
+        full = segment_data_payload(0, layout, 0, 1, [CodedSegment(KIND_POSTURE, 1, 0)] * n, 2, 0,
+                                    initial_index=0)
+        header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": n}, 1)
+        return full, full[len(header):]
+
+    lo, hi = 1, LEVELS[1].MaxSegmentsPerUnit    # the coded part only grows with n: bisect
+    if not payload(hi)[1]:
+        raise AssertionError(f"{hi} zero bits still code as an empty payload")
+    while lo < hi:
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if payload(mid)[1] else (mid + 1, hi)
+    full, coded = payload(lo)
+    if coded != b"\x00":
+        raise AssertionError(f"a run of 0 bits coded as {coded.hex()}, not one zero byte")
+    return lo, full
+
+
+def _zero_run_stream(payload: bytes, n: int) -> bytes:
+    header = header_values(profile=0, level=1, dof_kinds=[0], dof_steps=[(1, -2)],
+                           groups=[{"name": "g0", "mode": 0, "dofs": [0], "lag_bits": 0}], num_frames=n + 1)
+    table = np.array([[0], [100]], dtype=np.int64)
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(header)),
+                 (UNIT_POSTURE_TABLE, posture_table_payload(0, table, 1)),
+                 (UNIT_SEGMENT_DATA, payload), (UNIT_END_OF_STREAM, b"")])
+
+
+def overread_exactly_4():
+    # valid: the encoder stripped four trailing zero bytes and kept a fifth; the decoder
+    # reads the kept byte and exactly MAX_OVERREAD = 4 bytes past the end (9.3, C.2)
+    n, payload = _zero_run_payloads()
+    return _zero_run_stream(payload, n)
+
+
+def overread_5():
+    # the same stream with the kept zero byte removed too: every value read is the same
+    # (a read past the end is 0), but the last read is the 5th past the end: [truncated]
+    n, payload = _zero_run_payloads()
+    return _zero_run_stream(payload[:-1], n)
+
+
+def table_ref_to_stream_table():
+    # a table_ref naming a table that an earlier table unit of the same stream carried;
+    # tables of the stream do not join the library (8.1.4): [missing_table]
+    g = generate({**BASE, "reference_tables": True})
+    units = units_of(g.stream)
+    i = _find(units, UNIT_TABLE_REF)
+    ref_type, digest = units[i][1][0], units[i][1][1:33]
+    from ..syntax.units import split_units
+    payload = next(u.payload for u in split_units(g.tables) if table_hash(u.payload) == digest)
+    units.insert(i, (ref_type, payload))
+    return join(units)
+
+
+def table_file_crc():
+    # the table file a stream needs has a unit whose CRC does not match: the table file
+    # is split like a stream (8.1.4), so [crc], reported before the stream is decoded
+    g = generate({**BASE, "reference_tables": True})
+    return g.stream, _flip(g.tables, len(g.tables) - 1)
+
+
+def table_file_same_payload_other_type():
+    # the table file holds the referenced posture table, then a gesture_table unit with
+    # the same payload (so the same SHA-256 name): the later one is the library's, and the
+    # posture table_ref finds a gesture table: [missing_table] (8.1.4)
+    g = generate({**BASE, "reference_tables": True})
+    units = units_of(g.stream)
+    i = _find(units, UNIT_TABLE_REF)
+    digest = units[i][1][1:33]
+    from ..syntax.units import split_units
+    payload = next(u.payload for u in split_units(g.tables) if table_hash(u.payload) == digest)
+    if units[i][1][0] != UNIT_POSTURE_TABLE:
+        raise AssertionError("the first table_ref of the base stream is not a posture table")
+    return g.stream, g.tables + build_unit(UNIT_GESTURE_TABLE, payload)
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (bad_signature_only, string_too_long_truncated, overread_exactly_4,
+                                             overread_5, table_ref_to_stream_table, table_file_crc,
+                                             table_file_same_payload_other_type)})
+
+
+def _hybrid_stream(coded_payload: bytes, num_segments: int, lag: int, first_unit_header: bytes) -> bytes:
+    hv = _header(mode=2, lag_bits=2, num_frames=1 + num_segments * lag, profile=2,
+                 coeff_steps=[(4, 4), (4, 4)])
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)),
+                 (UNIT_SEGMENT_DATA, first_unit_header + coded_payload), (UNIT_END_OF_STREAM, b"")])
+
+
+def bypass_value_reaches_range():
+    # A hybrid payload whose bytes are the largest number that still decodes the same
+    # bits up to a coefficient's sign bit at a moment when R is odd. There V = R - 1, the
+    # top of the interval, and the bypass bit's 1 half leaves V - (R >> 1) = R >> 1: the
+    # V < R check of 9.5 fails ([syntax]). Any smaller V passes it, so the check is the
+    # only thing that rejects the stream.
+    from ..decoder.decoder import StreamDecoder
+    from ..decoder.segments import decode_segment_payload
+    from ..entropy.range_decoder import RangeDecoder
+    from ..errors import BitstreamError
+
+    class Recorder(RangeDecoder):
+        """Records every decision and, at each bypass bit, R before it is halved."""
+        def __init__(self, payload, stop_at=None):
+            self.decisions, self.bypass_ranges, self.stop_at = [], [], stop_at
+            super().__init__(payload)
+
+        def decode_bit(self, ctx):
+            bit = super().decode_bit(ctx)
+            self.decisions.append(bit)
+            return bit
+
+        def decode_bypass(self):
+            if self.stop_at is not None and len(self.bypass_ranges) == self.stop_at:
+                raise StopIteration
+            self.bypass_ranges.append(self.R)
+            bit = super().decode_bypass()
+            self.decisions.append(bit)
+            return bit
+
+    lag, num_segments = 3, 4
+    hv = _header(mode=2, lag_bits=2, num_frames=1 + num_segments * lag, profile=2, coeff_steps=[(4, 4), (4, 4)])
+    head = StreamDecoder()
+    head.feed(join([(UNIT_SEQUENCE_HEADER, sequence_header(hv))]))
+    info = head.seq.groups[0]
+    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": num_segments}, 1)
+
+    def run(payload, stop_at=None):
+        dec = Recorder(payload, stop_at)
+        try:
+            decode_segment_payload(dec, info, num_segments, True, 0, 0, num_segments * lag, None)
+        except (StopIteration, BitstreamError):
+            pass
+        return dec
+
+    rng = np.random.default_rng(14)
+    for _ in range(200):
+        segs = [CodedSegment(KIND_HYBRID, lag, 0, tuple(tuple(int(v) for v in rng.integers(-9, 10, 2))
+                                                         for _ in range(2))) for _ in range(num_segments)]
+        full = segment_data_payload(0, H_GROUP, 0, 1, segs, 0, 0, initial_values=[5, -5])
+        coded = full[len(header):]
+        ref = run(coded)
+        odd = [n for n, r in enumerate(ref.bypass_ranges) if r & 1]
+        if not odd:
+            continue
+        target = odd[0]
+        want = run(coded, target).decisions      # the decisions before that bypass bit
+        # The payloads that decode these decisions are an interval of numbers, and a
+        # number below (above) it decodes a 0 (1) where the interval's numbers decode a 1
+        # (0) at the first difference: bisect for the interval's largest number.
+        length = len(coded) + 8
+
+        def too_big(n: int) -> bool:
+            got = run(n.to_bytes(length, "big"), target).decisions[:len(want)]
+            for a, b in zip(got, want):
+                if a != b:
+                    return a > b
+            return False
+
+        lo, hi = int.from_bytes(coded + bytes(8), "big"), (1 << (8 * length)) - 1
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            lo, hi = (lo, mid - 1) if too_big(mid) else (mid, hi)
+        candidate = lo.to_bytes(length, "big").rstrip(b"\x00")
+        if run(candidate, target).decisions != want:
+            raise AssertionError("bisection lost the decisions before the bypass bit")
+        return _hybrid_stream(candidate, num_segments, lag, header)
+    raise AssertionError("no hybrid payload with an odd range at a sign bit")
+
+
+MUTATIONS[bypass_value_reaches_range.__name__] = bypass_value_reaches_range

@@ -85,7 +85,8 @@ def select_postures_fitted(positions, distance: float, *,
     # Every frame is within this of frame 0 (kept first), so it keeps one entry.
     upper = 2.0 * float(sq_distances(p[0], p).max()) + np.finfo(np.float64).tiny
     kept, sq_used = fit_to_max_entries(select, distance * distance, max_entries, upper)
-    return kept, float(np.sqrt(sq_used))
+    # sqrt(d * d) can come out below d: d * d rounds, and underflows to 0 for d < 1e-154
+    return kept, max(distance, float(np.sqrt(sq_used)))
 
 
 def build_posture_table(angles, positions, distance: float, *,

@@ -26,9 +26,21 @@ statements (messages and byte offsets), trace and error-reporting helpers,
 and the encoder-side writers that share the syntax modules (``BitWriter``,
 ``dsl.build``, spec rendering, ``build_unit``).
 
+Equivalence verdicts are data: ``conformance/mutation_verdicts.json`` holds
+one record per surviving mutant that a reviewer judged equivalent, keyed by
+the module and the mutated source text (the original line(s) and the mutant's
+line(s), as :meth:`Mutant.diff` prints them; the line number is kept only for
+people). A changed line no longer matches its record, so its verdict is void.
+A run fails (exit 1) when a mutant survives without a verdict, or when a
+mutant with a verdict is killed (the verdict was wrong). ``--pending FILE``
+writes the survivors without a verdict in the file's format, for review.
+``--report FILE`` writes the whole run as Markdown, stamped with the commit
+it ran on (and whether normative files had uncommitted changes).
+
 Usage::
 
-    python tools/mutation_test.py                       # every default module
+    python tools/mutation_test.py --report conformance/mutation_report.md   # every default module
+    python tools/mutation_test.py --modules mbmc.decoder.window,mbmc.decoder.posture
     python tools/mutation_test.py --module mbmc.decoder.window --sample 20
     python tools/mutation_test.py --json out.json --max-minutes 30
 """
@@ -37,12 +49,14 @@ from __future__ import annotations
 
 import argparse
 import ast
+import datetime
 import difflib
 import importlib.abc
 import importlib.util
 import json
 import multiprocessing
 import random
+import subprocess
 import sys
 import time
 from dataclasses import asdict, dataclass, field
@@ -52,6 +66,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE_ROOT = ROOT / "reference"
 SUITE = ROOT / "bitstreams"
+VERDICTS = ROOT / "conformance" / "mutation_verdicts.json"
 
 # Priority order: the decoding processes first, then parsing.
 DEFAULT_MODULES = [
@@ -433,6 +448,105 @@ class Runner:
         return outcomes
 
 
+# -- verdicts ---------------------------------------------------------------------
+
+def verdict_key(module: str, diff: str) -> str:
+    """The key of a verdict: the module and the mutated source text (the diff)."""
+    return f"{module}\n{diff}"
+
+
+def load_verdicts(path: Path) -> dict[str, dict]:
+    """Verdict records by key; a missing file is no verdicts."""
+    if not Path(path).is_file():
+        return {}
+    data = json.loads(Path(path).read_text(encoding="utf-8"))
+    out = {}
+    for n, rec in enumerate(data.get("verdicts", [])):
+        for name in ("module", "diff", "verdict", "reason"):
+            if not isinstance(rec.get(name), str) or not rec[name]:
+                raise SystemExit(f"{path}: verdict {n} has no {name}")
+        if rec["verdict"] != "equivalent":
+            raise SystemExit(f"{path}: verdict {n} is {rec['verdict']!r}; only 'equivalent' is a verdict "
+                             f"(a gap needs a conformance case, not a record)")
+        out[verdict_key(rec["module"], rec["diff"])] = rec
+    return out
+
+
+def verdict_record(m: Mutant, source: str, reason: str = "") -> dict:
+    return {"module": m.module, "line": m.line, "operator": m.operator, "diff": m.diff(source),
+            "verdict": "equivalent" if reason else "", "reason": reason}
+
+
+@dataclass
+class Judged:
+    """The outcomes of a run held against the verdicts."""
+    equivalent: list[tuple[Mutant, dict]]     # survived, with a verdict
+    unjudged: list[Mutant]                    # survived, no verdict: a gap or a missing verdict
+    contradicted: list[tuple[Mutant, dict]]   # killed although a verdict says equivalent
+    unused: list[dict]                        # verdicts of the modules run that match no mutant
+
+
+def judge(mutants: list[Mutant], outcomes: list[Outcome], sources: dict[str, str],
+          verdicts: dict[str, dict]) -> Judged:
+    by_id = {o.mutant: o for o in outcomes}
+    j = Judged([], [], [], [])
+    matched = set()
+    for m in mutants:
+        o = by_id.get(m.id)
+        key = verdict_key(m.module, m.diff(sources[m.module]))
+        rec = verdicts.get(key)
+        if rec is not None:
+            matched.add(key)
+        if o is None:
+            continue
+        if o.status == "survived":
+            (j.equivalent.append((m, rec)) if rec else j.unjudged.append(m))
+        elif o.status == "killed" and rec is not None:
+            j.contradicted.append((m, rec))
+    modules = set(sources)
+    j.unused = [rec for key, rec in verdicts.items() if key not in matched and rec["module"] in modules]
+    return j
+
+
+def commit_stamp() -> str:
+    """The commit the run is on, and whether the normative code had uncommitted changes."""
+    def git(*args):
+        return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    head = git("rev-parse", "HEAD") or "unknown (not a git checkout)"
+    dirty = git("status", "--porcelain", "--", "reference/mbmc")
+    return head + (" with uncommitted changes in reference/mbmc" if dirty else "")
+
+
+def write_report(path: Path, command: str, cases: int, table: dict, judged: Judged, sources: dict) -> None:
+    lines = ["# Mutation testing report", "",
+             "Written by `tools/mutation_test.py` in one run; do not edit (regenerate it whenever the",
+             "normative code changes). How the harness works: `conformance/mutation.md`.", "",
+             f"* commit: `{commit_stamp()}`",
+             f"* date: {datetime.datetime.now(datetime.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}",
+             f"* command: `{command}`",
+             f"* cases: {cases} (bitstreams/)", "", "```", format_summary(table), "```", ""]
+    run_total = sum(r["killed"] + r["survived"] + r["timeout"] for r in table.values())
+    detected = sum(r["killed"] + r["timeout"] for r in table.values())
+    non_eq = run_total - len(judged.equivalent)
+    if non_eq:
+        lines += [f"Of {run_total} mutants run, {len(judged.equivalent)} survivors have an equivalence verdict; "
+                  f"{detected} of the {non_eq} others are detected ({100 * detected / non_eq:.1f} %).", ""]
+    lines += ["## Survivors without a verdict (gaps: each needs a conformance case, or a verdict)", ""]
+    lines += [f"- `{m.id}` line {m.line}, {m.operator}\n\n  ```diff\n  "
+              + m.diff(sources[m.module]).replace("\n", "\n  ") + "\n  ```" for m in judged.unjudged] or ["(none)"]
+    lines += ["", "## Killed mutants whose verdict said equivalent (wrong verdicts)", ""]
+    lines += [f"- `{m.id}` line {m.line}: {rec['reason']}" for m, rec in judged.contradicted] or ["(none)"]
+    lines += ["", "## Survivors with an equivalence verdict", ""]
+    lines += [f"- `{m.id}` line {m.line}, {m.operator}: {rec['reason']}" for m, rec in judged.equivalent] \
+        or ["(none)"]
+    lines += ["", f"## Verdicts that match no mutant any more ({len(judged.unused)}: their lines changed)", ""]
+    lines += [f"- `{rec['module']}` line {rec.get('line', '?')}: {rec['reason']}" for rec in judged.unused] \
+        or ["(none)"]
+    tmp = Path(path).with_suffix(".tmp")
+    tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    tmp.replace(path)
+
+
 # -- reporting ------------------------------------------------------------------
 
 def summarise(mutants: list[Mutant], outcomes: list[Outcome]) -> dict:
@@ -466,6 +580,7 @@ def format_summary(table: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--module", action="append", help="dotted module to mutate (repeatable); default: all")
+    ap.add_argument("--modules", help="comma-separated dotted modules to mutate (with --module: both)")
     ap.add_argument("--sample", type=int, help="mutate a deterministic sample of N mutants per module")
     ap.add_argument("--seed", type=int, default=0, help="seed of the sample")
     ap.add_argument("--only", action="append", help="run only this mutant id (module:number), repeatable")
@@ -475,9 +590,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--suite", type=Path, default=SUITE)
     ap.add_argument("--json", type=Path, help="write every outcome (and survivors' diffs) here")
     ap.add_argument("--list", action="store_true", help="list the mutants and exit")
+    ap.add_argument("--verdicts", type=Path, default=VERDICTS, help="equivalence verdicts (default %(default)s)")
+    ap.add_argument("--pending", type=Path, help="write the survivors without a verdict here, in the verdicts' format")
+    ap.add_argument("--report", type=Path, help="write the run as a Markdown report, stamped with the commit")
     args = ap.parse_args(argv)
 
-    modules = args.module or DEFAULT_MODULES
+    modules = (args.module or []) + [m.strip() for m in (args.modules or "").split(",") if m.strip()]
+    modules = list(dict.fromkeys(modules)) or DEFAULT_MODULES
+    for module in modules:
+        if not module_path(module).is_file():
+            print(f"mutation_test: error: no module {module} ({module_path(module)})", file=sys.stderr)
+            return 2
+    verdicts = load_verdicts(args.verdicts)
     mutants: list[Mutant] = []
     sources = {}
     for module in modules:
@@ -512,6 +636,20 @@ def main(argv: list[str] | None = None) -> int:
     outcomes = runner.run(mutants, deadline, progress)
     table = summarise(mutants, outcomes)
     print(format_summary(table))
+    judged = judge(mutants, outcomes, sources, verdicts)
+    for m in judged.unjudged:
+        print(f"survivor without a verdict: {m.id} line {m.line} {m.operator}\n{m.diff(sources[m.module])}")
+    for m, rec in judged.contradicted:
+        print(f"killed, but its verdict says equivalent: {m.id} line {m.line} ({rec['reason']})")
+    if judged.unused:
+        print(f"{len(judged.unused)} verdicts of these modules match no mutant (their lines changed)")
+    if args.pending:
+        args.pending.write_text(json.dumps({"verdicts": [verdict_record(m, sources[m.module])
+                                                         for m in judged.unjudged]}, indent=1) + "\n")
+    if args.report:
+        write_report(args.report, " ".join(["python tools/mutation_test.py"] + (argv if argv is not None
+                                                                                else sys.argv[1:])),
+                     len(runner.cases), table, judged, sources)
     if args.json:
         by_id = {m.id: m for m in mutants}
         records = []
@@ -523,7 +661,7 @@ def main(argv: list[str] | None = None) -> int:
                 rec["diff"] = m.diff(sources[m.module])
             records.append(rec)
         args.json.write_text(json.dumps({"summary": table, "outcomes": records}, indent=1) + "\n")
-    return 0
+    return 1 if judged.unjudged or judged.contradicted else 0
 
 
 if __name__ == "__main__":

@@ -1096,7 +1096,7 @@ MUTATIONS.update({fn.__name__: fn for fn in (bad_signature_only, string_too_long
                                              table_file_same_payload_other_type)})
 
 
-def _hybrid_stream(coded_payload: bytes, num_segments: int, lag: int, first_unit_header: bytes) -> bytes:
+def _hybrid_stream_of(coded_payload: bytes, num_segments: int, lag: int, first_unit_header: bytes) -> bytes:
     hv = _header(mode=2, lag_bits=2, num_frames=1 + num_segments * lag, profile=2,
                  coeff_steps=[(4, 4), (4, 4)])
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)),
@@ -1179,7 +1179,7 @@ def bypass_value_reaches_range():
         candidate = lo.to_bytes(length, "big").rstrip(b"\x00")
         if run(candidate, target).decisions != want:
             raise AssertionError("bisection lost the decisions before the bypass bit")
-        return _hybrid_stream(candidate, num_segments, lag, header)
+        return _hybrid_stream_of(candidate, num_segments, lag, header)
     raise AssertionError("no hybrid payload with an odd range at a sign bit")
 
 

@@ -3,6 +3,7 @@ killed, surviving and looping mutants against a few conformance cases."""
 
 import ast
 import importlib.util
+import json
 import sys
 from pathlib import Path
 
@@ -52,15 +53,14 @@ def test_replacement_keeps_precedence():
 
 @pytest.fixture(scope="module")
 def cases():
-    # three small decodable cases and one invalid one keep this test fast
-    all_cases = sorted(mt.load_cases(), key=lambda c: len(c.stream))
-    decodable = [c for c in all_cases if c.expected["result"] == "decode"][:3]
-    invalid = [c for c in all_cases if c.expected["result"] == "error"][:1]
-    return decodable + invalid
+    # three quick decodable cases and one invalid one keep this test fast (a short stream
+    # is not always quick: st_overread_exactly_4 is 56 bytes and 1210 frames)
+    quick = ("st_empty_payloads", "enc_short_2_frames", "st_gesture_smallest", "inv_truncated_signature")
+    return [c for c in mt.load_cases() if c.id in quick]
 
 
 def test_runner_kills_survives_and_times_out(cases):
-    module = "mbmc.decoder.conventions"
+    module = "mbmc.syntax.arith"
     source = mt.module_path(module).read_text()
     broken = next(m for m in mt.mutants_of(module, source)
                   if m.operator == "binop + -> -" and "(1 << (n - 1))" in m.original)
@@ -76,3 +76,40 @@ def test_runner_kills_survives_and_times_out(cases):
     assert outcomes[looping.id].status == "timeout"
     table = mt.summarise([broken, unchanged, looping], list(outcomes.values()))
     assert table[module] == {"mutants": 3, "killed": 1, "survived": 1, "timeout": 1, "not_run": 0}
+
+
+def test_verdicts_are_keyed_by_module_and_mutated_text(tmp_path):
+    source = "def g(a: int) -> int:\n    return a + 2\n"
+    mutants = mt.mutants_of("tiny", source)
+    plus = next(m for m in mutants if m.operator == "binop + -> -")
+    three = next(m for m in mutants if m.operator == "constant 2 -> 3")
+    path = tmp_path / "verdicts.json"
+    path.write_text(json.dumps({"verdicts": [mt.verdict_record(plus, source, "a is always 0 here")]}))
+    verdicts = mt.load_verdicts(path)
+    outcomes = [mt.Outcome(plus.id, "survived"), mt.Outcome(three.id, "survived")]
+    judged = mt.judge([plus, three], outcomes, {"tiny": source}, verdicts)
+    assert [m.id for m, _ in judged.equivalent] == [plus.id]
+    assert [m.id for m in judged.unjudged] == [three.id]          # a survivor without a verdict
+    # the same mutation of a changed line: the verdict is void
+    changed = "def g(a: int) -> int:\n    return a + 2  # changed\n"
+    moved = next(m for m in mt.mutants_of("tiny", changed) if m.operator == "binop + -> -")
+    judged = mt.judge([moved], [mt.Outcome(moved.id, "survived")], {"tiny": changed}, verdicts)
+    assert [m.id for m in judged.unjudged] == [moved.id] and len(judged.unused) == 1
+    # a killed mutant whose verdict says equivalent: the verdict was wrong
+    judged = mt.judge([plus], [mt.Outcome(plus.id, "killed", "case")], {"tiny": source}, verdicts)
+    assert [m.id for m, _ in judged.contradicted] == [plus.id]
+
+
+def test_a_verdict_needs_a_reason(tmp_path):
+    path = tmp_path / "verdicts.json"
+    path.write_text(json.dumps({"verdicts": [{"module": "m", "diff": "-a\n+b", "verdict": "equivalent",
+                                              "reason": ""}]}))
+    with pytest.raises(SystemExit, match="has no reason"):
+        mt.load_verdicts(path)
+
+
+def test_modules_option_runs_a_subset(capsys):
+    assert mt.main(["--modules", "mbmc.decoder.window,mbmc.decoder.mix_nope", "--list"]) == 2
+    assert mt.main(["--modules", "mbmc.decoder.window", "--list"]) == 0
+    listed = capsys.readouterr().out.splitlines()
+    assert listed and all(line.startswith("mbmc.decoder.window:") for line in listed[-5:])

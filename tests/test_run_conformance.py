@@ -123,8 +123,9 @@ def test_profile_and_level_lists(profile, level):
 
 def test_profile_0_level_1_list_holds_the_cases_of_every_decoder_and_not_the_others():
     listed = set(run("--list", "--profile", "0", "--level", "1").stdout.split())
-    assert {"inv_unknown_profile", "inv_unknown_level_4", "inv_truncated_signature"} <= listed
+    assert {"inv_unknown_profile", "inv_truncated_signature", "inv_bad_signature_only"} <= listed
     assert "enc_posture_walk" not in listed and "st_lag_max_l3" not in listed
+    assert "inv_unknown_level_4" in set(run("--list", "--profile", "2", "--level", "1").stdout.split())
 
 
 def test_bad_usage_is_one_line_and_exit_2(tmp_path):

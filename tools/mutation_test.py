@@ -71,7 +71,7 @@ VERDICTS = ROOT / "conformance" / "mutation_verdicts.json"
 # Priority order: the decoding processes first, then parsing.
 DEFAULT_MODULES = [
     "mbmc.decoder.posture", "mbmc.decoder.window", "mbmc.decoder.gesture", "mbmc.decoder.hybrid",
-    "mbmc.decoder.conventions", "mbmc.entropy.context", "mbmc.entropy.range_decoder",
+    "mbmc.syntax.arith", "mbmc.entropy.context", "mbmc.entropy.range_decoder",
     "mbmc.entropy.binarization", "mbmc.decoder.segments", "mbmc.decoder.reconstruct",
     "mbmc.decoder.tables", "mbmc.decoder.decoder", "mbmc.decoder.sequence",
     "mbmc.syntax.bits", "mbmc.syntax.dsl", "mbmc.syntax.units", "mbmc.syntax.structures",

@@ -322,6 +322,10 @@ INVALID_CASES += _edge_cases() + [
          "table_ref to a table carried by a table unit of the same stream (stream tables do not join the library)"),
     _inv("bypass_value_reaches_range", "syntax",
          "a sign bypass bit with R odd and V = R - 1: V reaches R after the subtraction (the check of 9.5)"),
+    _inv("table_group_max_groups", "range", "table_group = MaxGroups (outside its legal range; not [level])"),
+    _inv("seg_group_max_groups", "range", "seg_group = MaxGroups (outside its legal range; not [level])"),
+    _inv("column_bits_25", "range", "column_bits = 25"),
+    _inv("column_min_over_sample_max", "range", "column_min = SampleMax + 1"),
     _inv("table_file_crc", "crc", "the table file the stream needs has a unit with a wrong unit_crc"),
     _inv("table_file_same_payload_other_type", "missing_table",
          "the table file holds the referenced posture table, then a gesture_table unit with the same payload: "

@@ -871,6 +871,11 @@ SKELETON_EDGES = [
     ("offset_over", {"joint_offset_y": 1 << 31}, "range"),
     ("end_site_over", {"joint_end_site_present": 1, "joint_end_site_x": 0, "joint_end_site_y": 0,
                        "joint_end_site_z": 1 << 31}, "range"),
+    ("end_site_x_under", {"joint_end_site_present": 1, "joint_end_site_x": -(1 << 31) - 1, "joint_end_site_y": 0,
+                          "joint_end_site_z": 0}, "range"),
+    ("end_site_y_over", {"joint_end_site_present": 1, "joint_end_site_x": 0, "joint_end_site_y": 1 << 31,
+                         "joint_end_site_z": 0}, "range"),
+    ("offset_z_over", {"joint_offset_z": 1 << 31}, "range"),
     ("num_channels_7", {"joint_num_channels": 7, "joint_channels": [{"channel_type": 3}] * 7}, "range"),
     ("channel_type_6", {"joint_channels": [{"channel_type": 3}, {"channel_type": 6}]}, "range"),
     # 7.3.2: the derived DOF names joint_name.channel must hold no line feed ...
@@ -1184,3 +1189,41 @@ def bypass_value_reaches_range():
 
 
 MUTATIONS[bypass_value_reaches_range.__name__] = bypass_value_reaches_range
+
+
+# -- every element with a legal range has a case that breaks it (tests/test_conformance_evidence.py)
+
+def _posture_table_with(**changes) -> bytes:
+    units = _base()
+    i = _find(units, UNIT_POSTURE_TABLE)
+    dofs = len(_base_header_values()["groups"][0]["group_dofs"])
+    values = _table_values(dofs, 1, 1)
+    values["columns"] = [dict(c) for c in values["columns"]]
+    for key, value in changes.items():
+        if key.startswith("column_"):
+            values["columns"][0][key] = value
+        else:
+            values[key] = value
+    return join(_replace(units, i, UNIT_POSTURE_TABLE, build_payload(POSTURE_TABLE, values, 1, check=False)))
+
+
+def table_group_max_groups():
+    # table_group = MaxGroups: outside its legal range 0 .. MaxGroups - 1, [range] like
+    # table_group = num_groups (8.1: the class is the table's, not that of a level limit)
+    return _posture_table_with(table_group=LEVELS[1].MaxGroups)
+
+
+def seg_group_max_groups():
+    return _segment_header_change(0, seg_group=LEVELS[1].MaxGroups)
+
+
+def column_bits_25():
+    return _posture_table_with(column_bits=25)
+
+
+def column_min_over_sample_max():
+    return _posture_table_with(column_min=SAMPLE_MAX + 1)
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (table_group_max_groups, seg_group_max_groups, column_bits_25,
+                                             column_min_over_sample_max)})

@@ -18,6 +18,8 @@ analysis, that both sub-intervals of clause 9.4 are non-empty.
 
 from __future__ import annotations
 
+from ..syntax.arith import Clip3
+
 PROB_BITS = 15
 PROB_ONE = 1 << PROB_BITS  # 32768: probability 1.0
 PROB_MIN = 32  # smallest probability a context may hold, in units of 2^-15
@@ -52,13 +54,7 @@ def adapt(ctx: Context, bit: int) -> None:
         p = ctx.p + (PROB_ONE - ctx.p) // d
     else:
         p = ctx.p - ctx.p // d
-    # Clip3(PROB_MIN, PROB_ONE - PROB_MIN, p), written out so that this
-    # module does not depend on the decoder layer.
-    if p < PROB_MIN:
-        p = PROB_MIN
-    if p > PROB_ONE - PROB_MIN:
-        p = PROB_ONE - PROB_MIN
-    ctx.p = p
+    ctx.p = Clip3(PROB_MIN, PROB_ONE - PROB_MIN, p)
     if ctx.n < COUNT_MAX:
         ctx.n = ctx.n + 1
 

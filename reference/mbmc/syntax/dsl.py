@@ -18,13 +18,14 @@ from dataclasses import dataclass, field
 from typing import Callable, Union
 
 from ..errors import BitstreamError
+from .arith import CeilLog2
 from .bits import BitReader, BitWriter
 
 Expr = Union[int, str]
 
 MAX_STRING_BYTES = 64
 
-_EXPR_FUNCS = {"Min": min, "Max": max, "CeilLog2": lambda x: max(0, (x - 1).bit_length())}
+_EXPR_FUNCS = {"Min": min, "Max": max, "CeilLog2": CeilLog2}   # functions the table expressions call (4.6)
 
 
 class Scope:

@@ -307,11 +307,24 @@ def test_a_broken_reference_fails_with_file_and_line(tmp_path, capsys):
     ("# 1 Scope\n\n## 1.2 Skipped a number\n", "does not follow"),
     ("# 1 Scope\n\n![x](figures/none.png){#fig:x}\n", "not found"),
     ("# 1 Scope\n\n{{table:no_such_table}}\n", "no_such_table"),
+    # a function printed under a clause other than the one its first line cites
+    ("# 1 Scope\n\n{{code:mbmc.decoder.posture.key_slope}}\n",
+     "printed under clause 1, but its first line cites 8.4.2"),
+    ("# 1 Scope\n\n$x = {{=NO_SUCH_CONSTANT}}$\n", "NO_SUCH_CONSTANT is not a constant of the normative code"),
+    ("# 1 Scope\n\n$x = {{=T_BITS ** 2}}$\n", "only integers, constants"),
 ])
 def test_bad_sources_fail_the_build(tmp_path, capsys, body, message):
     d = _mini_spec(tmp_path, body)
     assert build_spec.main(["--check", "--spec-dir", str(d)]) == 1
     assert message in capsys.readouterr().err
+
+
+def test_constants_in_equations_come_from_the_code(tmp_path):
+    from mbmc.decoder.posture import SLOPE_BITS, T_BITS
+    d = _mini_spec(tmp_path, "# 1 Scope\n\n$$x = {{=T_BITS+SLOPE_BITS}} + y$$ {#eq:x}\n\nT_BITS is {{=T_BITS}}.\n")
+    html_text = build_spec.build(d).html
+    assert f"<mn>{T_BITS + SLOPE_BITS}</mn>" in html_text and f"T_BITS is {T_BITS}." in html_text
+    assert "{{=" not in html_text
 
 
 def test_a_good_mini_spec_builds(tmp_path):

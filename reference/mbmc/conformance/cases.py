@@ -29,12 +29,14 @@ class Case:
 SMALL_TABLES = {"max_posture_entries": 48, "max_gesture_entries": 12, "gesture_length": 16}
 
 
-def _enc(case_id, exercises, motion, seconds, train_on=None, **params) -> Case:
+def _enc(case_id, exercises, motion, seconds, train_on=None, turn=None, **params) -> Case:
     if case_id != "enc_gesture_walk":
         params = {**SMALL_TABLES, **params}
     recipe = {"generator": "encoder", "motion": motion, "seconds": seconds, "params": params}
     if train_on:
         recipe["train_on"] = train_on
+    if turn:
+        recipe["turn"] = turn   # a DOF turned steadily (package._turning)
     return Case(case_id, "encoder", tuple(exercises), recipe)
 
 
@@ -67,6 +69,14 @@ ENCODER_CASES = [
     _enc("enc_lag_bits_2", ["lag_bits 2 (short segments)"], "walk", 3.0, mode="posture", lag_bits=2),
     _enc("enc_level_3", ["level 3 declared above the level needed"], "wave", 2.0, mode="posture", level=3),
 ]
+# Angle wrap-around (TurnSamples, 7.3.2) in encoder streams: the root turns by 90 degrees a
+# second, so Hips.Yrotation crosses 180 degrees and its values jump by a turn; the posture
+# and gesture root groups move table values by whole turns (8.4.1, 8.5.4, 8.5.5).
+for _mode in ("posture", "gesture"):
+    ENCODER_CASES.append(_enc(f"enc_turning_walk_{_mode}", ["angle wrap-around (TurnSamples) in an encoder stream",
+                                                            f"{_mode} root group"],
+                              "walk", 4.0, mode=_mode, group_modes={ROOT_GROUP: _mode},
+                              turn={"dof": "Hips.Yrotation", "start": 150.0, "degrees_per_second": 90.0}))
 
 
 def _st(case_id, exercises, **recipe) -> Case:

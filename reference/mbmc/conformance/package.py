@@ -72,6 +72,8 @@ def _encoder_case(recipe: dict) -> Built:
     from ..syntax.units import build_unit
     params = EncoderParams(**recipe["params"])
     motion = builtin_motion(recipe["motion"], seconds=recipe["seconds"])
+    if recipe.get("turn"):
+        motion = _turning(motion, **recipe["turn"])
     tables = None
     if recipe.get("train_on"):
         prepared = prepare(motion, frame_rate=params.frame_rate)
@@ -85,6 +87,18 @@ def _encoder_case(recipe: dict) -> Built:
         table_file = STREAM_SIGNATURE + b"".join(
             build_unit(t, p) for _, (t, p) in sorted(result.library.tables.items()))
     return Built(result.stream, table_file)
+
+
+def _turning(motion, dof: str, start: float, degrees_per_second: float):
+    """The motion with ``dof`` (a rotation) turning steadily, written as BVH writes
+    angles, in -180 .. 180: the values jump by a turn where they cross 180 degrees."""
+    import numpy as np
+    values = motion.values.copy()
+    j = motion.dof_names.index(dof)
+    t = np.arange(motion.num_frames) / motion.frame_rate
+    values[:, j] = np.round((values[:, j] + start + degrees_per_second * t + 180.0) % 360.0 - 180.0, 4) + 0.0
+    motion.values = values
+    return motion
 
 
 def library_of(table_file: bytes | None) -> TableLibrary:

@@ -345,7 +345,7 @@ def _render_body(body, depth: int, rows: list[Row]) -> None:
             i = element.index
             bound = "" if element.max_count is None else f"{element.count} <= {element.max_count}"
             # the loop's name, as traces name its iterations (E.4)
-            rows.append(Row(depth, f"for ( {i} = 0; {i} < {element.count}; {i}++ ) {{  // {element.name}[{i}]",
+            rows.append(Row(depth, f"for ( {i} = 0; {i} < {element.count}; {i}++ ) {{ // {element.name}[{i}]",
                             "", bound,
                             "level" if bound else ""))
             _render_body(element.body, depth + 1, rows)

@@ -136,3 +136,16 @@ def test_bad_usage_is_one_line_and_exit_2(tmp_path):
         assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr
     proc = run("--list", suite=tmp_path)
     assert proc.returncode == 2 and "no cases" in proc.stderr
+
+
+def test_mbmc_conform_filters_by_profile_and_level():
+    proc = subprocess.run([str(MBMC), "conform", "--decoder", REFERENCE, "--profile", "0", "--level", "2",
+                           "--case", "enc_short_2_frames", "--case", "enc_posture_walk"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "enc_short_2_frames" in proc.stdout and "enc_posture_walk" not in proc.stdout   # profile 2
+    assert "1 of 1 cases passed" in proc.stdout
+    proc = subprocess.run([str(MBMC), "conform", "--decoder", REFERENCE, "--profile", "5"],
+                          capture_output=True, text=True)
+    assert proc.returncode != 0 and "--profile must be one of [0, 1, 2]" in proc.stderr
+    assert "Traceback" not in proc.stderr

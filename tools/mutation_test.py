@@ -35,7 +35,7 @@ A run fails (exit 1) when a mutant survives without a verdict, or when a
 mutant with a verdict is killed (the verdict was wrong). ``--pending FILE``
 writes the survivors without a verdict in the file's format, for review.
 ``--report FILE`` writes the whole run as Markdown, stamped with the commit
-it ran on (and whether normative files had uncommitted changes).
+it ran on (and whether the normative code had uncommitted changes).
 
 Usage::
 
@@ -513,8 +513,9 @@ def commit_stamp() -> str:
     def git(*args):
         return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     head = git("rev-parse", "HEAD") or "unknown (not a git checkout)"
-    dirty = git("status", "--porcelain", "--", "reference/mbmc")
-    return head + (" with uncommitted changes in reference/mbmc" if dirty else "")
+    normative = ("reference/mbmc/decoder", "reference/mbmc/syntax", "reference/mbmc/entropy")
+    dirty = git("status", "--porcelain", "--", *normative)
+    return head + (" with uncommitted changes in the normative code" if dirty else "")
 
 
 def write_report(path: Path, command: str, cases: int, table: dict, judged: Judged, sources: dict) -> None:

@@ -347,6 +347,9 @@ STRESS_CASES.append(Case("st_overread_exactly_4", "stress",
                          ("trailing-zero stripping: the encoder stripped 4 zero bytes and kept a 5th",
                           "arithmetic decoder reads exactly MAX_OVERREAD = 4 bytes past the payload"),
                          {"generator": "invalid", "mutation": "overread_exactly_4"}))
+STRESS_CASES.append(Case("st_hybrid_round_edge", "stress",
+                         ("inverse-DCT sum of 8191 modulo 2^14: the largest remainder Round2(., 14) rounds down",),
+                         {"generator": "invalid", "mutation": "hybrid_round_edge"}))
 
 # Cases whose required behaviour the reference decoder does not show yet; kept
 # out of the package until it is fixed (see conformance/README.md).

@@ -1227,3 +1227,21 @@ def column_min_over_sample_max():
 
 MUTATIONS.update({fn.__name__: fn for fn in (table_group_max_groups, seg_group_max_groups, column_bits_25,
                                              column_min_over_sample_max)})
+
+
+def hybrid_round_edge():
+    # valid: a hybrid segment whose inverse-DCT sum at frame offset 1 is 8191 modulo 2^14,
+    # the largest remainder that Round2(., 14) still rounds down (8.6.2): a decoder whose
+    # sum starts at 1, or that rounds a half the other way, is one sample off there
+    from ..decoder.constant_tables import DCT_BASIS
+    basis = DCT_BASIS[2][0][1]                        # N = lag + 1 = 2, k = 0, i = 1
+    q = (8191 * pow(basis, -1, 1 << 14)) % (1 << 14)  # q * basis = 8191 (mod 2^14); basis is odd
+    layout = GroupLayout("g0", 2, [0, 1], 2, 0, [(1, 1)])
+    hv = _header(mode=2, lag_bits=2, num_frames=2, profile=2, coeff_steps=[(1, 1)])
+    seg = CodedSegment(KIND_HYBRID, 1, 0, ((q,), (-q,)))
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)),
+                 (UNIT_SEGMENT_DATA, segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[5, -5])),
+                 (UNIT_END_OF_STREAM, b"")])
+
+
+MUTATIONS[hybrid_round_edge.__name__] = hybrid_round_edge

@@ -117,14 +117,14 @@ def _check_error(meta: dict, proc) -> tuple[str, str]:
 
 def run_suite(suite: Path, template: str, *, output_format: str = "raw", timeout: float = 60.0, jobs: int = 1,
               only: list[str] | None = None, stop_on_fail: bool = False, tables_flag: str = "--tables",
-              progress=None) -> list[Result]:
+              progress=None, profile: int | None = None, level: int | None = None) -> list[Result]:
     if output_format not in ("raw", "exr"):
         raise ParameterError(f"output format must be raw or exr, not {output_format!r}")
     words = parse_template(template)
     check_timeout(timeout)
     if jobs < 1:
         raise ParameterError(f"--jobs must be at least 1, not {jobs}")
-    cases = load_suite(suite, only)
+    cases = load_suite(suite, only, profile=profile, level=level)
     results: list[Result] = []
     failed = False
 

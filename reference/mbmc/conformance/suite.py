@@ -39,14 +39,27 @@ class Case:
     problem: str = ""
 
 
-def load_suite(suite: Path, only: list[str] | None = None) -> list[Case]:
+def load_suite(suite: Path, only: list[str] | None = None, *, profile: int | None = None,
+               level: int | None = None) -> list[Case]:
+    """The cases of the package; with ``profile`` / ``level``, those a decoder of that
+    profile and level must pass (the package's lists/, :func:`.package.in_profile_list`)."""
+    from ..syntax.levels import LEVELS, PROFILES
+    from .package import in_level_list, in_profile_list
     suite = Path(suite)
     if not suite.is_dir():
         raise ParameterError(f"{suite}: no such conformance package folder")
+    if profile is not None and profile not in PROFILES:
+        raise ParameterError(f"--profile must be one of {sorted(PROFILES)}, not {profile}")
+    if level is not None and level not in LEVELS:
+        raise ParameterError(f"--level must be one of {sorted(LEVELS)}, not {level}")
     root = suite.resolve()
     cases = [read_case(meta_path.parent, root) for meta_path in sorted(suite.glob("*/case.json"))]
     if only is not None:
         cases = [c for c in cases if c.case_id in only or c.folder.name in only]
+    if profile is not None:
+        cases = [c for c in cases if not c.meta or in_profile_list(c.meta, profile)]
+    if level is not None:
+        cases = [c for c in cases if not c.meta or in_level_list(c.meta, level)]
     if not cases:
         raise ParameterError(f"{suite}: no cases (folders with case.json)")
     return cases

@@ -36,6 +36,7 @@ class TraceEntry:
     value: object
 
     def line(self) -> str:
+        # E.4 One trace line: unit index, unit type name, bit offset, name = value
         value = self.value.hex() if isinstance(self.value, bytes) else self.value
         return f"{self.unit_index:5d} {self.unit:<16} {self.bit_offset:10d}  {self.name} = {value}"
 
@@ -175,7 +176,7 @@ class StreamDecoder:
         return values
 
     def _layout_unit(self, unit: Unit) -> None:
-        # 8.1.2 A layout unit serves table files and libraries; in a stream it is skipped
+        # 8.1.3 A layout unit serves table files and libraries; in a stream it is skipped
         self._trace(unit, unit.offset * 8, "skipped_unit_size", len(unit.payload))
 
     def _table_ref(self, unit: Unit) -> None:

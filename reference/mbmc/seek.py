@@ -45,17 +45,41 @@ def access_points(data: bytes) -> list[AccessPoint]:
             if len({g for g, _ in entries}) == groups]
 
 
+def header_info(data: bytes, library: TableLibrary | None = None, path: str | None = None):
+    """The SequenceInfo of a stream, from the units before its first segment_data unit."""
+    decoder = StreamDecoder(library=library, path=path)
+    decoder.feed(data[:_head_end(data)])
+    return decoder.seq
+
+
+def _head_end(data: bytes) -> int:
+    return next((u.offset for u in split_units(data) if u.unit_type == UNIT_SEGMENT_DATA), len(data))
+
+
+def frame_of(text: str, seq) -> int:
+    """A time given as seconds (``2.5``) or as ``frame:N``, as a frame index of the stream."""
+    from fractions import Fraction
+    try:
+        if text.startswith("frame:"):
+            return int(text[len("frame:"):])
+        seconds = Fraction(text)
+    except (ValueError, ZeroDivisionError):
+        raise ParameterError(f"{text!r} is neither seconds nor frame:N") from None
+    return int(round(seconds * seq.frame_rate_num / seq.frame_rate_den))
+
+
 def decode_from(data: bytes, start_frame: int, *, library: TableLibrary | None = None,
                 end_frame: int | None = None) -> tuple[int, list[list[int]]]:
     """(first frame, frames) decoded from the last access point that yields start_frame,
     cut to start_frame .. end_frame - 1 (the end of the stream when end_frame is None)."""
+    if start_frame < 0 or (end_frame is not None and end_frame <= start_frame):
+        raise ParameterError(f"the range starts at frame {start_frame} and ends at {end_frame}")
     points = access_points(data)
     usable = [p for p in points if p.frame == 0 or p.frame < start_frame]
     if not usable:
         raise ParameterError("the stream has no random access point")
     point = usable[-1]
-    units = list(split_units(data))
-    head_end = next((u.offset for u in units if u.unit_type == UNIT_SEGMENT_DATA), len(data))
+    head_end = _head_end(data)
     decoder = StreamDecoder(library=library, join=point.frame > 0)
     frames = decoder.feed(data[:head_end] + data[point.offset:])
     frames.extend(decoder.finish())

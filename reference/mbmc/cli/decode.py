@@ -16,6 +16,9 @@ def register(subparsers) -> None:
     p.add_argument("-o", "--output", required=True, metavar="OUT.exr|OUT.raw|OUT.bvh")
     p.add_argument("--tables", action="append", metavar="TABLES.mbmc",
                    help="table file(s) the stream references by hash (repeatable)")
+    p.add_argument("--start", metavar="T", help="first frame to output: seconds, or frame:N; decoding starts "
+                                             "at the random access point before it")
+    p.add_argument("--end", metavar="T", help="output stops before this time (seconds, or frame:N)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(func=run)
@@ -28,7 +31,10 @@ def run(args) -> int:
     check_output_suffix(args.output, OUTPUT_SUFFIXES)
     library = load_tables(args.tables)
     with naming_file(args.input):
-        seq, sink = decode_file(args.input, args.output, library)
+        if args.start is not None or args.end is not None:
+            seq, sink = decode_range_file(args.input, args.output, library, args.start, args.end)
+        else:
+            seq, sink = decode_file(args.input, args.output, library)
     if not args.quiet:
         print_result({"output": args.output, "frames": sink.frames, "dofs": seq.num_dofs,
                       "raw_md5": sink.samples_md5()}, args.json)
@@ -56,3 +62,18 @@ def decode_file(stream_path: str, output: str, library):
         if sink is None:   # cannot happen for a valid stream (num_frames >= 2), kept for safety
             sink = outputs.enter_context(open_sink(output, decoder.seq))
     return decoder.seq, sink
+
+
+def decode_range_file(stream_path: str, output: str, library, start: str | None, end: str | None):
+    """Decode only the frames start .. end - 1, from the random access point before start."""
+    from pathlib import Path
+    from ..io.decoded_sink import as_frame_array, open_sink
+    from ..seek import decode_from, frame_of, header_info
+    data = Path(stream_path).read_bytes()
+    seq = header_info(data, library, stream_path)
+    first = frame_of(start, seq) if start is not None else 0
+    last = frame_of(end, seq) if end is not None else None
+    _, frames = decode_from(data, first, library=library, end_frame=last)
+    with open_sink(output, seq) as sink:
+        sink.add(as_frame_array(frames, seq.num_dofs))
+    return seq, sink

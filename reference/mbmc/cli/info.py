@@ -16,7 +16,10 @@ def register(subparsers) -> None:
         "info", help="summarise a BVH file: joints, DOFs, frames, frame rate, DOF groups",
         description="Print a summary of a BVH file: joints, DOFs (rotation and translation), "
                     "frames, frame rate, duration and the default DOF groups.")
-    parser.add_argument("file", metavar="FILE", help="BVH file to describe")
+    parser.add_argument("file", metavar="FILE", help="BVH file to describe, or an .mbmc stream (its header, "
+                                                     "groups and random access points)")
+    parser.add_argument("--tables", action="append", metavar="TABLES.mbmc",
+                        help="streams: table or layout file(s) the stream names by hash")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object instead of text")
     parser.set_defaults(func=run)
@@ -25,6 +28,11 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..io.bvh import read_bvh
 
+    if args.file.endswith(".mbmc"):
+        summary = stream_summary(args.file, args.tables)
+        print(json.dumps(summary, indent=2) if args.json else
+              "\n".join(f"{k:<22} {v}" for k, v in summary.items()))
+        return 0
     summary = summarize(read_bvh(args.file), args.file)
     print(json.dumps(summary, indent=2) if args.json else format_summary(summary))
     return 0
@@ -76,3 +84,23 @@ def _joints_of(dof_names: list[str]) -> str:
     ``joint.channel`` and channel names contain no dot)."""
     joints = dict.fromkeys(name.rsplit(".", 1)[0] for name in dof_names)
     return ", ".join(joints)
+
+
+def stream_summary(path: str, tables) -> dict:
+    """A stream's header facts and its random access points (frame, byte offset)."""
+    from pathlib import Path
+    from ..errors import naming_file
+    from ..seek import access_points, header_info
+    from ..syntax.levels import MODE_NAMES
+    from .common import load_tables
+    data = Path(path).read_bytes()
+    with naming_file(path):
+        seq = header_info(data, load_tables(tables), path)
+        points = access_points(data)
+    rate = seq.frame_rate_num / seq.frame_rate_den
+    return {"file": path, "bytes": len(data), "profile": seq.profile, "level": seq.level.level,
+            "frame_rate": rate, "frames": seq.num_frames, "dofs": seq.num_dofs,
+            "layout": "named by hash" if seq.header.get("layout_ref_present") else "in the header",
+            "groups": [f"{g.name} ({MODE_NAMES[g.mode]}, {len(g.dofs)} DOFs)" for g in seq.groups],
+            "random_access_points": [{"frame": p.frame, "seconds": round(p.frame / rate, 3), "byte": p.offset}
+                                     for p in points]}

@@ -23,7 +23,7 @@ from pathlib import Path
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from mbmc.decoder import constant_tables, conventions, gesture, hybrid, posture, window
+from mbmc.decoder import constant_tables, conventions, gesture, hybrid, posture, transform, window
 from mbmc.decoder.posture import SLOPE_BITS, T_BITS
 from mbmc.entropy import context
 from mbmc.syntax import levels
@@ -148,6 +148,17 @@ def hybrid_value(p, C, k, r, B):
     res = idct(C, r + 1)
     fade = round2(-res[0] * window_w(k, B), 15) if k < B else 0
     return clip3(SMIN, SMAX, p + res[k] + fade)
+
+
+def qstep(qp):
+    # eq:qstep: (8 + (qp mod 8)) * 2^floor(qp / 8), in units of 2^-3 sample
+    return (8 + qp % 8) * 2 ** (qp // 8)
+
+
+def transform_value(p, C, i, N):
+    # eq:transform-sample: p plus the N-point inverse DCT of C at frame i, shift 14 + 3 = 17
+    basis = constant_tables.TRANSFORM_BASIS[N]
+    return clip3(SMIN, SMAX, p + round2(sum(C[k] * basis[k][i] for k in range(len(C))), 17))
 
 
 def adapt(p, n, bit):
@@ -311,6 +322,20 @@ def test_hybrid(p, C, r, B):
 
 
 @SETTINGS
+@given(st.integers(0, 127))
+def test_qstep(qp):
+    assert transform.QStep(qp) == qstep(qp)
+
+
+@SETTINGS
+@given(samples, st.lists(st.integers(-(1 << 33), 1 << 33), max_size=32), st.integers(1, 32))
+def test_transform_sample(p, C, r):
+    N = transform.TransformSize(r)
+    C = C[:N]
+    assert transform.transform_dof(p, tuple(C), r) == [transform_value(p, C, i, N) for i in range(r)]
+
+
+@SETTINGS
 @given(st.integers(32, (1 << 15) - 32), st.integers(0, 62), st.integers(0, 1))
 def test_adapt(p, n, bit):
     ctx = context.Context()
@@ -343,7 +368,7 @@ TRANSCRIBED = {
     "hermite-basis": test_hermite, "hermite": test_hermite, "window-index": test_window, "window": test_window,
     "mix": test_mix, "warp-index": test_warp, "warp": test_warp, "gesture": test_gesture,
     "fallback": test_fallback, "idct": test_idct, "hybrid": test_hybrid, "adapt": test_adapt,
-    "rcos": test_rcos, "dct-basis": test_dct_basis,
+    "rcos": test_rcos, "dct-basis": test_dct_basis, "qstep": test_qstep, "transform-sample": test_transform_sample,
 }
 # Annexes C and D are informative: their equations describe the encoder and the metrics,
 # which no decoder function computes.

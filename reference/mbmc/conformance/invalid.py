@@ -19,7 +19,7 @@ from ..encoder.stream_writer import (CodedSegment, GroupLayout, gesture_table_pa
 from ..entropy.binarization import SvlcModel
 from ..entropy.range_encoder import RangeEncoder
 from ..syntax.bits import BitWriter
-from ..syntax.levels import LEVELS, SAMPLE_MAX
+from ..syntax.levels import LEVELS, SAMPLE_MAX, SAMPLE_MIN
 from ..syntax.structures import (GESTURE_TABLE, POSTURE_TABLE, SEGMENT_DATA_HEADER, STREAM_SIGNATURE,
                                  UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEGMENT_DATA,
                                  UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
@@ -822,6 +822,9 @@ def _edge_header(skeleton: bool = False, **changes) -> bytes:
                        groups=[{"name": "g", "mode": 2, "dofs": [0, 1], "lag_bits": 1, "blend_length": 0,
                                 "coeff_steps": [(1, 1)]}], num_frames=2, joints=joints)
     for key, value in changes.items():
+        if key in hv:   # a top-level field whose name starts like a prefix (dof_steps_uniform)
+            hv[key] = value
+            continue
         part, _, name = key.partition("_")
         target = {"dof": lambda: hv["dofs"][0], "group": lambda: hv["groups"][0],
                   "coeff": lambda: hv["groups"][0]["coeff_steps"][0],
@@ -860,6 +863,23 @@ HEADER_EDGES = [
     ("num_coeffs_0", {"group_num_coeffs": 0, "group_coeff_steps": []}, "level"),
     ("num_dofs_0", {"num_dofs": 0, "dofs": []}, "level"),
     ("num_groups_0", {"num_groups": 0, "groups": []}, "level"),
+    ("dof_qp_offset_under", {"dof_dof_qp_offset": -65}, "range"),
+    ("dof_qp_offset_over", {"dof_dof_qp_offset": 65}, "range"),
+    ("dof_default_over", {"dof_dof_default": SAMPLE_MAX + 1}, "range"),
+    ("dof_default_under", {"dof_dof_default": SAMPLE_MIN - 1}, "range"),
+    ("rotation_step_mantissa_0", {"dof_steps_uniform": 1, "rotation_step_mantissa": 0, "rotation_step_exponent": 0,
+                                  "translation_step_mantissa": 1, "translation_step_exponent": 0}, "range"),
+    ("rotation_step_exponent_over", {"dof_steps_uniform": 1, "rotation_step_mantissa": 1, "rotation_step_exponent": 7,
+                                     "translation_step_mantissa": 1, "translation_step_exponent": 0}, "range"),
+    ("translation_step_mantissa_over", {"dof_steps_uniform": 1, "rotation_step_mantissa": 1,
+                                        "rotation_step_exponent": 0, "translation_step_mantissa": (1 << 20) + 1,
+                                        "translation_step_exponent": 0}, "range"),
+    ("translation_step_exponent_under", {"dof_steps_uniform": 1, "rotation_step_mantissa": 1,
+                                         "rotation_step_exponent": 0, "translation_step_mantissa": 1,
+                                         "translation_step_exponent": -13}, "range"),
+    ("group_first_dof_over", {"group_group_dofs_contiguous": 1, "group_group_first_dof": 2}, "range"),
+    ("group_contiguous_num_dofs_over", {"group_group_dofs_contiguous": 1, "group_group_first_dof": 1,
+                                        "group_group_num_dofs": 2}, "range"),
     ("dof_name_empty", {"dof_dof_name": ""}, "syntax"),
     ("dof_name_line_feed", {"dof_dof_name": "a\nb"}, "syntax"),
 ]
@@ -1023,7 +1043,7 @@ def _zero_run_payloads() -> tuple[int, bytes]:
     def payload(n: int) -> tuple[bytes, bytes]:
         full = segment_data_payload(0, layout, 0, 1, [CodedSegment(KIND_POSTURE, 1, 0)] * n, 2, 0,
                                     initial_index=0)
-        header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": n}, 1)
+        header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "random_access": 1, "num_segments": n}, 1)
         return full, full[len(header):]
 
     lo, hi = 1, LEVELS[1].MaxSegmentsPerUnit    # the coded part only grows with n: bisect
@@ -1143,7 +1163,7 @@ def bypass_value_reaches_range():
     head = StreamDecoder()
     head.feed(join([(UNIT_SEQUENCE_HEADER, sequence_header(hv))]))
     info = head.seq.groups[0]
-    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "num_segments": num_segments}, 1)
+    header = build_payload(SEGMENT_DATA_HEADER, {"seg_group": 0, "first_frame": 0, "random_access": 1, "num_segments": num_segments}, 1)
 
     def run(payload, stop_at=None):
         dec = Recorder(payload, stop_at)

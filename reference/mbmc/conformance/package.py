@@ -108,14 +108,9 @@ def _turning(motion, dof: str, start: float, degrees_per_second: float):
 def library_of(table_file: bytes | None) -> TableLibrary:
     """The table library of a table file, as ``mbmc decode --tables`` reads it
     (:func:`mbmc.decoder.decoder.load_table_library`, 8.1.4): its posture and
-    gesture table units, in file order; other units are ignored."""
-    from ..syntax.structures import UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE
-    library = TableLibrary()
-    if table_file:
-        for unit in split_units(table_file, path=TABLES_FILE):
-            if unit.unit_type in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE):
-                library.add(unit.unit_type, unit.payload)
-    return library
+    gesture table units and layout units, in file order; other units are ignored."""
+    from ..decoder.decoder import library_of_bytes
+    return library_of_bytes(table_file, TABLES_FILE) if table_file else TableLibrary()
 
 
 def write_case(root: Path, case: Case, built: Built) -> dict:

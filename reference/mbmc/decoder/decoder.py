@@ -57,15 +57,26 @@ class TableLibrary:
         return digest
 
 
-def load_table_library(paths) -> TableLibrary:
-    """The table units of table files (streams of tables, as ``mbmc train`` writes)."""
-    from pathlib import Path
+# 8.1.4 The units a table file contributes to a decoder's library
+LIBRARY_UNIT_TYPES = (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_LAYOUT)
+
+
+def library_of_bytes(data: bytes, path: str | None = None, library: TableLibrary | None = None) -> TableLibrary:
+    """The table and layout units of one table file's bytes, added to ``library``."""
     from ..syntax.units import split_units
+    library = library if library is not None else TableLibrary()
+    for unit in split_units(data, path=path):
+        if unit.unit_type in LIBRARY_UNIT_TYPES:
+            library.add(unit.unit_type, unit.payload)
+    return library
+
+
+def load_table_library(paths) -> TableLibrary:
+    """The table and layout units of table files (streams of tables, as ``mbmc train`` writes)."""
+    from pathlib import Path
     library = TableLibrary()
     for path in paths or []:
-        for unit in split_units(Path(path).read_bytes(), path=str(path)):
-            if unit.unit_type in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_LAYOUT):
-                library.add(unit.unit_type, unit.payload)
+        library_of_bytes(Path(path).read_bytes(), str(path), library)
     return library
 
 

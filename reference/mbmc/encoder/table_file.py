@@ -9,29 +9,58 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
 from ..decoder.decoder import StreamDecoder, TableLibrary, load_table_library
-from ..errors import MbmcError
+from ..errors import MbmcError, ParameterError
+from ..syntax.levels import LEVELS
 from ..syntax.structures import STREAM_SIGNATURE, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEQUENCE_HEADER
 from ..syntax.units import build_unit
 from .encode import build_layout, choose_level
-from .stream_writer import gesture_table_payload, posture_table_payload, sequence_header_payload
+from .stream_writer import sequence_header_payload
+from .table_packing import gesture_table_payload, posture_table_payload
 from .tableset import LayoutSignature, TableSet
 
 
 def table_file_bytes(tables: TableSet, prepared, params, modes) -> bytes:
+    """A table file: the sequence header of the layout, then one table unit per table.
+
+    Its level is the lowest whose limits the tables respect, counts (A.2) and
+    MaxUnitSize alike, so every file written here is a valid stream that
+    ``mbmc encode --tables`` accepts; a ParameterError when no level (or not
+    the one ``params.level`` asks for) holds them."""
     p = replace(params, live=True)  # no frame count in a table file's header
     layout = build_layout(prepared, p, modes, 1)
-    layout.level = choose_level(prepared, layout, tables, p)
-    units = [(UNIT_SEQUENCE_HEADER, sequence_header_payload(layout))]
-    for g, group in enumerate(layout.groups):
-        if group.name in tables.posture:
-            units.append((UNIT_POSTURE_TABLE, posture_table_payload(g, tables.posture[group.name], layout.level)))
-        if group.name in tables.gesture:
-            units.append((UNIT_GESTURE_TABLE, gesture_table_payload(g, tables.gesture[group.name], layout.level)))
+    # A table file holds no frames, so the training clip's length does not
+    # count towards MaxFrames.
+    layout.level = choose_level(SimpleNamespace(num_frames=0), layout, tables, p)
+    tables_of = [(g, group.name) for g, group in enumerate(layout.groups)]
+    while True:
+        units = [(UNIT_SEQUENCE_HEADER, sequence_header_payload(layout))]
+        for g, name in tables_of:
+            if name in tables.posture:
+                units.append((UNIT_POSTURE_TABLE, posture_table_payload(g, tables.posture[name], layout.level)))
+            if name in tables.gesture:
+                units.append((UNIT_GESTURE_TABLE, gesture_table_payload(g, tables.gesture[name], layout.level)))
+        biggest = max(len(pl) for _, pl in units)
+        if biggest <= LEVELS[layout.level].MaxUnitSize:
+            break
+        # A.2 MaxUnitSize: a table unit can outgrow the level its counts fit
+        if params.level is not None or layout.level == max(LEVELS):
+            raise ParameterError(f"a table unit of {biggest} bytes exceeds MaxUnitSize "
+                                 f"({LEVELS[layout.level].MaxUnitSize}) of level {layout.level}; "
+                                 f"use fewer table entries")
+        layout.level += 1
     return STREAM_SIGNATURE + b"".join(build_unit(t, pl) for t, pl in units)
+
+
+def table_file_level(data: bytes) -> int:
+    """The level a table file's sequence header declares."""
+    decoder = StreamDecoder()
+    decoder.feed(data)
+    return decoder.seq.level.level
 
 
 def read_table_file(path: str | Path) -> tuple[TableSet, TableLibrary]:

@@ -21,6 +21,18 @@ class MbmcError(Exception):
         place = self.where()
         return f"{place}: {self.message}" if place else self.message
 
+    def __reduce__(self):
+        # Pickled whole (place included), so an error raised in a worker
+        # process of a distributed run reaches the user as it was raised.
+        return _restore_error, (type(self), self.args, self.__dict__)
+
+
+def _restore_error(cls, args, state):
+    error = cls.__new__(cls)
+    Exception.__init__(error, *args)
+    error.__dict__.update(state)
+    return error
+
 
 class BvhError(MbmcError):
     """A BVH file is malformed; ``line`` is 1-based."""

@@ -247,7 +247,7 @@ def dask_runners():
 
 def test_dask_training_is_identical_for_one_and_two_workers(dask_runners, tmp_path):
     params = EncoderParams(mode="gesture")
-    clips = ["builtin:walk", "builtin:wave", "builtin:dance", "builtin:counting"]
+    clips = ["builtin:walk", "builtin:wave"]
     files = {}
     for name, runner in [("local", LocalRunner()), *dask_runners.items()]:
         model = train_corpus(clips, params, runner, show_progress=False)

@@ -196,3 +196,46 @@ def test_continuous_euler_keeps_the_pose_and_removes_flips():
     fixed = continuous_euler(sk, flipped)
     assert np.allclose(forward_kinematics(sk, fixed), forward_kinematics(sk, flipped))
     assert np.allclose(((fixed - values) + 180) % 360 - 180, 0)
+
+
+def _continuous_euler_frame_by_frame(skeleton, values):
+    """The definition of continuous_euler, one frame after another (the
+    vectorised pass must give exactly these floats)."""
+    from mbmc.motion.euler import _wrapped, euler_triples
+    out = np.array(values, dtype=np.float64, copy=True)
+    for i, j, k in euler_triples(skeleton):
+        a, b, c = out[:, i].copy(), out[:, j].copy(), out[:, k].copy()
+        alt = (a + 180.0, 180.0 - b, c + 180.0)
+        if abs(_wrapped(np.float64(b[0]))) > 90.0:
+            out[0, i], out[0, j], out[0, k] = alt[0][0], alt[1][0], alt[2][0]
+        prev = (out[0, i], out[0, j], out[0, k])
+        for n in range(1, out.shape[0]):
+            same = (a[n], b[n], c[n])
+            other = (alt[0][n], alt[1][n], alt[2][n])
+            cost_same = sum(abs(_wrapped(np.float64(x - p))) for x, p in zip(same, prev))
+            cost_other = sum(abs(_wrapped(np.float64(x - p))) for x, p in zip(other, prev))
+            chosen = other if cost_other < cost_same else same
+            out[n, i], out[n, j], out[n, k] = chosen
+            prev = chosen
+    return out
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(1, 40), st.integers(0, 2 ** 32 - 1), st.floats(0.0, 1.0))
+def test_continuous_euler_is_the_frame_by_frame_choice(frames, seed, flip_rate):
+    # Random walks near gimbal lock (middle angle near 90), with solutions
+    # switched at random: every branch of the choice is taken.
+    from mbmc.motion.euler import continuous_euler
+    from mbmc.motion.skeleton import Joint, Skeleton
+    sk = Skeleton([Joint("root", -1, (0, 0, 0), ["Xposition", "Zrotation", "Xrotation", "Yrotation"]),
+                   Joint("arm", 0, (0, 10, 3), ["Yrotation", "Zrotation", "Xrotation"]),
+                   Joint("tip", 1, (0, 5, 0), ["Zrotation"])])
+    rng = np.random.default_rng(seed)
+    values = np.cumsum(rng.normal(scale=20.0, size=(frames, sk.num_dofs)), axis=0)
+    values[:, 2] = 90 + rng.normal(scale=5.0, size=frames)
+    flips = rng.random(frames) < flip_rate
+    for i, j, k in ((1, 2, 3), (4, 5, 6)):
+        values[flips, i] += 180
+        values[flips, j] = 180 - values[flips, j]
+        values[flips, k] -= 180
+    assert np.array_equal(continuous_euler(sk, values), _continuous_euler_frame_by_frame(sk, values))

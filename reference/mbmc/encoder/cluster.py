@@ -94,7 +94,7 @@ class DaskRunner:
                 raise ParameterError(f"--workers must be >= 1, got {workers}")
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
                                         processes=processes, host="127.0.0.1", protocol="tcp",
-                                        dashboard_address=None)
+                                        dashboard_address=None, scheduler_kwargs={"dashboard": False})
             self.client = Client(self.cluster)
         self.workers = len(self.client.scheduler_info()["workers"])
 

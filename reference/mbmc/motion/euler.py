@@ -41,19 +41,36 @@ def continuous_euler(skeleton: Skeleton, values: np.ndarray) -> np.ndarray:
     Euler solution whose angles are closest (mod 360) to the previous frame's;
     frame 0 takes the solution with its middle angle in [-90, 90]."""
     out = np.array(values, dtype=np.float64, copy=True)
+    if out.shape[0] == 0:
+        return out
     for i, j, k in euler_triples(skeleton):
-        a, b, c = out[:, i].copy(), out[:, j].copy(), out[:, k].copy()
-        alt = (a + TURN / 2, TURN / 2 - b, c + TURN / 2)
+        same = (out[:, i].copy(), out[:, j].copy(), out[:, k].copy())
+        other = (same[0] + TURN / 2, TURN / 2 - same[1], same[2] + TURN / 2)
+        # The choice at frame n depends only on which solution frame n - 1
+        # took, so both cases are costed for every frame at once; the scan
+        # that follows the chain is over booleans. The costs are the same
+        # float64 operations, in the same order, as a frame-by-frame loop.
+        cost_same_after_same = _cost(same, same)
+        cost_other_after_same = _cost(other, same)
+        cost_same_after_other = _cost(same, other)
+        cost_other_after_other = _cost(other, other)
+        take_other_after_same = (cost_other_after_same < cost_same_after_same).tolist()
+        take_other_after_other = (cost_other_after_other < cost_same_after_other).tolist()
         # Frame 0 takes the solution whose middle angle lies in [-90, 90].
-        if abs(_wrapped(np.float64(b[0]))) > TURN / 4:
-            out[0, i], out[0, j], out[0, k] = alt[0][0], alt[1][0], alt[2][0]
-        prev = (out[0, i], out[0, j], out[0, k])
-        for n in range(1, out.shape[0]):
-            same = (a[n], b[n], c[n])
-            other = (alt[0][n], alt[1][n], alt[2][n])
-            cost_same = sum(abs(_wrapped(np.float64(x - p))) for x, p in zip(same, prev))
-            cost_other = sum(abs(_wrapped(np.float64(x - p))) for x, p in zip(other, prev))
-            chosen = other if cost_other < cost_same else same
-            out[n, i], out[n, j], out[n, k] = chosen
-            prev = chosen
+        state = bool(abs(_wrapped(np.float64(same[1][0]))) > TURN / 4)
+        chosen = [state]
+        for n in range(out.shape[0] - 1):
+            state = take_other_after_other[n] if state else take_other_after_same[n]
+            chosen.append(state)
+        mask = np.array(chosen)
+        for column, s_values, o_values in zip((i, j, k), same, other):
+            out[:, column] = np.where(mask, o_values, s_values)
     return out
+
+
+def _cost(current: tuple, previous: tuple) -> np.ndarray:
+    """For frames 1..N-1: sum over the three angles of |wrapped(current[n] - previous[n - 1])|."""
+    total = 0.0
+    for x, p in zip(current, previous):
+        total = total + np.abs(_wrapped(x[1:] - p[:-1]))
+    return total

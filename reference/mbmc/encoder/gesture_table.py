@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
-from .vq import (checked_array, checked_number, fit_to_max_entries, greedy_spread,
+from .vq import (GreedySpread, checked_array, checked_number, fit_to_max_entries, greedy_spread,
                  nearest_entries_weighted, sq_distances)
 
 __all__ = [
@@ -122,8 +122,10 @@ def select_gestures_fitted(segments, threshold: float, *, a: float = 1.0, b: flo
             or max_entries < 1:
         raise ParameterError(f"{where}: max_entries must be an integer >= 1, got {max_entries!r}")
 
+    spread = GreedySpread(flat, weights=flat_w)
+
     def select(sum_threshold: float, limit: int | None):
-        return greedy_spread(flat, sum_threshold, weights=flat_w, limit=limit)
+        return spread.run(sum_threshold, limit=limit)
 
     # Every segment is within this of segment 0 (kept first): one entry.
     upper = 2.0 * float(sq_distances(flat[0], flat, flat_w).max()) + np.finfo(np.float64).tiny

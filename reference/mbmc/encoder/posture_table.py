@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError
-from .vq import checked_array, checked_number, fit_to_max_entries, greedy_spread, sq_distances
+from .vq import GreedySpread, checked_array, checked_number, fit_to_max_entries, greedy_spread, sq_distances
 
 __all__ = ["PostureTableData", "select_postures", "select_postures_fitted", "build_posture_table"]
 
@@ -79,8 +79,10 @@ def select_postures_fitted(positions, distance: float, *,
             or max_entries < 1:
         raise ParameterError(f"{where}: max_entries must be >= 1, got {max_entries}")
 
+    spread = GreedySpread(p)
+
     def select(sq_threshold: float, limit: int | None):
-        return greedy_spread(p, sq_threshold, limit=limit)
+        return spread.run(sq_threshold, limit=limit)
 
     # Every frame is within this of frame 0 (kept first), so it keeps one entry.
     upper = 2.0 * float(sq_distances(p[0], p).max()) + np.finfo(np.float64).tiny

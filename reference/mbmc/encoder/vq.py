@@ -39,6 +39,7 @@ __all__ = [
     "nearest_entries",
     "nearest_entries_weighted",
     "greedy_spread",
+    "GreedySpread",
     "fit_to_max_entries",
 ]
 
@@ -217,20 +218,33 @@ def greedy_spread(vectors, threshold: float, *, weights=None, limit: int | None 
     overrides the number of candidate rows screened at once (tests use it
     to cross chunk boundaries with little data).
     """
-    where = "greedy_spread"
-    x = checked_array(vectors, name="vectors", where=where, ndim=2)
-    w = _checked_weights(weights, x.shape[1], where)
-    t = checked_number(threshold, name="threshold", where=where)
-    return _Spread(x, t, w, limit, chunk).run()
+    return GreedySpread(vectors, weights=weights).run(threshold, limit=limit, chunk=chunk)
+
+
+class GreedySpread:
+    """The vectors of :func:`greedy_spread`, checked and prepared for
+    screening once, for any number of passes (a bisection over thresholds
+    runs a dozen on the same rows; preparing them is a full copy each)."""
+
+    def __init__(self, vectors, *, weights=None):
+        where = "greedy_spread"
+        self.x = checked_array(vectors, name="vectors", where=where, ndim=2)
+        self.w = _checked_weights(weights, self.x.shape[1], where)
+        self.screen = _Screen(self.x, self.w, self.x.mean(axis=0) if self.x.shape[0] else 0.0)
+
+    def run(self, threshold: float, *, limit: int | None = None,
+            chunk: int | None = None) -> np.ndarray | None:
+        t = checked_number(threshold, name="threshold", where="greedy_spread")
+        return _Spread(self, t, limit, chunk).run()
 
 
 class _Spread:
     """State of one greedy pass: the kept rows so far and the chunk loop."""
 
-    def __init__(self, x, threshold, weights, limit, chunk):
-        self.x, self.t, self.w, self.limit, self.chunk = x, threshold, weights, limit, chunk
-        self.screen = _Screen(x, weights, x.mean(axis=0) if x.shape[0] else 0.0)
-        self.kept = np.empty(x.shape[0], dtype=np.int64)
+    def __init__(self, prepared: GreedySpread, threshold, limit, chunk):
+        self.x, self.w, self.screen = prepared.x, prepared.w, prepared.screen
+        self.t, self.limit, self.chunk = threshold, limit, chunk
+        self.kept = np.empty(self.x.shape[0], dtype=np.int64)
         self.count = 0
 
     def run(self) -> np.ndarray | None:

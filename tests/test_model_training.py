@@ -279,3 +279,24 @@ def test_batch_encode_is_identical_for_any_runner(dask_runners, tmp_path):
                        r["joint_rms_cm"]) for r in rows[name]]
     assert [r[0] for r in rows["local"]] == clips
     assert rows["local"] == rows["dask2"]
+
+
+# --- group positions from the part of the skeleton they need ---------------------
+
+@pytest.mark.parametrize("name", ["walk", "dance", "counting"])
+def test_group_positions_are_those_of_the_whole_skeleton(name):
+    # The definition (group_positions.py): FK of the whole skeleton with every
+    # DOF outside the group at zero; the part-skeleton FK must give the same floats.
+    from mbmc.encoder.group_positions import group_points, group_positions
+    from mbmc.motion.fk import forward_kinematics
+    prepared = prepare(builtin_motion(name))
+    skeleton = prepared.motion.skeleton
+    for group, dofs in zip(prepared.group_names, prepared.group_dofs):
+        values = prepared.motion.values[:, dofs]
+        top, points = group_points(skeleton, dofs)
+        full = np.zeros((values.shape[0], skeleton.num_dofs))
+        full[:, dofs] = values
+        world = forward_kinematics(skeleton, full, include_end_sites=True)
+        expected = (world[:, points, :] - world[:, top:top + 1, :]).reshape(values.shape[0], -1) \
+            if points else values
+        assert np.array_equal(group_positions(skeleton, values, dofs), expected), group

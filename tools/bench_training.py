@@ -14,8 +14,21 @@ Times, on 30 minutes of 30 Hz capture (54,000 frames):
   (root-relative joint positions from ``mbmc.motion.fk``, no tiling, so
   fewer than 54,000 frames).
 
-Prints frames (or segments) per second. Usage:
+Prints frames (or segments) per second.
+
+With ``--corpus DIR`` it times, instead, whole-model training as ``mbmc
+train`` runs it, on every .bvh below DIR (the Bandai corpus is ~50,000
+frames at 30 Hz), per stage: preparing clips, per-clip features, posture
+tables, gesture tables and writing the table file; then the same on half the
+corpus (every second clip in path order) and prints the scaling ratio
+full / half of the training time (1.0 per doubling would be constant, 2.0
+linear, 4.0 quadratic) and the share of the total spent writing. The
+machine (CPUs, load average) is printed first: timings on a loaded machine
+are not comparable with an idle one, ratios from one run are.
+
+Usage:
     .venv/bin/python tools/bench_training.py [--quick]
+    .venv/bin/python tools/bench_training.py --corpus ~/.cache/mbmc/corpus/bandai --mode gesture
 """
 
 from __future__ import annotations
@@ -151,13 +164,84 @@ def root_relative_positions(motion) -> np.ndarray:
     return (world[:, chosen, :] - world[:, :1, :]).reshape(world.shape[0], 3 * len(chosen))
 
 
+def train_stages(clips: list[str], mode: str, workers: int | None) -> dict[str, float]:
+    """Seconds per stage of ``mbmc train`` on ``clips`` (the CLI's own calls)."""
+    from mbmc.encoder.cluster import make_runner
+    from mbmc.encoder.params import EncoderParams
+    from mbmc.encoder.table_file import table_file_bytes
+    from mbmc.encoder.training import (check_summaries, gesture_tables, reduce_centres,
+                                       tables_from_features)
+    import mbmc.encoder.cluster as cluster
+
+    params = EncoderParams(mode=mode)
+    runner = make_runner(workers)
+    times: dict[str, float] = {}
+    try:
+        t0 = time.perf_counter()
+        prepared = runner.map(cluster._prepare_task, clips, params.frame_rate)
+        summaries = runner.results(runner.map(cluster._summary_task, list(zip(prepared, clips)), params))
+        check_summaries(summaries)
+        centres = reduce_centres(summaries)
+        t1 = time.perf_counter()
+        features = runner.results(runner.map(cluster._features_task, prepared, params, centres, False))
+        first = runner.results(prepared[:1])[0]
+        t2 = time.perf_counter()
+    finally:
+        runner.close()
+    modes = [params.mode_of(n) for n in first.group_names]
+    no_gesture = EncoderParams(mode="posture")
+    posture_only = [params.mode_of(n) if params.mode_of(n) != 1 else 0 for n in first.group_names]
+    tables = tables_from_features(summaries[0].signature, features, first, no_gesture, posture_only)
+    t3 = time.perf_counter()
+    tables.gesture = gesture_tables(features, first, params, modes)
+    t4 = time.perf_counter()
+    data = table_file_bytes(tables, first, params, modes)
+    t5 = time.perf_counter()
+    times.update(prepare=t1 - t0, features=t2 - t1, posture_tables=t3 - t2, gesture_tables=t4 - t3,
+                 write=t5 - t4, total=t5 - t0)
+    times["frames"] = sum(s.frames for s in summaries)
+    times["bytes"] = len(data)
+    return times
+
+
+def bench_corpus(folder: str, mode: str, workers: int | None) -> None:
+    from mbmc.encoder.corpus import collect_clips
+
+    clips = collect_clips([folder])
+    print(f"training on {folder}: {len(clips)} clips, mode {mode}, "
+          f"{'one process' if workers is None else f'{workers} Dask workers'}", flush=True)
+    rows = {}
+    for label, subset in (("half", clips[::2]), ("full", clips)):
+        t = train_stages(subset, mode, workers)
+        rows[label] = t
+        print(f"  {label}: {int(t['frames'])} frames, table file {int(t['bytes'])} bytes", flush=True)
+        for stage in ("prepare", "features", "posture_tables", "gesture_tables", "write", "total"):
+            print(f"    {stage:<16s} {t[stage]:8.2f} s", flush=True)
+    full, half = rows["full"], rows["half"]
+    train = {k: v["total"] - v["write"] for k, v in rows.items()}
+    print(f"  scaling full/half ({full['frames'] / half['frames']:.2f}x the frames): training "
+          f"{train['full'] / train['half']:.2f}x, posture tables "
+          f"{full['posture_tables'] / half['posture_tables']:.2f}x" +
+          (f", gesture tables {full['gesture_tables'] / half['gesture_tables']:.2f}x"
+           if mode == "gesture" else ""))
+    print(f"  write share of the full run: {full['write'] / full['total']:.1%} "
+          f"({full['write']:.2f} of {full['total']:.2f} s)")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a tenth of the data")
+    parser.add_argument("--corpus", metavar="DIR", help="time whole-model training on the clips below DIR")
+    parser.add_argument("--mode", choices=["posture", "gesture"], default="posture")
+    parser.add_argument("--workers", type=int, help="with --corpus: a local Dask cluster of N workers")
     args = parser.parse_args(argv)
     scale = 10 if args.quick else 1
     rng = np.random.default_rng(20240601)
-    print(f"numpy {np.__version__}, {os.cpu_count()} CPUs", flush=True)
+    load = ", load average %.1f %.1f %.1f" % os.getloadavg() if hasattr(os, "getloadavg") else ""
+    print(f"numpy {np.__version__}, {os.cpu_count()} CPUs{load}", flush=True)
+    if args.corpus:
+        bench_corpus(args.corpus, args.mode, args.workers)
+        return 0
     bench_postures(rng, FRAMES // scale)
     bench_gestures(rng, 5_400 // scale, 8)
     bench_real(FRAMES)

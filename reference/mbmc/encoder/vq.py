@@ -29,6 +29,7 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..errors import ParameterError
 
@@ -235,7 +236,12 @@ class GreedySpread:
     def run(self, threshold: float, *, limit: int | None = None,
             chunk: int | None = None) -> np.ndarray | None:
         t = checked_number(threshold, name="threshold", where="greedy_spread")
-        return _Spread(self, t, limit, chunk).run()
+        # A pass is thousands of small matrix products (a chunk against the
+        # kept rows); BLAS threads only add overhead to those, and on a busy
+        # machine they made passes 4x slower (tools/bench_training.py). The
+        # decisions do not depend on BLAS (see the module text), only the time.
+        with threadpool_limits(limits=1, user_api="blas"):
+            return _Spread(self, t, limit, chunk).run()
 
 
 class _Spread:

@@ -300,3 +300,38 @@ def test_group_positions_are_those_of_the_whole_skeleton(name):
         expected = (world[:, points, :] - world[:, top:top + 1, :]).reshape(values.shape[0], -1) \
             if points else values
         assert np.array_equal(group_positions(skeleton, values, dofs), expected), group
+
+
+# --- the command line: train --workers, batch ------------------------------------
+
+def test_train_with_worker_processes_writes_the_same_file(tmp_path, capsys):
+    pytest.importorskip("distributed", reason="Dask (mbmc[cluster]) is not installed")
+    files = []
+    for extra in ([], ["--workers", "2"]):
+        out = tmp_path / f"m{len(files)}.mbmc"
+        code, text, err = run_cli(["train", "builtin:walk", "builtin:wave", "-o", str(out), "--json", *extra],
+                                  capsys)
+        assert code == 0, err
+        assert json.loads(text)["workers"] == (2 if extra else 1)
+        files.append(out.read_bytes())
+    assert files[0] == files[1]
+
+
+def test_batch_codes_a_library_and_reports_a_bad_clip(tmp_path, capsys):
+    walk = builtin_motion("walk")
+    lib = tmp_path / "lib"
+    good = write_clip(lib / "a_walk.bvh", walk)
+    odd = write_clip(lib / "b_odd.bvh", walk, rename={walk.skeleton.joints[3].name: "Renamed"})
+    model = tmp_path / "model.mbmc"
+    assert run_cli(["train", "builtin:dance", "builtin:counting", "-o", str(model)], capsys)[0] == 0
+    code, out, err = run_cli(["batch", str(lib), "--tables", str(model), "-o", str(tmp_path / "out"),
+                              "--json"], capsys)
+    assert code == 1
+    assert err.strip().splitlines() == [err.strip()] and err.startswith(f"mbmc: error: {odd}: ")
+    rows = json.loads(out)
+    assert [r["clip"] for r in rows] == [good, odd] and "error" in rows[1]
+    stream = (tmp_path / "out" / "a_walk.mbmc").read_bytes()
+    assert rows[0]["bytes"] == len(stream) and rows[0]["joint_rms_cm"] > 0
+    decode_stream(stream, library=load_table_library([str(model)]))
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["clips"][0]["clip"] == good

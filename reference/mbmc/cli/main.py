@@ -23,6 +23,7 @@ SUBCOMMANDS = [
     "info",
     "train",
     "encode",
+    "batch",
     "decode",
     "trace",
     "eval",

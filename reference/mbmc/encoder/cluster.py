@@ -94,7 +94,7 @@ class DaskRunner:
                 raise ParameterError(f"--workers must be >= 1, got {workers}")
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
                                         processes=processes, host="127.0.0.1", protocol="tcp",
-                                        dashboard_address=None, scheduler_kwargs={"dashboard": False})
+                                        dashboard_address=":0")  # HTTP on a free port, never 8787
             self.client = Client(self.cluster)
         self.workers = len(self.client.scheduler_info()["workers"])
 
@@ -187,6 +187,17 @@ def _tables_of(paths: tuple[str, ...], stamp: tuple):
 
 
 def _encode_task(job: tuple[str, str], params: EncoderParams, table_paths: tuple[str, ...]) -> dict:
+    """One clip's row; a clip that fails gives a row with its one-line error,
+    so one bad clip does not stop a library."""
+    from ..errors import MbmcError
+    try:
+        return _encode_one(job, params, table_paths)
+    except MbmcError as exc:
+        text = str(exc)
+        return {"clip": job[0], "error": text if text.startswith(job[0]) else f"{job[0]}: {text}"}
+
+
+def _encode_one(job: tuple[str, str], params: EncoderParams, table_paths: tuple[str, ...]) -> dict:
     from ..cli.common import load_motion
     from ..cli.eval import evaluate_stream
     from ..io.atomic import write_bytes_atomic
@@ -219,7 +230,8 @@ def output_names(clips: list[str], folder: str) -> list[str]:
 
 def batch_encode(clips: list[str], folder: str, params: EncoderParams, table_paths: list[str],
                  runner=None, *, show_progress: bool = True) -> list[dict]:
-    """Encode (and, for BVH clips, evaluate) every clip into ``folder``; rows in clip order."""
+    """Encode (and, for BVH clips, evaluate) every clip into ``folder``; rows in
+    clip order, a clip that failed as ``{"clip", "error"}``."""
     runner = runner or LocalRunner()
     outputs = output_names(clips, folder)
     Path(folder).mkdir(parents=True, exist_ok=True)

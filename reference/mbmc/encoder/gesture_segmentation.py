@@ -51,6 +51,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from decimal import Decimal, localcontext
+from functools import lru_cache
 
 import numpy as np
 
@@ -180,7 +181,14 @@ def speed_and_acceleration(values: np.ndarray, window: int = 7) -> tuple[np.ndar
 
 
 def lowpass_kernel(length: int, shape: str = "hann") -> np.ndarray:
-    """h(k), k = 0..length-1, of (8-4), normalised to unit sum.
+    """h(k), k = 0..length-1, of (8-4), normalised to unit sum (a new array)."""
+    return _lowpass_kernel(length, shape).copy()
+
+
+@lru_cache(maxsize=64)
+def _lowpass_kernel(length: int, shape: str) -> np.ndarray:
+    """The kernel, computed once per (length, shape): every group of every
+    clip segmented at one frame rate uses the same taps.
 
     "hann" is sin^2(pi (k+1) / (length+1)) (the Hann window without its zero
     end points, so every tap counts).  Its taps are computed in 40-digit
@@ -221,7 +229,7 @@ def smoothed_speed(omega: np.ndarray, params: GestureSegmentationParams) -> np.n
     threshold starts at the speed's level instead of ramping up from zero.
     """
     omega = np.asarray(omega, dtype=np.float64)
-    h = lowpass_kernel(params.filter_length, params.filter_shape)
+    h = _lowpass_kernel(params.filter_length, params.filter_shape)
     frames = omega.shape[0]
     # Zero history before frame 0, then a causal FIR applied tap by tap
     # (np.convolve's inner product is BLAS-dependent).

@@ -18,7 +18,8 @@ from ..motion.skeleton import Joint, Skeleton
 
 def group_points(skeleton: Skeleton, group_dofs: list[int]) -> tuple[int, list[int]]:
     """(top joint, points moved by the group) as FK point indices (with End Sites)."""
-    joints = sorted({int(skeleton.dof_joint[d]) for d in group_dofs})
+    dof_joint = skeleton.dof_joint  # a property that builds the whole array: once
+    joints = sorted({int(dof_joint[d]) for d in group_dofs})
     parents = point_parents(skeleton, include_end_sites=True)
     members = set(joints)
     points = [p for p in range(len(parents)) if int(parents[p]) in members]

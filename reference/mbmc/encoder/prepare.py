@@ -75,7 +75,8 @@ def coding_group_map(motion: Motion, group_map: GroupMap | None = None) -> tuple
     """Non-empty groups in canonical order, the root's DOFs split out."""
     gm = group_map or default_group_map(motion.skeleton, side_hint=side_hint_from_name(motion.name))
     chain = root_chain(motion.skeleton)
-    root_dofs = [d for d in range(motion.skeleton.num_dofs) if int(motion.skeleton.dof_joint[d]) in chain]
+    dof_joint = motion.skeleton.dof_joint  # a property that builds the array: once
+    root_dofs = [d for d in range(motion.skeleton.num_dofs) if int(dof_joint[d]) in chain]
     names, dofs = [], []
     if root_dofs:
         names.append(ROOT_GROUP)

@@ -145,14 +145,26 @@ def test_centres_of_one_clip_are_its_circular_mean():
             assert np.array_equal(centres[name], circular_centres(prepared.motion.values[:, dofs]))
 
 
-def test_clip_candidates_keep_entries_apart(tmp_path):
-    params = EncoderParams(mode="posture", max_posture_entries=4096)
-    clips = ["builtin:walk", "builtin:dance", "builtin:counting"]
-    full = train_corpus(clips, params, show_progress=False).tables
-    thin = train_corpus(clips, params, clip_candidates=True, show_progress=False).tables
-    for name, table in thin.posture.items():
-        # Candidates are a subset of the frames, so never more entries than the full pass.
-        assert 1 <= table.shape[0] <= full.posture[name].shape[0]
+def test_clip_candidates_are_each_clips_own_greedy_spread():
+    from mbmc.encoder.training import clip_features
+    from mbmc.encoder.vq import sq_distances
+    params = EncoderParams(mode="posture")
+    prepared = [prepare(builtin_motion(n)) for n in ("walk", "counting")]
+    modes = [params.mode_of(n) for n in prepared[0].group_names]
+    centres = reduce_centres([summarise_clip(p, modes) for p in prepared])
+    d2 = params.table_distance ** 2
+    for p in prepared:
+        full = clip_features(p, params, modes, centres)
+        thin = clip_features(p, params, modes, centres, clip_candidates=True)
+        for name, positions in full.positions.items():
+            kept = thin.positions[name]
+            rows = [int(np.flatnonzero((positions == k).all(axis=1))[0]) for k in kept]
+            assert rows == sorted(rows) and rows[0] == 0  # a subset of the clip's frames, in order
+            assert np.array_equal(thin.samples[name], full.samples[name][rows])
+            for i in range(1, kept.shape[0]):  # candidates at least d apart
+                assert sq_distances(kept[i], kept[:i]).min() >= d2
+            nearest = np.array([sq_distances(x, kept).min() for x in positions])
+            assert (nearest < d2).all()  # every frame closer than d to a candidate (or one itself)
 
 
 # --- every table file is a valid stream; encode accepts it ----------------------
@@ -226,7 +238,7 @@ def test_table_file_of_the_local_trainer_matches_train_tables(tmp_path):
     from mbmc.encoder.training import train_tables
     params = EncoderParams(mode="gesture")
     clips = ["builtin:walk", "builtin:wave", "builtin:counting"]
-    model = train_corpus(clips, params, show_progress=False)
+    model = train_corpus(clips, params)
     prepared = [prepare(builtin_motion(c.split(":")[1])) for c in clips]
     direct = train_tables(prepared, params, model.modes)
     assert table_file_bytes(model.tables, model.first, params, model.modes) == \
@@ -250,7 +262,7 @@ def test_dask_training_is_identical_for_one_and_two_workers(dask_runners, tmp_pa
     clips = ["builtin:walk", "builtin:wave"]
     files = {}
     for name, runner in [("local", LocalRunner()), *dask_runners.items()]:
-        model = train_corpus(clips, params, runner, show_progress=False)
+        model = train_corpus(clips, params, runner)
         files[name] = table_file_bytes(model.tables, model.first, params, model.modes)
         assert dask_runners[2].workers == 2
     assert files["local"] == files[1] == files[2]
@@ -260,7 +272,7 @@ def test_dask_task_errors_reach_the_caller_whole(dask_runners, tmp_path):
     bad = tmp_path / "bad.bvh"
     bad.write_text("HIERARCHY\nROOT Hips\n{\n")
     with pytest.raises(MbmcError) as info:
-        train_corpus(["builtin:walk", str(bad)], EncoderParams(), dask_runners[2], show_progress=False)
+        train_corpus(["builtin:walk", str(bad)], EncoderParams(), dask_runners[2])
     assert str(bad) in str(info.value)
 
 
@@ -268,13 +280,13 @@ def test_batch_encode_is_identical_for_any_runner(dask_runners, tmp_path):
     walk, wave = builtin_motion("walk"), builtin_motion("wave")
     clips = [write_clip(tmp_path / "lib" / "walk.bvh", walk), write_clip(tmp_path / "lib" / "wave.bvh", wave)]
     params = EncoderParams(mode="posture")
-    model = train_corpus(["builtin:dance", "builtin:counting"], params, show_progress=False)
+    model = train_corpus(["builtin:dance", "builtin:counting"], params)
     tables = tmp_path / "model.mbmc"
     tables.write_bytes(table_file_bytes(model.tables, model.first, params, model.modes))
     rows = {}
     for name, runner in [("local", LocalRunner()), ("dask2", dask_runners[2])]:
         out = tmp_path / name
-        rows[name] = batch_encode(clips, str(out), params, [str(tables)], runner, show_progress=False)
+        rows[name] = batch_encode(clips, str(out), params, [str(tables)], runner)
         rows[name] = [(r["clip"], (out / f"{r['clip'].split('/')[-1][:-4]}.mbmc").read_bytes(),
                        r["joint_rms_cm"]) for r in rows[name]]
     assert [r[0] for r in rows["local"]] == clips

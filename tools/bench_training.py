@@ -18,13 +18,14 @@ Prints frames (or segments) per second.
 
 With ``--corpus DIR`` it times, instead, whole-model training as ``mbmc
 train`` runs it, on every .bvh below DIR (the Bandai corpus is ~50,000
-frames at 30 Hz), per stage: preparing clips, per-clip features, posture
-tables, gesture tables and writing the table file; then the same on half the
-corpus (every second clip in path order) and prints the scaling ratio
-full / half of the training time (1.0 per doubling would be constant, 2.0
-linear, 4.0 quadratic) and the share of the total spent writing. The
-machine (CPUs, load average) is printed first: timings on a loaded machine
-are not comparable with an idle one, ratios from one run are.
+frames at 30 Hz), per stage (wall and CPU time): preparing clips, per-clip
+features, posture tables, gesture tables and writing the table file; half
+the corpus (every second clip in path order) first, then all of it, and
+prints the scaling ratio full / half of the training CPU time (for twice
+the frames: 2.0 is linear, 4.0 quadratic) and the share of the total spent
+writing. The machine (CPUs, load average) is printed first: wall times on
+a loaded machine are not comparable with an idle one's; the ratios use CPU
+time, which other processes hardly change.
 
 Usage:
     .venv/bin/python tools/bench_training.py [--quick]
@@ -175,30 +176,38 @@ def train_stages(clips: list[str], mode: str, workers: int | None) -> dict[str, 
 
     params = EncoderParams(mode=mode)
     runner = make_runner(workers)
-    times: dict[str, float] = {}
+    marks = [(time.perf_counter(), time.process_time())]
+
+    def mark():
+        marks.append((time.perf_counter(), time.process_time()))
+
     try:
-        t0 = time.perf_counter()
         prepared = runner.map(cluster._prepare_task, clips, params.frame_rate)
         summaries = runner.results(runner.map(cluster._summary_task, list(zip(prepared, clips)), params))
         check_summaries(summaries)
         centres = reduce_centres(summaries)
-        t1 = time.perf_counter()
+        mark()
         features = runner.results(runner.map(cluster._features_task, prepared, params, centres, False))
         first = runner.results(prepared[:1])[0]
-        t2 = time.perf_counter()
+        mark()
     finally:
         runner.close()
     modes = [params.mode_of(n) for n in first.group_names]
     no_gesture = EncoderParams(mode="posture")
     posture_only = [params.mode_of(n) if params.mode_of(n) != 1 else 0 for n in first.group_names]
     tables = tables_from_features(summaries[0].signature, features, first, no_gesture, posture_only)
-    t3 = time.perf_counter()
+    mark()
     tables.gesture = gesture_tables(features, first, params, modes)
-    t4 = time.perf_counter()
+    mark()
     data = table_file_bytes(tables, first, params, modes)
-    t5 = time.perf_counter()
-    times.update(prepare=t1 - t0, features=t2 - t1, posture_tables=t3 - t2, gesture_tables=t4 - t3,
-                 write=t5 - t4, total=t5 - t0)
+    mark()
+    stages = ("prepare", "features", "posture_tables", "gesture_tables", "write")
+    times: dict[str, float] = {}
+    for stage, (start, end) in zip(stages, zip(marks[:-1], marks[1:])):
+        times[stage] = end[0] - start[0]
+        times[stage + "_cpu"] = end[1] - start[1]
+    times["total"] = marks[-1][0] - marks[0][0]
+    times["total_cpu"] = marks[-1][1] - marks[0][1]
     times["frames"] = sum(s.frames for s in summaries)
     times["bytes"] = len(data)
     return times
@@ -216,16 +225,19 @@ def bench_corpus(folder: str, mode: str, workers: int | None) -> None:
         rows[label] = t
         print(f"  {label}: {int(t['frames'])} frames, table file {int(t['bytes'])} bytes", flush=True)
         for stage in ("prepare", "features", "posture_tables", "gesture_tables", "write", "total"):
-            print(f"    {stage:<16s} {t[stage]:8.2f} s", flush=True)
+            print(f"    {stage:<16s} {t[stage]:8.2f} s wall {t[stage + '_cpu']:8.2f} s CPU", flush=True)
     full, half = rows["full"], rows["half"]
-    train = {k: v["total"] - v["write"] for k, v in rows.items()}
-    print(f"  scaling full/half ({full['frames'] / half['frames']:.2f}x the frames): training "
-          f"{train['full'] / train['half']:.2f}x, posture tables "
-          f"{full['posture_tables'] / half['posture_tables']:.2f}x" +
-          (f", gesture tables {full['gesture_tables'] / half['gesture_tables']:.2f}x"
-           if mode == "gesture" else ""))
+    # Ratios of this process's CPU time: other work on the machine changes wall
+    # time between the two runs, hardly CPU time. (With Dask workers the
+    # per-clip stages run elsewhere: their CPU time here is not theirs.)
+    cpu = {k: v["total_cpu"] - v["write_cpu"] for k, v in rows.items()}
+    print(f"  scaling full/half, CPU time ({full['frames'] / half['frames']:.2f}x the frames): training "
+          f"{cpu['full'] / cpu['half']:.2f}x; " + ", ".join(
+              f"{stage} {full[stage + '_cpu'] / max(half[stage + '_cpu'], 1e-9):.2f}x"
+              for stage in ("prepare", "features", "posture_tables") +
+              (("gesture_tables",) if mode == "gesture" else ())))
     print(f"  write share of the full run: {full['write'] / full['total']:.1%} "
-          f"({full['write']:.2f} of {full['total']:.2f} s)")
+          f"({full['write']:.2f} of {full['total']:.2f} s wall)")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -36,6 +36,7 @@ def run(args) -> int:
     from ..encoder.corpus import collect_clips
     from ..errors import ParameterError
     from ..metrics import json_safe
+    from .progress import Progress
     params = encoder_params(args)
     if args.workers is not None and args.workers < 1:
         raise ParameterError(f"--workers must be >= 1, got {args.workers}")
@@ -45,7 +46,7 @@ def run(args) -> int:
             raise ParameterError("no such table file", path=path)
     runner = make_runner(args.workers, args.scheduler)
     try:
-        rows = batch_encode(clips, args.output, params, args.tables or [], runner)
+        rows = batch_encode(clips, args.output, params, args.tables or [], runner, progress=Progress)
     finally:
         runner.close()
     text = json.dumps(json_safe({"clips": rows, "tables": args.tables or [], "workers": runner.workers}),

@@ -13,14 +13,8 @@ BUILTIN_PREFIX = "builtin:"
 
 def load_motion(source: str):
     """A BVH file, or ``builtin:NAME`` for a built-in motion (walk, wave, dance, counting)."""
-    if source.startswith(BUILTIN_PREFIX):
-        from ..motion.builtin import BUILTIN_MOTIONS, builtin_motion
-        name = source[len(BUILTIN_PREFIX):]
-        if name not in BUILTIN_MOTIONS:
-            raise ParameterError(f"unknown built-in motion {name!r}; choose one of {sorted(BUILTIN_MOTIONS)}")
-        return builtin_motion(name)
-    from ..io.bvh import read_bvh
-    return read_bvh(source)
+    from ..encoder.corpus import load_clip
+    return load_clip(source)
 
 
 def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = False) -> None:

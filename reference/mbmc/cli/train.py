@@ -45,6 +45,7 @@ def add_cluster_options(p) -> None:
 def run(args) -> int:
     from ..encoder.cluster import make_runner, train_corpus
     from ..encoder.corpus import collect_clips
+    from .progress import Progress
     from ..encoder.table_file import table_file_bytes, table_file_level
     params = encoder_params(args)
     params.level = args.level
@@ -59,7 +60,8 @@ def run(args) -> int:
             limits = LEVELS[args.level]
             params.max_posture_entries = min(params.max_posture_entries, limits.MaxPostureEntries)
             params.max_gesture_entries = min(params.max_gesture_entries, limits.MaxGestureEntries)
-        model = train_corpus(clips, params, runner, clip_candidates=args.clip_candidates)
+        model = train_corpus(clips, params, runner, clip_candidates=args.clip_candidates,
+                             progress=Progress)
         if not model.tables.posture:
             raise ParameterError("no group needs a table in this mode")
         data = _fitted_file(model, params, table_file_bytes)

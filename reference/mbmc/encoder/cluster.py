@@ -38,26 +38,30 @@ class _Quiet:
         pass
 
 
-def _progress(label: str, total: int, show: bool):
-    if not show:
-        return _Quiet()
-    from ..cli.progress import Progress
-    return Progress(label, total)
+#: What reports progress: ``factory(label, total)`` -> an object with
+#: ``update(done)`` and ``done()`` (the CLI passes mbmc.cli.progress.Progress).
+ProgressFactory = Callable[[str, int], object]
+
+
+def _quiet(label: str, total: int):
+    return _Quiet()
 
 
 class LocalRunner:
     """The default: every task in this process, one after another.
 
-    A runner has two calls: ``map(fn, items, *args, label=, show=)`` runs
+    A runner has two calls: ``map(fn, items, *args, label=, progress=)`` runs
     ``fn(item, *args)`` for every item (an item may be a handle from an
-    earlier map) and returns handles in item order once all are done;
+    earlier map), reports to ``progress`` (a ProgressFactory) and returns
+    handles in item order once all are done;
     ``results(handles)`` turns handles into values. Here handles are the
     values themselves."""
 
     workers = 1
 
-    def map(self, fn: Callable, items: list, *args, label: str = "", show: bool = False) -> list:
-        progress = _progress(label, len(items), show)
+    def map(self, fn: Callable, items: list, *args, label: str = "",
+            progress: ProgressFactory = _quiet) -> list:
+        progress = progress(label, len(items))
         out = []
         for i, item in enumerate(items):
             out.append(fn(item, *args))
@@ -98,12 +102,13 @@ class DaskRunner:
             self.client = Client(self.cluster)
         self.workers = len(self.client.scheduler_info()["workers"])
 
-    def map(self, fn: Callable, items: list, *args, label: str = "", show: bool = False) -> list:
+    def map(self, fn: Callable, items: list, *args, label: str = "",
+            progress: ProgressFactory = _quiet) -> list:
         from distributed import as_completed
         # One task per item; items may be futures of an earlier map, which
         # then stay on the worker that holds them.
         futures = [self.client.submit(fn, item, *args, pure=False) for item in items]
-        progress = _progress(f"{label} ({self.workers} workers)", len(futures), show)
+        progress = progress(f"{label} ({self.workers} workers)", len(futures))
         for done, future in enumerate(as_completed(futures), start=1):
             if future.status == "error":
                 future.result()  # raises the task's own error (MbmcError pickles whole)
@@ -157,24 +162,24 @@ class TrainedModel:
 
 
 def train_corpus(clips: list[str], params: EncoderParams, runner=None, *,
-                 clip_candidates: bool = False, show_progress: bool = True) -> TrainedModel:
+                 clip_candidates: bool = False, progress: ProgressFactory = _quiet) -> TrainedModel:
     """Tables from clips (paths or builtin:NAME), mapped over ``runner``."""
     from .training import check_summaries, reduce_centres, tables_from_features
     if not clips:
         raise ParameterError("no training clip")
     runner = runner or LocalRunner()
     prepared = runner.map(_prepare_task, clips, params.frame_rate, label="preparing clips",
-                          show=show_progress)
+                          progress=progress)
     summaries = runner.results(runner.map(_summary_task, list(zip(prepared, clips)), params))
     check_summaries(summaries)
     centres = reduce_centres(summaries)
     features = runner.results(runner.map(_features_task, prepared, params, centres, clip_candidates,
-                                         label="training features", show=show_progress))
+                                         label="training features", progress=progress))
     first = runner.results(prepared[:1])[0]
     modes = [params.mode_of(n) for n in first.group_names]
-    progress = _progress("building tables", 0, show_progress)
+    building = progress("building tables", 0)
     tables = tables_from_features(summaries[0].signature, features, first, params, modes)
-    progress.done()
+    building.done()
     return TrainedModel(tables, first, modes, list(clips), sum(s.frames for s in summaries), features)
 
 
@@ -198,14 +203,14 @@ def _encode_task(job: tuple[str, str], params: EncoderParams, table_paths: tuple
 
 
 def _encode_one(job: tuple[str, str], params: EncoderParams, table_paths: tuple[str, ...]) -> dict:
-    from ..cli.common import load_motion
-    from ..cli.eval import evaluate_stream
+    from ..cli.eval import evaluate_stream  # the figures of 'mbmc eval', computed where the clip is
     from ..io.atomic import write_bytes_atomic
+    from .corpus import load_clip
     from .encode import encode
     clip, output = job
     stamp = tuple(Path(p).stat().st_mtime_ns for p in table_paths)
     tables = _tables_of(table_paths, stamp) if table_paths else None
-    result = encode(load_motion(clip), params, tables=tables)
+    result = encode(load_clip(clip), params, tables=tables)
     write_bytes_atomic(output, result.stream)
     row = {"clip": clip, "stream": output, "frames": result.prepared.num_frames,
            "bytes": len(result.stream)}
@@ -229,7 +234,7 @@ def output_names(clips: list[str], folder: str) -> list[str]:
 
 
 def batch_encode(clips: list[str], folder: str, params: EncoderParams, table_paths: list[str],
-                 runner=None, *, show_progress: bool = True) -> list[dict]:
+                 runner=None, *, progress: ProgressFactory = _quiet) -> list[dict]:
     """Encode (and, for BVH clips, evaluate) every clip into ``folder``; rows in
     clip order, a clip that failed as ``{"clip", "error"}``."""
     runner = runner or LocalRunner()
@@ -238,4 +243,4 @@ def batch_encode(clips: list[str], folder: str, params: EncoderParams, table_pat
     tables = tuple(str(Path(p).resolve()) for p in table_paths or [])
     jobs = list(zip(clips, outputs))
     return runner.results(runner.map(_encode_task, jobs, params, tables, label="encoding clips",
-                                     show=show_progress))
+                                     progress=progress))

@@ -74,8 +74,19 @@ def check_same_skeleton(named_signatures: list[tuple[str, tuple]]) -> None:
             raise SkeletonMismatchError(f"not the skeleton of {first_name}: {diff}", path=name)
 
 
+def load_clip(source: str):
+    """A BVH file, or ``builtin:NAME`` for a built-in motion (walk, wave, dance, counting)."""
+    if source.startswith(BUILTIN_PREFIX):
+        from ..motion.builtin import BUILTIN_MOTIONS, builtin_motion
+        name = source[len(BUILTIN_PREFIX):]
+        if name not in BUILTIN_MOTIONS:
+            raise ParameterError(f"unknown built-in motion {name!r}; choose one of {sorted(BUILTIN_MOTIONS)}")
+        return builtin_motion(name)
+    from ..io.bvh import read_bvh
+    return read_bvh(source)
+
+
 def load_prepared(source: str, frame_rate: float | None):
     """One clip read and prepared for coding (mbmc.encoder.prepare)."""
-    from ..cli.common import load_motion
     from .prepare import prepare
-    return prepare(load_motion(source), frame_rate=frame_rate)
+    return prepare(load_clip(source), frame_rate=frame_rate)

@@ -347,3 +347,12 @@ def test_batch_codes_a_library_and_reports_a_bad_clip(tmp_path, capsys):
     decode_stream(stream, library=load_table_library([str(model)]))
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["clips"][0]["clip"] == good
+
+
+def test_worker_options_without_dask_or_out_of_range_are_one_line_errors(tmp_path, capsys, monkeypatch):
+    out = str(tmp_path / "m.mbmc")
+    code, _, err = run_cli(["train", "builtin:walk", "-o", out, "--workers", "0"], capsys)
+    assert code == 1 and "--workers must be >= 1" in err and len(err.strip().splitlines()) == 1
+    monkeypatch.setitem(__import__("sys").modules, "distributed", None)  # as if not installed
+    code, _, err = run_cli(["train", "builtin:walk", "-o", out, "--workers", "2"], capsys)
+    assert code == 1 and "mbmc[cluster]" in err and len(err.strip().splitlines()) == 1

@@ -231,7 +231,9 @@ def test_hand_models_in_every_mode_encode(mode, tmp_path, capsys):
     assert tables.posture and (bool(tables.gesture) == (mode == "gesture"))
     for extra in ((), ("--reference-tables",)):
         encode_and_decode(str(clips[-1]), model, tmp_path, capsys, mode, *extra)
-    encode_and_decode(str(clips[-1]), model, tmp_path, capsys, "hybrid")
+    # A gesture model holds the posture tables too: it serves every mode.
+    for other in ("posture", "hybrid") if mode == "gesture" else ("hybrid",):
+        encode_and_decode(str(clips[-1]), model, tmp_path, capsys, other)
 
 
 def test_table_file_of_the_local_trainer_matches_train_tables(tmp_path):

@@ -16,7 +16,8 @@ def register(subparsers) -> None:
                                           "and write them as a table file for 'mbmc encode --tables'. A "
                                           "folder stands for every .bvh file below it, in path order. The "
                                           "model's size is --max-entries (posture) and --gesture-entries "
-                                          "(gesture) per group.")
+                                          "(gesture) per group; --mode gesture trains both kinds, a model for "
+                                          "every mode.")
     p.add_argument("clips", nargs="+", metavar="DIR_OR_CLIP",
                    help="training clips (one skeleton), folders of them, or builtin:NAME")
     p.add_argument("-o", "--output", required=True, metavar="MODEL.mbmc")

@@ -263,11 +263,17 @@ def test_dask_training_is_identical_for_one_and_two_workers(dask_runners, tmp_pa
     params = EncoderParams(mode="gesture")
     clips = ["builtin:walk", "builtin:wave"]
     files = {}
-    for name, runner in [("local", LocalRunner()), *dask_runners.items()]:
-        model = train_corpus(clips, params, runner)
-        files[name] = table_file_bytes(model.tables, model.first, params, model.modes)
-        assert dask_runners[2].workers == 2
-    assert files["local"] == files[1] == files[2]
+    from mbmc.encoder.cluster import make_runner
+    # --scheduler ADDRESS: a client of an existing cluster (here the 2-worker one).
+    remote = make_runner(scheduler=dask_runners[2].cluster.scheduler_address)
+    try:
+        for name, runner in [("local", LocalRunner()), *dask_runners.items(), ("address", remote)]:
+            model = train_corpus(clips, params, runner)
+            files[name] = table_file_bytes(model.tables, model.first, params, model.modes)
+    finally:
+        remote.close()
+    assert dask_runners[2].workers == 2 and remote.workers == 2
+    assert files["local"] == files[1] == files[2] == files["address"]
 
 
 def test_dask_task_errors_reach_the_caller_whole(dask_runners, tmp_path):

@@ -206,6 +206,15 @@ def train_stages(clips: list[str], mode: str, workers: int | None) -> dict[str, 
     for stage, (start, end) in zip(stages, zip(marks[:-1], marks[1:])):
         times[stage] = end[0] - start[0]
         times[stage + "_cpu"] = end[1] - start[1]
+    # Baseline in the same run: the table units through the syntax-driven
+    # writer (mbmc.encoder.stream_writer), the path table files took before.
+    from mbmc.encoder import stream_writer
+    start = time.perf_counter()
+    for table in tables.posture.values():
+        stream_writer.posture_table_payload(0, table, 3)
+    for table in tables.gesture.values():
+        stream_writer.gesture_table_payload(0, table, 3)
+    times["write_syntax_writer"] = time.perf_counter() - start
     times["total"] = marks[-1][0] - marks[0][0]
     times["total_cpu"] = marks[-1][1] - marks[0][1]
     times["frames"] = sum(s.frames for s in summaries)
@@ -237,7 +246,9 @@ def bench_corpus(folder: str, mode: str, workers: int | None) -> None:
               for stage in ("prepare", "features", "posture_tables") +
               (("gesture_tables",) if mode == "gesture" else ())))
     print(f"  write share of the full run: {full['write'] / full['total']:.1%} "
-          f"({full['write']:.2f} of {full['total']:.2f} s wall)")
+          f"({full['write']:.2f} of {full['total']:.2f} s wall); the table units through the "
+          f"syntax-driven writer: {full['write_syntax_writer']:.2f} s "
+          f"({full['write_syntax_writer'] / max(full['write'], 1e-9):.0f}x the file's write)")
 
 
 def main(argv: list[str] | None = None) -> int:

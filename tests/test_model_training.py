@@ -364,3 +364,25 @@ def test_worker_options_without_dask_or_out_of_range_are_one_line_errors(tmp_pat
     monkeypatch.setitem(__import__("sys").modules, "distributed", None)  # as if not installed
     code, _, err = run_cli(["train", "builtin:walk", "-o", out, "--workers", "2"], capsys)
     assert code == 1 and "mbmc[cluster]" in err and len(err.strip().splitlines()) == 1
+
+
+def test_positions_use_the_first_clips_bones():
+    # Clips of one skeleton family may differ in bone lengths (Bandai's actors
+    # do); posture entries are spaced in the first clip's body, whatever the others'.
+    from dataclasses import replace as dc_replace
+    from mbmc.encoder.training import train_tables
+    from mbmc.motion.motion import Motion
+    from mbmc.motion.skeleton import Skeleton
+    walk, wave = builtin_motion("walk"), builtin_motion("wave")
+    longer = Skeleton([dc_replace(j, offset=tuple(1.5 * v for v in j.offset)) for j in wave.skeleton.joints])
+    wave_long = Motion(longer, wave.frame_rate, wave.values, wave.length_unit, wave.name)
+    params = EncoderParams(mode="posture")
+    same, longer_bones = ([prepare(walk), prepare(m)] for m in (wave, wave_long))
+    modes = [params.mode_of(n) for n in same[0].group_names]
+    a, b = train_tables(same, params, modes), train_tables(longer_bones, params, modes)
+    assert a.posture.keys() == b.posture.keys()
+    assert all(np.array_equal(a.posture[k], b.posture[k]) for k in a.posture)
+    # ... while the bones of the first clip do count (same clips, same order).
+    c, d = train_tables(same[::-1], params, modes), train_tables(longer_bones[::-1], params, modes)
+    assert any(c.posture[k].shape != d.posture[k].shape or not np.array_equal(c.posture[k], d.posture[k])
+               for k in c.posture)

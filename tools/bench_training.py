@@ -187,8 +187,9 @@ def train_stages(clips: list[str], mode: str, workers: int | None) -> dict[str, 
         check_summaries(summaries)
         centres = reduce_centres(summaries)
         mark()
-        features = runner.results(runner.map(cluster._features_task, prepared, params, centres, False))
         first = runner.results(prepared[:1])[0]
+        features = runner.results(runner.map(cluster._features_task, prepared, params, centres,
+                                             first.motion.skeleton, False))
         mark()
     finally:
         runner.close()

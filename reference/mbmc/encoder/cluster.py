@@ -18,6 +18,7 @@ be at the same paths on every worker, as with any shared filesystem.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -98,6 +99,7 @@ class DaskRunner:
                 raise ParameterError(f"--workers must be >= 1, got {workers}")
             self.cluster = LocalCluster(n_workers=workers, threads_per_worker=threads_per_worker,
                                         processes=processes, host="127.0.0.1", protocol="tcp",
+                                        silence_logs=logging.ERROR,  # no nanny chatter on stderr
                                         dashboard_address=":0")  # HTTP on a free port, never 8787
             self.client = Client(self.cluster)
         self.workers = len(self.client.scheduler_info()["workers"])
@@ -145,10 +147,10 @@ def _summary_task(prepared_and_name, params: EncoderParams):
     return summarise_clip(prepared, [params.mode_of(n) for n in prepared.group_names], name)
 
 
-def _features_task(prepared, params: EncoderParams, centres, clip_candidates: bool):
+def _features_task(prepared, params: EncoderParams, centres, skeleton, clip_candidates: bool):
     from .training import clip_features
     return clip_features(prepared, params, [params.mode_of(n) for n in prepared.group_names],
-                         centres, clip_candidates=clip_candidates)
+                         centres, skeleton=skeleton, clip_candidates=clip_candidates)
 
 
 @dataclass
@@ -173,9 +175,9 @@ def train_corpus(clips: list[str], params: EncoderParams, runner=None, *,
     summaries = runner.results(runner.map(_summary_task, list(zip(prepared, clips)), params))
     check_summaries(summaries)
     centres = reduce_centres(summaries)
-    features = runner.results(runner.map(_features_task, prepared, params, centres, clip_candidates,
-                                         label="training features", progress=progress))
     first = runner.results(prepared[:1])[0]
+    features = runner.results(runner.map(_features_task, prepared, params, centres, first.motion.skeleton,
+                                         clip_candidates, label="training features", progress=progress))
     modes = [params.mode_of(n) for n in first.group_names]
     building = progress("building tables", 0)
     tables = tables_from_features(summaries[0].signature, features, first, params, modes)

@@ -131,9 +131,14 @@ def reduce_centres(summaries: list[ClipSummary]) -> dict[str, np.ndarray]:
 
 
 def clip_features(prepared: PreparedMotion, params: EncoderParams, modes: list[int],
-                  centres: dict[str, np.ndarray], *, clip_candidates: bool = False) -> ClipFeatures:
+                  centres: dict[str, np.ndarray], *, skeleton=None,
+                  clip_candidates: bool = False) -> ClipFeatures:
+    """``skeleton``: the one whose bones give the joint positions of every
+    clip, the first clip's (clips of one skeleton family may differ in bone
+    lengths; the posture table spaces entries in one body's positions).
+    Default: the clip's own."""
     out = ClipFeatures()
-    skeleton = prepared.motion.skeleton
+    skeleton = skeleton or prepared.motion.skeleton
     seg = segmentation_params(float(prepared.frame_rate), 1 << params.lag_bits, params.segmentation)
     for name, dofs, mode in _table_groups(prepared, modes):
         steps = np.array([step_value(prepared.steps[d]) for d in dofs])
@@ -205,6 +210,7 @@ def train_tables(prepared_list: list[PreparedMotion], params: EncoderParams, mod
     summaries = [summarise_clip(p, modes) for p in prepared_list]
     check_summaries(summaries)
     centres = reduce_centres(summaries)
-    features = [clip_features(p, params, modes, centres, clip_candidates=clip_candidates)
+    skeleton = prepared_list[0].motion.skeleton
+    features = [clip_features(p, params, modes, centres, skeleton=skeleton, clip_candidates=clip_candidates)
                 for p in prepared_list]
     return tables_from_features(summaries[0].signature, features, prepared_list[0], params, modes)

@@ -14,8 +14,22 @@ Times, on 30 minutes of 30 Hz capture (54,000 frames):
   (root-relative joint positions from ``mbmc.motion.fk``, no tiling, so
   fewer than 54,000 frames).
 
-Prints frames (or segments) per second. Usage:
+Prints frames (or segments) per second.
+
+With ``--corpus DIR`` it times, instead, whole-model training as ``mbmc
+train`` runs it, on every .bvh below DIR (the Bandai corpus is ~50,000
+frames at 30 Hz), per stage (wall and CPU time): preparing clips, per-clip
+features, posture tables, gesture tables and writing the table file; half
+the corpus (every second clip in path order) first, then all of it, and
+prints the scaling ratio full / half of the training CPU time (for twice
+the frames: 2.0 is linear, 4.0 quadratic) and the share of the total spent
+writing. The machine (CPUs, load average) is printed first: wall times on
+a loaded machine are not comparable with an idle one's; the ratios use CPU
+time, which other processes hardly change.
+
+Usage:
     .venv/bin/python tools/bench_training.py [--quick]
+    .venv/bin/python tools/bench_training.py --corpus ~/.cache/mbmc/corpus/bandai --mode gesture
 """
 
 from __future__ import annotations
@@ -151,13 +165,107 @@ def root_relative_positions(motion) -> np.ndarray:
     return (world[:, chosen, :] - world[:, :1, :]).reshape(world.shape[0], 3 * len(chosen))
 
 
+def train_stages(clips: list[str], mode: str, workers: int | None) -> dict[str, float]:
+    """Seconds per stage of ``mbmc train`` on ``clips`` (the CLI's own calls)."""
+    from mbmc.encoder.cluster import make_runner
+    from mbmc.encoder.params import EncoderParams
+    from mbmc.encoder.table_file import table_file_bytes
+    from mbmc.encoder.training import (check_summaries, gesture_tables, reduce_centres,
+                                       tables_from_features)
+    import mbmc.encoder.cluster as cluster
+
+    params = EncoderParams(mode=mode)
+    runner = make_runner(workers)
+    marks = [(time.perf_counter(), time.process_time())]
+
+    def mark():
+        marks.append((time.perf_counter(), time.process_time()))
+
+    try:
+        prepared = runner.map(cluster._prepare_task, clips, params.frame_rate)
+        summaries = runner.results(runner.map(cluster._summary_task, list(zip(prepared, clips)), params))
+        check_summaries(summaries)
+        centres = reduce_centres(summaries)
+        mark()
+        first = runner.results(prepared[:1])[0]
+        features = runner.results(runner.map(cluster._features_task, prepared, params, centres,
+                                             first.motion.skeleton, False))
+        mark()
+    finally:
+        runner.close()
+    modes = [params.mode_of(n) for n in first.group_names]
+    no_gesture = EncoderParams(mode="posture")
+    posture_only = [params.mode_of(n) if params.mode_of(n) != 1 else 0 for n in first.group_names]
+    tables = tables_from_features(summaries[0].signature, features, first, no_gesture, posture_only)
+    mark()
+    tables.gesture = gesture_tables(features, first, params, modes)
+    mark()
+    data = table_file_bytes(tables, first, params, modes)
+    mark()
+    stages = ("prepare", "features", "posture_tables", "gesture_tables", "write")
+    times: dict[str, float] = {}
+    for stage, (start, end) in zip(stages, zip(marks[:-1], marks[1:])):
+        times[stage] = end[0] - start[0]
+        times[stage + "_cpu"] = end[1] - start[1]
+    # Baseline in the same run: the table units through the syntax-driven
+    # writer (mbmc.encoder.stream_writer), the path table files took before.
+    from mbmc.encoder import stream_writer
+    start = time.perf_counter()
+    for table in tables.posture.values():
+        stream_writer.posture_table_payload(0, table, 3)
+    for table in tables.gesture.values():
+        stream_writer.gesture_table_payload(0, table, 3)
+    times["write_syntax_writer"] = time.perf_counter() - start
+    times["total"] = marks[-1][0] - marks[0][0]
+    times["total_cpu"] = marks[-1][1] - marks[0][1]
+    times["frames"] = sum(s.frames for s in summaries)
+    times["bytes"] = len(data)
+    return times
+
+
+def bench_corpus(folder: str, mode: str, workers: int | None) -> None:
+    from mbmc.encoder.corpus import collect_clips
+
+    clips = collect_clips([folder])
+    print(f"training on {folder}: {len(clips)} clips, mode {mode}, "
+          f"{'one process' if workers is None else f'{workers} Dask workers'}", flush=True)
+    rows = {}
+    for label, subset in (("half", clips[::2]), ("full", clips)):
+        t = train_stages(subset, mode, workers)
+        rows[label] = t
+        print(f"  {label}: {int(t['frames'])} frames, table file {int(t['bytes'])} bytes", flush=True)
+        for stage in ("prepare", "features", "posture_tables", "gesture_tables", "write", "total"):
+            print(f"    {stage:<16s} {t[stage]:8.2f} s wall {t[stage + '_cpu']:8.2f} s CPU", flush=True)
+    full, half = rows["full"], rows["half"]
+    # Ratios of this process's CPU time: other work on the machine changes wall
+    # time between the two runs, hardly CPU time. (With Dask workers the
+    # per-clip stages run elsewhere: their CPU time here is not theirs.)
+    cpu = {k: v["total_cpu"] - v["write_cpu"] for k, v in rows.items()}
+    print(f"  scaling full/half, CPU time ({full['frames'] / half['frames']:.2f}x the frames): training "
+          f"{cpu['full'] / cpu['half']:.2f}x; " + ", ".join(
+              f"{stage} {full[stage + '_cpu'] / max(half[stage + '_cpu'], 1e-9):.2f}x"
+              for stage in ("prepare", "features", "posture_tables") +
+              (("gesture_tables",) if mode == "gesture" else ())))
+    print(f"  write share of the full run: {full['write'] / full['total']:.1%} "
+          f"({full['write']:.2f} of {full['total']:.2f} s wall); the table units through the "
+          f"syntax-driven writer: {full['write_syntax_writer']:.2f} s "
+          f"({full['write_syntax_writer'] / max(full['write'], 1e-9):.0f}x the file's write)")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="a tenth of the data")
+    parser.add_argument("--corpus", metavar="DIR", help="time whole-model training on the clips below DIR")
+    parser.add_argument("--mode", choices=["posture", "gesture"], default="posture")
+    parser.add_argument("--workers", type=int, help="with --corpus: a local Dask cluster of N workers")
     args = parser.parse_args(argv)
     scale = 10 if args.quick else 1
     rng = np.random.default_rng(20240601)
-    print(f"numpy {np.__version__}, {os.cpu_count()} CPUs", flush=True)
+    load = ", load average %.1f %.1f %.1f" % os.getloadavg() if hasattr(os, "getloadavg") else ""
+    print(f"numpy {np.__version__}, {os.cpu_count()} CPUs{load}", flush=True)
+    if args.corpus:
+        bench_corpus(args.corpus, args.mode, args.workers)
+        return 0
     bench_postures(rng, FRAMES // scale)
     bench_gestures(rng, 5_400 // scale, 8)
     bench_real(FRAMES)

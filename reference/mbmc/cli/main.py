@@ -26,6 +26,7 @@ SUBCOMMANDS = [
     "train",
     "encode",
     "layout",
+    "batch",
     "decode",
     "trace",
     "eval",

@@ -20,8 +20,9 @@ def load_motion(source: str):
 def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = False) -> None:
     from ..encoder.params import EncoderParams
     d = EncoderParams()
-    parser.add_argument("--mode", choices=["posture", "gesture", "hybrid", "transform"], default=d.mode,
-                        help=f"coding mode of every group (default {d.mode}; with posture or gesture the "
+    mode = "posture" if training else d.mode   # tables serve the model-based modes only
+    parser.add_argument("--mode", choices=["posture", "gesture", "hybrid", "transform"], default=mode,
+                        help=f"coding mode of every group (default {mode}; with posture or gesture the "
                              f"'root' group, the root joint's position and orientation, is hybrid unless "
                              f"--group-modes names it)")
     parser.add_argument("--frame-rate", type=float, default=d.frame_rate,

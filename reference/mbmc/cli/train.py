@@ -30,7 +30,7 @@ def register(subparsers) -> None:
                    help="thin each clip to its own table candidates before the corpus-wide pass: "
                         "memory for candidates, not frames (for corpora larger than one machine)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
-    p.set_defaults(func=run, mode="posture")   # tables serve the model-based modes only
+    p.set_defaults(func=run)
 
 
 def add_cluster_options(p) -> None:

@@ -113,9 +113,10 @@ def test_tables_of_another_skeleton_are_refused(motions, tmp_path):
     from mbmc.motion.motion import Motion
     from mbmc.motion.skeleton import Joint, Skeleton
     m = motions["walk"]
-    tables = train_tables([prepare(m)], EncoderParams(), [EncoderParams().mode_of(n) for n in prepare(m).group_names])
+    posture = EncoderParams(mode="posture")
+    tables = train_tables([prepare(m)], posture, [posture.mode_of(n) for n in prepare(m).group_names])
     joints = [Joint(j.name if i != 3 else "Renamed", j.parent, j.offset, j.channels, j.end_site)
               for i, j in enumerate(m.skeleton.joints)]
     other = Motion(Skeleton(joints), m.frame_rate, m.values, m.length_unit, "other")
     with pytest.raises(SkeletonMismatchError, match="Renamed"):
-        encode(other, EncoderParams(), tables=tables)
+        encode(other, posture, tables=tables)

@@ -138,7 +138,7 @@ def test_errors_survive_pickling_with_their_place():
 
 def test_centres_of_one_clip_are_its_circular_mean():
     prepared = prepare(builtin_motion("dance"))
-    modes = [EncoderParams().mode_of(n) for n in prepared.group_names]
+    modes = [EncoderParams(mode="posture").mode_of(n) for n in prepared.group_names]
     centres = reduce_centres([summarise_clip(prepared, modes)])
     for name, dofs in zip(prepared.group_names, prepared.group_dofs):
         if name in centres:
@@ -280,7 +280,7 @@ def test_dask_task_errors_reach_the_caller_whole(dask_runners, tmp_path):
     bad = tmp_path / "bad.bvh"
     bad.write_text("HIERARCHY\nROOT Hips\n{\n")
     with pytest.raises(MbmcError) as info:
-        train_corpus(["builtin:walk", str(bad)], EncoderParams(), dask_runners[2])
+        train_corpus(["builtin:walk", str(bad)], EncoderParams(mode="posture"), dask_runners[2])
     assert str(bad) in str(info.value)
 
 

@@ -226,6 +226,7 @@ INVALID_CASES = [
     _inv("mode_not_in_profile_0", "profile", "gesture group in a profile 0 stream"),
     _inv("mode_not_in_profile_1", "profile", "hybrid group in a profile 1 stream"),
     _inv("transform_in_profile_1", "profile", "group_mode 3 (transform) in profile 1"),
+    _inv("transform_coeff_over_2_33", "range", "transform coefficient level one past 2^33 / QStep (9.9.3)"),
     _inv("level_num_dofs", "level", "num_dofs = MaxDofs + 1"),
     _inv("level_num_groups", "level", "num_groups = MaxGroups + 1"),
     _inv("level_lag_bits", "level", "lag_bits = MaxLagBits + 1"),
@@ -364,6 +365,13 @@ STRESS_CASES.append(Case("st_overread_exactly_4", "stress",
 STRESS_CASES.append(Case("st_hybrid_round_edge", "stress",
                          ("inverse-DCT sum of 8191 modulo 2^14: the largest remainder Round2(., 14) rounds down",),
                          {"generator": "invalid", "mutation": "hybrid_round_edge"}))
+
+STRESS_CASES.append(Case("st_transform_round_edge", "stress",
+                         ("transform inverse-DCT sum of 2^16 - 1 modulo 2^17: the largest remainder Round2(., 17) "
+                          "rounds down",), {"generator": "invalid", "mutation": "transform_round_edge"}))
+STRESS_CASES.append(Case("st_transform_coeff_2_33", "stress",
+                         ("a transform coefficient of exactly 2^33 (level x QStep), the largest legal",),
+                         {"generator": "invalid", "mutation": "transform_coeff_2_33"}))
 
 # Cases whose required behaviour the reference decoder does not show yet; kept
 # out of the package until it is fixed (see conformance/README.md).

@@ -1265,3 +1265,42 @@ def hybrid_round_edge():
 
 
 MUTATIONS[hybrid_round_edge.__name__] = hybrid_round_edge
+
+
+def _transform_stream(levels: tuple, qp: int, initial=(0, 0), lag: int = 3) -> bytes:
+    """One transform group of 2 DOFs (qp offsets 0, defaults 0): an initial sample and one
+    segment of ``lag`` frames whose coefficient levels per DOF are ``levels``."""
+    from ..decoder.segments import KIND_TRANSFORM
+    from ..decoder.transform import TransformState
+    layout = GroupLayout("g0", 3, [0, 1], 2, 0, [], qp)
+    hv = header_values(profile=2, level=1, dof_kinds=[0, 0], dof_steps=[(1, -2)] * 2,
+                       groups=[{"name": "g0", "mode": 3, "dofs": [0, 1], "lag_bits": 2, "base_qp": qp}],
+                       num_frames=lag + 1)
+    seg = CodedSegment(KIND_TRANSFORM, lag, 0, levels)
+    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=list(initial),
+                                   transform_state=TransformState(2))
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
+                 (UNIT_END_OF_STREAM, b"")])
+
+
+def transform_round_edge():
+    # valid: at qp 1 (QStep 9) one AC level whose sum at frame 0 is 2^16 - 1 modulo 2^17, the
+    # largest remainder Round2(., 17) still rounds down (8.8.3): a decoder whose sum starts at 1
+    # is one sample off
+    from ..decoder.constant_tables import TRANSFORM_BASIS
+    basis = TRANSFORM_BASIS[4][1][0]                             # N = 4, k = 1, i = 0 (odd)
+    level = (65535 * pow(9 * basis, -1, 1 << 17)) % (1 << 17)
+    return _transform_stream(((0, level), (0, -level)), qp=1)
+
+
+def transform_coeff_2_33():
+    # valid: |level x QStep| = 2^33 exactly, the largest a transform coefficient may be (9.9.3)
+    return _transform_stream(((1 << 21,), ()), qp=72)   # QStep(72) = 2^12
+
+
+def transform_coeff_over_2_33():
+    # invalid [range]: one level more than 2^33 / QStep (9.9.3)
+    return _transform_stream((((1 << 21) + 1,), ()), qp=72)
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33)})

@@ -18,7 +18,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reference"))
 
-from mbmc.decoder.constant_tables import BASIS_BITS, DCT_BASIS, RCOS, WINDOW_BITS, WINDOW_STEPS  # noqa: E402
+from mbmc.decoder.constant_tables import (BASIS_BITS, DCT_BASIS, RCOS, TRANSFORM_BASIS, WINDOW_BITS,  # noqa: E402
+                                          WINDOW_STEPS)
 
 OUT = Path(__file__).resolve().parents[1] / "web" / "src" / "tables" / "constant_tables.ts"
 
@@ -47,7 +48,18 @@ def render() -> str:
     for n in range(1, len(DCT_BASIS)):
         rows = ", ".join("Int32Array.of(" + ", ".join(str(v) for v in row) + ")" for row in DCT_BASIS[n])
         lines.append(f"  [{rows}],  // N = {n}")
-    lines += ["];", ""]
+    lines += [
+        "];",
+        "",
+        "// B.3 Transform-mode basis TRANSFORM_BASIS[N][k][i], N = 4, 8, 16, 32, every k < N, units of 2^-14",
+        "export const TRANSFORM_BASIS: Readonly<Record<number, readonly Int32Array[]>> = {",
+    ]
+    for n in sorted(TRANSFORM_BASIS):
+        lines.append(f"  {n}: [")
+        for row in TRANSFORM_BASIS[n]:
+            lines.append("    Int32Array.of(" + ", ".join(str(v) for v in row) + "),")
+        lines.append("  ],")
+    lines += ["};", ""]
     return "\n".join(lines)
 
 

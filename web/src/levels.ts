@@ -3,13 +3,14 @@
 export const MODE_POSTURE = 0;
 export const MODE_GESTURE = 1;
 export const MODE_HYBRID = 2;
-export const MODE_NAMES: Record<number, string> = { 0: "posture", 1: "gesture", 2: "hybrid" };
+export const MODE_TRANSFORM = 3;
+export const MODE_NAMES: Record<number, string> = { 0: "posture", 1: "gesture", 2: "hybrid", 3: "transform" };
 
 // A.1 Profiles: the group modes a stream of each profile may use.
 export const PROFILES: Record<number, { name: string; modes: readonly number[] }> = {
   0: { name: "Posture", modes: [MODE_POSTURE] },
   1: { name: "Model", modes: [MODE_POSTURE, MODE_GESTURE] },
-  2: { name: "Full", modes: [MODE_POSTURE, MODE_GESTURE, MODE_HYBRID] },
+  2: { name: "Full", modes: [MODE_POSTURE, MODE_GESTURE, MODE_HYBRID, MODE_TRANSFORM] },
 };
 
 // A.2 Independently of the level, a hybrid transform has at most 65 points.

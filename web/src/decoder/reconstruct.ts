@@ -7,11 +7,12 @@
 // nothing per frame.
 
 import { Clip3, WrapDiff } from "../conventions.js";
-import { MODE_POSTURE, SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
+import { MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
 import { fallbackSegment, gestureSegment } from "./gesture.js";
 import { hybridSegment } from "./hybrid.js";
 import { endSlope, hermiteSegment, keySlope } from "./posture.js";
-import { KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE, type Segment } from "./segments.js";
+import { KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE, KIND_TRANSFORM, type Segment } from "./segments.js";
+import { TransformState, transformSegment } from "./transform.js";
 import type { GroupInfo } from "./sequence.js";
 import type { GestureTable, PostureTable } from "./tables.js";
 
@@ -29,6 +30,7 @@ export class GroupReconstruction {
   private count = 0;
   private keys: Key[] = [];           // posture mode: at most three keys
   private pendingSlope: Float64Array | null = null;
+  transform: TransformState | null = null; // transform mode: contexts across units (9.9.1)
   private readonly K: number;
 
   constructor(readonly group: GroupInfo) {
@@ -57,12 +59,27 @@ export class GroupReconstruction {
     this.last = this.buf.slice(end - this.K, end);
   }
 
-  start(values: Int32Array): void {
-    // 8.2.1 Initial sample (frame 0): last, the first ready frame, the first posture key
-    this.nextFrame = 1;
-    this.buf.set(values, this.reserve(1));
-    this.appended(1);
-    if (this.group.mode === MODE_POSTURE) this.keys = [{ frame: 0, values }];
+  randomAccess(firstFrame: number): void {
+    // 8.2.1 A random access point: finish what earlier units left (the last posture
+    // segment, as at the end of the stream), then forget every other state
+    if (this.nextFrame > 0) this.finish();
+    else this.readyStart = firstFrame > 0 ? firstFrame + 1 : 0; // a decoder starting here (8.1.5)
+    this.keys = [];
+    this.pendingSlope = null;
+    if (this.group.mode === MODE_TRANSFORM) this.transform = new TransformState(this.K);
+  }
+
+  start(firstFrame: number, values: Int32Array): void {
+    // 8.2.1 Initial sample at first_frame: last and the first posture key; output only at
+    // frame 0 (at a later random access point that frame is output already, or, by a
+    // decoder that starts there, not at all)
+    if (firstFrame === 0) {
+      this.buf.set(values, this.reserve(1));
+      this.appended(1);
+    }
+    this.last = values.slice();
+    this.nextFrame = firstFrame + 1;
+    if (this.group.mode === MODE_POSTURE) this.keys = [{ frame: firstFrame, values }];
   }
 
   addSegment(segment: Segment, posture: PostureTable | undefined, gesture: GestureTable | undefined): void {
@@ -76,6 +93,8 @@ export class GroupReconstruction {
         gestureSegment(gesture!.entries[segment.index], this.last!, lag, this.group.blendLength, this.group.turns, this.buf, base);
       } else if (segment.kind === KIND_FALLBACK) {
         fallbackSegment(posture!.entries[segment.index], this.last!, lag, this.group.turns, this.buf, base);
+      } else if (segment.kind === KIND_TRANSFORM) {
+        transformSegment(this.last!, segment.coeffs, lag, this.buf, base);
       } else {
         hybridSegment(this.last!, segment.coeffs, lag, this.group.blendLength, this.buf, base);
       }

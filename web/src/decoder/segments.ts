@@ -1,17 +1,19 @@
 // 9.8 Segment data: the arithmetic-coded payload of a segment_data unit.
 
 import { CeilLog2 } from "../conventions.js";
-import { MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
+import { MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
 import { decodeSvlc, decodeTree, newTreeContexts, UvlcModel } from "../entropy/binarization.js";
 import { Context } from "../entropy/context.js";
 import type { RangeDecoder } from "../entropy/range_decoder.js";
 import type { GroupInfo } from "./sequence.js";
+import { decodeInitialValues, decodeTransformCoeffs, type TransformState } from "./transform.js";
 
 // 9.8 Segment kinds
 export const KIND_POSTURE = 0;
 export const KIND_GESTURE = 1;
 export const KIND_FALLBACK = 2;
 export const KIND_HYBRID = 3;
+export const KIND_TRANSFORM = 4;
 
 const MAX_COEFF_MAGNITUDE = 2 ** 30; // 9.8.4
 
@@ -19,12 +21,12 @@ export interface Segment {
   kind: number;
   lag: number;
   index: number;              // table entry (posture, gesture, fallback)
-  coeffs: Float64Array[];     // dequantised coefficients per DOF (hybrid)
+  coeffs: Float64Array[];     // dequantised coefficients per DOF (hybrid, transform)
 }
 
 export interface SegmentPayload {
-  initialIndex: number | null;        // posture entry of frame 0 (posture, gesture)
-  initialValues: Int32Array | null;   // frame 0 samples (hybrid)
+  initialIndex: number | null;        // posture entry of the initial sample (posture, gesture)
+  initialValues: Int32Array | null;   // the initial sample (hybrid, transform)
   segments: Segment[];
 }
 
@@ -50,13 +52,17 @@ class Models {
 }
 
 export function decodeSegmentPayload(dec: RangeDecoder, group: GroupInfo, numSegments: number, hasInitial: boolean,
-                                     postureEntries: number, gestureEntries: number, framesLeft: number): SegmentPayload {
-  // 9.8.2 Segment data: the initial sample when the group starts here, then num_segments
-  // segments; after each, the lags so far shall not run past the last frame
+                                     postureEntries: number, gestureEntries: number, framesLeft: number,
+                                     transform: TransformState | null = null): SegmentPayload {
+  // 9.8.2 Segment data: the initial sample at a random access point, then num_segments
+  // segments; after each, the lags so far shall not run past the last frame. A transform
+  // group's contexts are `transform`, kept by the group across units (9.9.1)
   const models = new Models(group, postureEntries, gestureEntries);
   const out: SegmentPayload = { initialIndex: null, initialValues: null, segments: [] };
   if (hasInitial) {
-    if (group.mode === MODE_HYBRID) {
+    if (group.mode === MODE_TRANSFORM) {
+      out.initialValues = decodeInitialValues(dec, transform!, group.qps, group.defaults);
+    } else if (group.mode === MODE_HYBRID) {
       out.initialValues = new Int32Array(group.dofs.length);
       for (let j = 0; j < group.dofs.length; j++) out.initialValues[j] = initialValue(dec, models);
     } else {
@@ -64,7 +70,7 @@ export function decodeSegmentPayload(dec: RangeDecoder, group: GroupInfo, numSeg
     }
   }
   for (let s = 0; s < numSegments; s++) {
-    const segment = decodeSegment(dec, group, models, postureEntries, gestureEntries, s);
+    const segment = decodeSegment(dec, group, models, postureEntries, gestureEntries, s, transform);
     framesLeft -= segment.lag;
     if (framesLeft < 0) throw dec.error("range", `segment ${s} runs past the last frame`);
     out.segments.push(segment);
@@ -73,7 +79,7 @@ export function decodeSegmentPayload(dec: RangeDecoder, group: GroupInfo, numSeg
 }
 
 function decodeSegment(dec: RangeDecoder, group: GroupInfo, models: Models, postureEntries: number,
-                       gestureEntries: number, s: number): Segment {
+                       gestureEntries: number, s: number, transform: TransformState | null): Segment {
   // 9.8.3 One segment: its lag, then what fills it by the group's mode
   const lag = decodeTree(dec, models.lag, group.lagBits) + 1;
   if (group.mode === MODE_POSTURE) {
@@ -87,6 +93,9 @@ function decodeSegment(dec: RangeDecoder, group: GroupInfo, models: Models, post
     }
     const index = entryIndex(dec, models.gestureIndex, models.gestureBits, gestureEntries, `segment[${s}].gesture_index`);
     return { kind: KIND_GESTURE, lag, index, coeffs: [] };
+  }
+  if (group.mode === MODE_TRANSFORM) {
+    return { kind: KIND_TRANSFORM, lag, index: 0, coeffs: decodeTransformCoeffs(dec, transform!, group.qps, lag) };
   }
   return { kind: KIND_HYBRID, lag, index: 0, coeffs: hybridCoeffs(dec, group, models, lag) };
 }

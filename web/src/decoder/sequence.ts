@@ -2,11 +2,13 @@
 // and the per-group facts the decoding process uses.
 
 import { BitstreamError, type ErrorClass } from "../errors.js";
-import { LEVELS, MODE_HYBRID, PROFILES, type Level } from "../levels.js";
+import { LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, type Level } from "../levels.js";
 import type { SequenceHeaderSyntax } from "../syntax/sequence_header.js";
 import type { Unit } from "../syntax/units.js";
+import { dofQp } from "./transform.js";
 
-export const MAX_HYBRID_LAG_BITS = 6;
+export const MAX_HYBRID_LAG_BITS = 6;     // 7.3.3: a hybrid segment's transform size lag + 1 is at most 65
+export const MAX_TRANSFORM_LAG_BITS = 5;  // 7.3.3: a transform segment's lag is at most 32
 // 6.3.4 channel_type values (BVH channel names)
 export const CHANNEL_TYPES = ["Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"] as const;
 
@@ -21,6 +23,8 @@ export interface GroupInfo {
   coeffSteps: [number, number][]; // (rotation, translation) step per coefficient
   dofKinds: number[];             // dof_kind of each of the group's DOFs
   turns: number[];                // TurnSamples of each of the group's DOFs (7.3.2)
+  qps: number[];                  // transform mode: each DOF's qp (8.8.1); empty otherwise
+  defaults: number[];             // transform mode: each DOF's dof_default (7.3.2); empty otherwise
 }
 
 export interface SequenceInfo {
@@ -50,21 +54,31 @@ export function turnSamples(kind: number, mantissa: number, exponent: number): n
   return degrees / mantissa;
 }
 
+export function dofSteps(h: SequenceHeaderSyntax): [number, number][] {
+  // 7.3.2 Each DOF's step (mantissa, exponent): its own, or its kind's when the steps are uniform
+  if (!h.dof_steps_uniform) return h.dof_step_mantissa.map((m, i) => [m, h.dof_step_exponent[i]]);
+  const byKind = [h.rotation_step!, h.translation_step!];
+  return h.dof_kind.map((k) => byKind[k]);
+}
+
 export function dofNames(h: SequenceHeaderSyntax): string[] {
   // 7.3.4 With a skeleton, DOF i is named joint_name.channel of the i-th channel in joint order
   if (!h.joints) return h.dof_name!;
   return h.joints.flatMap((j) => j.channel_type.map((c) => `${j.joint_name}.${CHANNEL_TYPES[c]}`));
 }
 
-function groupInfo(g: number, h: SequenceHeaderSyntax, owner: number[], unit: Unit): GroupInfo {
-  // 7.3.3 One group: mode allowed by the profile, a hybrid group's lag_bits at most 6,
-  // no DOF in two groups (owner[d] is the group of DOF d)
+function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][], owner: number[], unit: Unit): GroupInfo {
+  // 7.3.3 One group: mode allowed by the profile, a hybrid group's lag_bits at most 6 and a
+  // transform group's at most 5, no DOF in two groups (owner[d] is the group of DOF d)
   const gh = h.groups[g];
   if (!PROFILES[h.profile].modes.includes(gh.group_mode)) {
     throw fail(`group ${g} uses mode ${gh.group_mode}, not allowed in profile ${h.profile}`, unit, "group_mode", "profile");
   }
   if (gh.group_mode === MODE_HYBRID && gh.lag_bits > MAX_HYBRID_LAG_BITS) {
     throw fail(`hybrid group ${g} has lag_bits ${gh.lag_bits} > ${MAX_HYBRID_LAG_BITS}`, unit, "lag_bits", "level");
+  }
+  if (gh.group_mode === MODE_TRANSFORM && gh.lag_bits > MAX_TRANSFORM_LAG_BITS) {
+    throw fail(`transform group ${g} has lag_bits ${gh.lag_bits} > ${MAX_TRANSFORM_LAG_BITS}`, unit, "lag_bits", "level");
   }
   for (const d of gh.group_dof) {
     if (owner[d] !== -1) throw fail(`DOF ${d} is in groups ${owner[d]} and ${g}`, unit, "group_dof", "range");
@@ -75,7 +89,9 @@ function groupInfo(g: number, h: SequenceHeaderSyntax, owner: number[], unit: Un
     blendLength: gh.blend_length, numCoeffs: gh.num_coeffs,
     coeffSteps: gh.rotation_coeff_step.map((r, k) => [r, gh.translation_coeff_step[k]]),
     dofKinds: gh.group_dof.map((d) => h.dof_kind[d]),
-    turns: gh.group_dof.map((d) => turnSamples(h.dof_kind[d], h.dof_step_mantissa[d], h.dof_step_exponent[d])),
+    turns: gh.group_dof.map((d) => turnSamples(h.dof_kind[d], steps[d][0], steps[d][1])),
+    qps: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => dofQp(gh.base_qp, h.dof_qp_offset[d])) : [],
+    defaults: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => h.dof_default[d]) : [],
   };
 }
 
@@ -91,7 +107,8 @@ export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo 
   // 7.3 Sequence header semantics, checked in the order of 7.3.3: groups, DOF names,
   // a DOF in no group, then the skeleton
   const owner = new Array<number>(h.dof_kind.length).fill(-1);
-  const groups = h.groups.map((_, g) => groupInfo(g, h, owner, unit));
+  const steps = dofSteps(h);
+  const groups = h.groups.map((_, g) => groupInfo(g, h, steps, owner, unit));
   const names = dofNames(h);
   names.forEach((name, i) => {
     if (!name || name.includes("\n")) throw fail(`DOF ${i} has an empty name or one with a line feed`, unit, "dof_name");
@@ -102,6 +119,6 @@ export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo 
   return {
     profile: h.profile, level: LEVELS[h.level], frameRateNum: h.frame_rate_num, frameRateDen: h.frame_rate_den,
     numFrames: h.num_frames, lengthUnit: h.length_unit, dofNames: names, dofKinds: h.dof_kind,
-    dofSteps: h.dof_step_mantissa.map((m, i) => [m, h.dof_step_exponent[i]]), groups, header: h,
+    dofSteps: steps, groups, header: h,
   };
 }

@@ -2,15 +2,15 @@
 // frame is output as soon as every group has reconstructed it (8.7).
 
 import { BitstreamError, type ErrorClass } from "../errors.js";
-import { MODE_GESTURE, MODE_HYBRID } from "../levels.js";
+import { MODE_GESTURE, MODE_HYBRID, MODE_TRANSFORM, type Level } from "../levels.js";
 import { RangeDecoder } from "../entropy/range_decoder.js";
 import { BitReader } from "../syntax/bits.js";
 import { parseSegmentDataHeader } from "../syntax/segment_data_header.js";
-import { parseSequenceHeader } from "../syntax/sequence_header.js";
+import { parseLayout, parseSequenceHeader, type LayoutSyntax } from "../syntax/sequence_header.js";
 import { parseTableRef } from "../syntax/table_ref.js";
 import { TableLibrary } from "./table_library.js";
 import {
-  unitName, UnitReader, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
+  unitName, UnitReader, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
   UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF, type Unit,
 } from "../syntax/units.js";
 import { GroupReconstruction } from "./reconstruct.js";
@@ -38,7 +38,10 @@ export class StreamDecoder {
   private framesOut = 0;
   private ended = false;
 
-  constructor(private readonly library: TableLibrary = new TableLibrary(), private readonly path?: string) {
+  /** With `join`, the decoder starts at a random access point: each group's units may
+   * begin with one marked random_access at any frame (8.1.5). */
+  constructor(private readonly library: TableLibrary = new TableLibrary(), private readonly path?: string,
+              private readonly join = false) {
     this.reader = new UnitReader(path);
   }
 
@@ -83,19 +86,34 @@ export class StreamDecoder {
       case UNIT_TABLE_REF: info.group = this.tableRef(unit); return;
       case UNIT_SEGMENT_DATA: this.segmentData(unit, info); return;
       case UNIT_END_OF_STREAM: return this.endOfStream(unit);
+      case UNIT_LAYOUT: return; // 8.1.2 A layout unit serves table files and libraries; in a stream it is skipped
       default: return; // 8.1.2 A unit of a reserved type is skipped
     }
   }
 
   private sequenceHeader(unit: Unit): void {
-    // 8.1.3 Sequence header: parse, check (7.3), bound unit sizes by MaxUnitSize
+    // 8.1.3 Sequence header: parse (the layout inline or named by hash), check (7.3),
+    // bound unit sizes by MaxUnitSize
     if (this.seq !== null) throw this.error(unit, "a second sequence_header", "syntax");
     const r = new BitReader(unit.payload, "sequence_header", unit.payloadOffset);
-    const h = parseSequenceHeader(r);
+    const h = parseSequenceHeader(r, (hash, L) => this.referencedLayout(unit, hash, L));
     this.expectEnd(r, unit);
     this.seq = sequenceInfo(h, unit);
     this.reader.maxUnitSize = this.seq.level.MaxUnitSize;
     this.groups = this.seq.groups.map((g) => new GroupReconstruction(g));
+  }
+
+  private referencedLayout(unit: Unit, hash: Uint8Array, L: Level): LayoutSyntax {
+    // 8.1.3 A layout named by the SHA-256 of a layout unit's payload in the library
+    const found = this.library.get(hash);
+    if (found === undefined || found.unitType !== UNIT_LAYOUT) {
+      throw this.error(unit, `referenced layout ${TableLibrary.hashName(hash).slice(0, 16)}... is not available`, "missing_table");
+    }
+    const r = new BitReader(found.payload, "layout", 0);
+    const layout = parseLayout(r, L);
+    r.trailingBits();
+    if (r.bitsLeft) throw this.error(unit, "the referenced layout has bytes after its syntax", "syntax");
+    return layout;
   }
 
   private table(unit: Unit, unitType: number, payload: Uint8Array): number {
@@ -130,30 +148,59 @@ export class StreamDecoder {
     info.segments = header.num_segments;
     const group = this.groups[g];
     const mode = group.group.mode;
-    const expected = Math.max(group.nextFrame - 1, 0);
-    if (header.first_frame !== expected) {
-      throw this.error(unit, `first_frame ${header.first_frame} does not continue group ${g} (expected ${expected})`, "syntax");
-    }
+    const first = header.first_frame;
+    const rap = header.random_access === 1;
+    this.checkContinuity(unit, group, first, rap);
     const posture = this.postureTables.get(g);
     const gesture = this.gestureTables.get(g);
-    if (mode !== MODE_HYBRID && posture === undefined) throw this.error(unit, `group ${g} has no posture table`, "missing_table");
+    if (mode !== MODE_HYBRID && mode !== MODE_TRANSFORM && posture === undefined) {
+      throw this.error(unit, `group ${g} has no posture table`, "missing_table");
+    }
     if (mode === MODE_GESTURE && gesture === undefined) throw this.error(unit, `group ${g} has no gesture table`, "missing_table");
+    if (rap) group.randomAccess(first);
     const start = r.pos >> 3;
     const dec = new RangeDecoder(r.remaining(), "segment_data", unit.payloadOffset + start);
     const lastFrame = (seq.numFrames ?? seq.level.MaxFrames) - 1;
-    const payload = decodeSegmentPayload(dec, group.group, header.num_segments, group.nextFrame === 0,
-      posture ? posture.entries.length : 0, gesture ? gesture.entries.length : 0, lastFrame - expected);
+    const payload = decodeSegmentPayload(dec, group.group, header.num_segments, rap,
+      posture ? posture.entries.length : 0, gesture ? gesture.entries.length : 0, lastFrame - first, group.transform);
     // 8.2.1 / 8.2.2 The initial sample, then each segment in order
-    if (payload.initialIndex !== null) group.start(posture!.entries[payload.initialIndex].slice());
-    else if (payload.initialValues !== null) group.start(payload.initialValues);
+    if (payload.initialIndex !== null) group.start(first, posture!.entries[payload.initialIndex].slice());
+    else if (payload.initialValues !== null) group.start(first, payload.initialValues);
     for (const segment of payload.segments) group.addSegment(segment, posture, gesture);
     this.checkSkew(unit);
   }
 
+  private checkContinuity(unit: Unit, group: GroupReconstruction, first: number, rap: boolean): void {
+    // 8.1.5 A group's units continue where its previous unit ended (first_frame is the
+    // frame of its last sample); its first unit is a random access point at frame 0, or,
+    // for a decoder that starts at a random access point, at that point's frame
+    const g = group.group.index;
+    if (group.nextFrame === 0) {
+      if (!rap) throw this.error(unit, `the first unit of group ${g} is not a random access point`, "syntax");
+      if (first !== 0 && !this.join) throw this.error(unit, `the first unit of group ${g} starts at frame ${first}, not 0`, "syntax");
+      if (first !== 0) this.joinAt(unit, first);
+      return;
+    }
+    if (first !== group.nextFrame - 1) {
+      throw this.error(unit, `first_frame ${first} does not continue group ${g} (expected ${group.nextFrame - 1})`, "syntax");
+    }
+  }
+
+  private joinAt(unit: Unit, first: number): void {
+    // 8.1.5 Starting at a random access point: every group starts at its frame, and
+    // output begins with the frame after it
+    if (this.framesOut !== 0 && this.framesOut !== first + 1) {
+      throw this.error(unit, `groups start at different random access points (${first} and ${this.framesOut - 1})`, "syntax");
+    }
+    this.framesOut = first + 1;
+  }
+
   private checkSkew(unit: Unit): void {
-    // 8.1.5 No group's next_frame exceeds another's by more than MaxGroupSkew
+    // 8.1.5 No group's next_frame exceeds another's by more than MaxGroupSkew (joining,
+    // groups not yet started are left out)
     let lo = Infinity, hi = -Infinity;
     for (const g of this.groups) {
+      if (this.join && g.nextFrame === 0) continue;
       lo = Math.min(lo, g.nextFrame);
       hi = Math.max(hi, g.nextFrame);
     }

@@ -1,8 +1,8 @@
-// 8.1.4 The table library: table unit payloads named by the SHA-256 of the
+// 8.1.4 The table library: table (and 8.1.3 layout) unit payloads named by the SHA-256 of the
 // payload, from table files (streams holding a sequence header and tables).
 
 import { hex, sha256 } from "../syntax/sha256.js";
-import { splitUnits, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE } from "../syntax/units.js";
+import { splitUnits, UNIT_GESTURE_TABLE, UNIT_LAYOUT, UNIT_POSTURE_TABLE } from "../syntax/units.js";
 
 export interface LibraryTable {
   unitType: number;
@@ -23,11 +23,12 @@ export class TableLibrary {
     return name;
   }
 
-  /** Add the table units of a table file; its other units are ignored. */
+  /** Add the table and layout units of a table file; its other units are ignored. */
   addFile(data: Uint8Array, path?: string): void {
-    // 8.1.4 A decoder may be given its library as table files
+    // 8.1.4 A decoder may be given its library as table files (tables and layouts, 8.1.3)
     for (const unit of splitUnits(data, path)) {
-      if (unit.unitType === UNIT_POSTURE_TABLE || unit.unitType === UNIT_GESTURE_TABLE) this.add(unit.unitType, unit.payload);
+      const t = unit.unitType;
+      if (t === UNIT_POSTURE_TABLE || t === UNIT_GESTURE_TABLE || t === UNIT_LAYOUT) this.add(t, unit.payload);
     }
   }
 

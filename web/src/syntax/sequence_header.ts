@@ -1,7 +1,7 @@
-// 6.3.1 Sequence header syntax: the elements in table order, each range checked
+// 6.3 Sequence header syntax, 6.3.1 layout syntax: the elements in table order, each range checked
 // as it is read; from `level` on, the level limits of Annex A apply.
 
-import { LEVELS, type Level } from "../levels.js";
+import { LEVELS, SAMPLE_MAX, SAMPLE_MIN, type Level } from "../levels.js";
 import type { BitReader } from "./bits.js";
 import { se, u, ue } from "./fields.js";
 
@@ -20,45 +20,56 @@ export interface JointSyntax {
 export interface GroupSyntax {
   group_name: string;
   group_mode: number;
-  group_dof: number[];
+  group_dofs_contiguous: number;
+  group_dof: number[];     // 7.3.3 the group's DOFs (a contiguous run expanded)
   lag_bits: number;
-  blend_length: number;    // inferred 0 for posture groups (7.3.3)
+  blend_length: number;    // inferred 0 unless gesture or hybrid (7.3.3)
   num_coeffs: number;      // inferred 0 unless hybrid
   rotation_coeff_step: number[];
   translation_coeff_step: number[];
+  base_qp: number;         // transform groups only; inferred 0 otherwise
 }
 
-export interface SequenceHeaderSyntax {
+/** 6.3.1 The layout: inline in the sequence header, or a layout unit named by hash. */
+export interface LayoutSyntax {
+  length_unit: string;
+  joints: JointSyntax[] | null; // null: skeleton_present is 0
+  dof_name: string[] | null;   // present only without a skeleton
+  dof_kind: number[];
+  dof_steps_uniform: number;
+  rotation_step: [number, number] | null;     // (mantissa, exponent) when dof_steps_uniform
+  translation_step: [number, number] | null;
+  dof_step_mantissa: number[]; // per DOF when dof_steps_uniform is 0, else empty
+  dof_step_exponent: number[];
+  dof_qp_offset: number[];
+  dof_default: number[];
+}
+
+export interface SequenceHeaderSyntax extends LayoutSyntax {
   mbmc_version: number;
   profile: number;
   level: number;
   frame_rate_num: number;
   frame_rate_den: number;
   num_frames: number | null;   // null: frame_count_present is 0 (open-ended)
-  length_unit: string;
-  joints: JointSyntax[] | null; // null: skeleton_present is 0
-  dof_name: string[] | null;   // present only without a skeleton
-  dof_kind: number[];
-  dof_step_mantissa: number[];
-  dof_step_exponent: number[];
+  layout_hash: Uint8Array | null; // null: the layout is inline
   groups: GroupSyntax[];
 }
+
+/** Finds and parses a layout named by hash (8.1.3). */
+export type LayoutResolver = (hash: Uint8Array, L: Level) => LayoutSyntax;
 
 function xyz(r: BitReader, prefix: string): [number, number, number] {
   return [se(r, `${prefix}_x`, S32_MIN, S32_MAX), se(r, `${prefix}_y`, S32_MIN, S32_MAX),
           se(r, `${prefix}_z`, S32_MIN, S32_MAX)];
 }
 
-export function parseSequenceHeader(r: BitReader): SequenceHeaderSyntax {
-  // 6.3.1 Sequence header syntax (trailing_bits included)
-  const mbmc_version = u(r, 8, "mbmc_version", 1, 1, "profile");
-  const profile = u(r, 8, "profile", 0, 2, "profile");
-  const level = u(r, 8, "level", 1, 3, "level");
-  const L: Level = LEVELS[level];
-  const frame_rate_num = ue(r, "frame_rate_num", 1, 2 ** 20);
-  const frame_rate_den = ue(r, "frame_rate_den", 1, 2 ** 20);
-  const frame_count_present = u(r, 1, "frame_count_present");
-  const num_frames = frame_count_present ? ue(r, "num_frames", 2, L.MaxFrames, "level") : null;
+function step(r: BitReader, prefix: string): [number, number] {
+  return [ue(r, `${prefix}_mantissa`, 1, 2 ** 20), se(r, `${prefix}_exponent`, -12, 6)];
+}
+
+export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
+  // 6.3.1 layout( ): what the samples are (without trailing bits: the caller reads them)
   const length_unit = r.string("length_unit");
   const skeleton_present = u(r, 1, "skeleton_present");
   let joints: JointSyntax[] | null = null;
@@ -77,26 +88,61 @@ export function parseSequenceHeader(r: BitReader): SequenceHeaderSyntax {
     }
   }
   const num_dofs = ue(r, "num_dofs", 1, L.MaxDofs, "level");
+  const dof_steps_uniform = u(r, 1, "dof_steps_uniform");
+  const rotation_step = dof_steps_uniform ? step(r, "rotation_step") : null;
+  const translation_step = dof_steps_uniform ? step(r, "translation_step") : null;
   const dof_name: string[] | null = skeleton_present ? null : [];
   const dof_kind: number[] = [];
   const dof_step_mantissa: number[] = [];
   const dof_step_exponent: number[] = [];
+  const dof_qp_offset: number[] = [];
+  const dof_default: number[] = [];
   for (let i = 0; i < num_dofs; i++) {
     if (dof_name) dof_name.push(r.string("dof_name"));
     dof_kind.push(u(r, 1, "dof_kind"));
-    dof_step_mantissa.push(ue(r, "dof_step_mantissa", 1, 2 ** 20));
-    dof_step_exponent.push(se(r, "dof_step_exponent", -12, 6));
+    if (!dof_steps_uniform) {
+      dof_step_mantissa.push(ue(r, "dof_step_mantissa", 1, 2 ** 20));
+      dof_step_exponent.push(se(r, "dof_step_exponent", -12, 6));
+    }
+    dof_qp_offset.push(se(r, "dof_qp_offset", -64, 64));
+    dof_default.push(se(r, "dof_default", SAMPLE_MIN, SAMPLE_MAX));
   }
+  return { length_unit, joints, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
+           dof_step_mantissa, dof_step_exponent, dof_qp_offset, dof_default };
+}
+
+export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver): SequenceHeaderSyntax {
+  // 6.3 Sequence header syntax (trailing_bits included): the stream's own fields, the
+  // layout (inline, or named by hash and found by resolveLayout), then the groups
+  const mbmc_version = u(r, 8, "mbmc_version", 1, 1, "profile");
+  const profile = u(r, 8, "profile", 0, 2, "profile");
+  const level = u(r, 8, "level", 1, 3, "level");
+  const L: Level = LEVELS[level];
+  const frame_rate_num = ue(r, "frame_rate_num", 1, 2 ** 20);
+  const frame_rate_den = ue(r, "frame_rate_den", 1, 2 ** 20);
+  const frame_count_present = u(r, 1, "frame_count_present");
+  const num_frames = frame_count_present ? ue(r, "num_frames", 2, L.MaxFrames, "level") : null;
+  const layout_ref_present = u(r, 1, "layout_ref_present");
+  const layout_hash = layout_ref_present ? r.bytes(32, "layout_hash") : null;
+  const layout = layout_hash ? resolveLayout(layout_hash, L) : parseLayout(r, L);
+  const num_dofs = layout.dof_kind.length;
   const num_groups = ue(r, "num_groups", 1, L.MaxGroups, "level");
   const groups: GroupSyntax[] = [];
   for (let g = 0; g < num_groups; g++) {
     const group_name = r.string("group_name");
-    const group_mode = u(r, 2, "group_mode", 0, 2, "profile");
-    const group_num_dofs = ue(r, "group_num_dofs", 1, num_dofs);
+    const group_mode = u(r, 2, "group_mode", 0, 3, "profile");
+    const group_dofs_contiguous = u(r, 1, "group_dofs_contiguous");
     const group_dof: number[] = [];
-    for (let j = 0; j < group_num_dofs; j++) group_dof.push(ue(r, "group_dof", 0, num_dofs - 1));
+    if (group_dofs_contiguous) {
+      const group_first_dof = ue(r, "group_first_dof", 0, num_dofs - 1);
+      const group_num_dofs = ue(r, "group_num_dofs", 1, num_dofs - group_first_dof);
+      for (let j = 0; j < group_num_dofs; j++) group_dof.push(group_first_dof + j);
+    } else {
+      const group_num_dofs = ue(r, "group_num_dofs", 1, num_dofs);
+      for (let j = 0; j < group_num_dofs; j++) group_dof.push(ue(r, "group_dof", 0, num_dofs - 1));
+    }
     const lag_bits = u(r, 4, "lag_bits", 0, L.MaxLagBits, "level");
-    const blend_length = group_mode >= 1 ? ue(r, "blend_length", 0, L.MaxBlendLength, "level") : 0;
+    const blend_length = group_mode === 1 || group_mode === 2 ? ue(r, "blend_length", 0, L.MaxBlendLength, "level") : 0;
     let num_coeffs = 0;
     const rotation_coeff_step: number[] = [];
     const translation_coeff_step: number[] = [];
@@ -107,10 +153,10 @@ export function parseSequenceHeader(r: BitReader): SequenceHeaderSyntax {
         translation_coeff_step.push(ue(r, "translation_coeff_step", 1, 2 ** 20));
       }
     }
-    groups.push({ group_name, group_mode, group_dof, lag_bits, blend_length, num_coeffs,
-                  rotation_coeff_step, translation_coeff_step });
+    const base_qp = group_mode === 3 ? u(r, 7, "base_qp") : 0;
+    groups.push({ group_name, group_mode, group_dofs_contiguous, group_dof, lag_bits, blend_length, num_coeffs,
+                  rotation_coeff_step, translation_coeff_step, base_qp });
   }
   r.trailingBits();
-  return { mbmc_version, profile, level, frame_rate_num, frame_rate_den, num_frames, length_unit,
-           joints, dof_name, dof_kind, dof_step_mantissa, dof_step_exponent, groups };
+  return { mbmc_version, profile, level, frame_rate_num, frame_rate_den, num_frames, layout_hash, ...layout, groups };
 }

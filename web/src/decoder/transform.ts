@@ -1,0 +1,127 @@
+// 8.8 Transform mode and 9.9 its coefficients. A transform segment of lag r codes
+// the r frames after the group's last known sample: each DOF is that sample plus an
+// N-point inverse DCT (N the smallest of 4, 8, 16, 32 not below r) of its
+// dequantised coefficients. The contexts and each DOF's previous levels persist
+// from segment to segment and unit to unit of the group, and start again at a
+// random access point (8.1.5).
+//
+// Integers: |level x QStep| <= 2^33 and |basis| < 2^14, so the sum of at most 32
+// products stays below 2^52: exact in doubles. Round2 divides by a power of two
+// and floors (conventions.ts), the arithmetic shift of the exact integer.
+
+import { Clip3, Round2 } from "../conventions.js";
+import { decodeSvlc, decodeUvlc, UvlcModel } from "../entropy/binarization.js";
+import type { RangeDecoder } from "../entropy/range_decoder.js";
+import { SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
+import { BASIS_BITS, TRANSFORM_BASIS } from "../tables/constant_tables.js";
+
+export const QSTEP_BITS = 3;              // 8.8.1: quantiser steps in units of 2^-3 sample
+export const MAX_QP = 127;
+export const MAX_SCALED_COEFF = 2 ** 33;  // 9.9.3: |level x QStep(qp)| shall not exceed 2^33
+export const COUNT_CLASSES = 5;           // 9.9.1: coeff_count contexts, by the previous count
+export const LEVEL_CLASSES = 10;          // 9.9.1: coeff_level contexts, by coefficient index
+export const MAGNITUDE_CLASSES = 3;       // 9.9.1: ... and by the same coefficient of the previous segment
+
+export function TransformSize(lag: number): number {
+  // 8.8.2 Transform size: the smallest of 4, 8, 16, 32 that holds lag frames
+  let n = 4;
+  while (n < lag) n *= 2;
+  return n;
+}
+
+export function QStep(qp: number): number {
+  // 8.8.1 Quantiser step of qp in units of 2^-3 sample: (8 + qp % 8) x 2^(qp / 8)
+  return (8 + (qp & 7)) * 2 ** (qp >> 3);
+}
+
+export function dofQp(baseQp: number, qpOffset: number): number {
+  // 8.8.1 A DOF's qp: the group's base_qp moved by the layout's dof_qp_offset
+  return Clip3(0, MAX_QP, baseQp + qpOffset);
+}
+
+export function CountClass(count: number): number {
+  // 9.9.1 Context class of coeff_count from the DOF's previous count
+  if (count <= 1) return count;
+  if (count <= 3) return 2;
+  if (count <= 7) return 3;
+  return 4;
+}
+
+export function LevelClass(k: number): number {
+  // 9.9.1 Context class of coefficient k: 0..3 alone, then two classes per octave
+  if (k < 4) return k;
+  const b = 31 - Math.clz32(k);
+  return 4 + 2 * (b - 2) + ((k >> (b - 1)) & 1);
+}
+
+export class TransformState {
+  // 9.9.1 The contexts of a transform group and each DOF's previous levels, in the
+  // state of a random access point: fresh contexts, no previous coefficients
+  readonly count: UvlcModel[] = Array.from({ length: COUNT_CLASSES }, () => new UvlcModel());
+  readonly level: UvlcModel[][] = Array.from({ length: LEVEL_CLASSES },
+    () => Array.from({ length: MAGNITUDE_CLASSES }, () => new UvlcModel()));
+  readonly initial = new UvlcModel();
+  readonly prevLevels: number[][];
+
+  constructor(numDofs: number) {
+    this.prevLevels = Array.from({ length: numDofs }, () => []);
+  }
+}
+
+function dequantise(dec: RangeDecoder, level: number, qp: number): number {
+  // 9.9.3 A coefficient level times its DOF's step, within 2^33 (the product < 2^44)
+  const value = level * QStep(qp);
+  if (value > MAX_SCALED_COEFF || value < -MAX_SCALED_COEFF) {
+    throw dec.error("range", `coefficient level ${level} at qp ${qp} exceeds 2^33`);
+  }
+  return value;
+}
+
+export function decodeInitialValues(dec: RangeDecoder, state: TransformState, qps: number[], defaults: number[]): Int32Array {
+  // 9.9.2 Initial sample of a transform group: each DOF's default plus a quantised offset
+  const out = new Int32Array(qps.length);
+  for (let j = 0; j < qps.length; j++) {
+    const level = decodeSvlc(dec, state.initial);
+    const offset = Round2(dequantise(dec, level, qps[j]), QSTEP_BITS);
+    out[j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, defaults[j] + offset);
+  }
+  return out;
+}
+
+export function decodeTransformCoeffs(dec: RangeDecoder, state: TransformState, qps: number[], lag: number): Float64Array[] {
+  // 9.9.3 Transform coefficients: per DOF a count (at most the transform size), then
+  // that many levels, each dequantised by the DOF's step
+  const size = TransformSize(lag);
+  const out: Float64Array[] = [];
+  for (let j = 0; j < qps.length; j++) {
+    const prev = state.prevLevels[j];
+    const count = decodeUvlc(dec, state.count[CountClass(prev.length)]);
+    if (count > size) throw dec.error("range", `coeff_count ${count} exceeds the transform size ${size}`);
+    const levels: number[] = new Array(count);
+    const row = new Float64Array(count);
+    for (let k = 0; k < count; k++) {
+      const magnitude = k < prev.length ? Math.min(Math.abs(prev[k]), 2) : 0;
+      levels[k] = decodeSvlc(dec, state.level[LevelClass(k)][magnitude]);
+    }
+    state.prevLevels[j] = levels;
+    for (let k = 0; k < count; k++) row[k] = dequantise(dec, levels[k], qps[j]);
+    out.push(row);
+  }
+  return out;
+}
+
+export function transformSegment(prev: Int32Array, coeffs: Float64Array[], lag: number, out: Int32Array, base: number): void {
+  // 8.8.3 Transform segment: for every DOF j and frame i < lag, the last sample plus
+  // Round2(sum_k coeff[k] x basis[k][i], BASIS_BITS + QSTEP_BITS); out is frame-major from base
+  const basis = TRANSFORM_BASIS[TransformSize(lag)];
+  const K = prev.length;
+  const shift = BASIS_BITS + QSTEP_BITS;
+  for (let j = 0; j < K; j++) {
+    const c = coeffs[j];
+    for (let i = 0; i < lag; i++) {
+      let acc = 0;
+      for (let k = 0; k < c.length; k++) acc += c[k] * basis[k][i];
+      out[base + i * K + j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + Round2(acc, shift));
+    }
+  }
+}

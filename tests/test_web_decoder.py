@@ -23,6 +23,8 @@ from mbmc.decoder.conventions import Round2, RoundDiv, WrapDiff
 from mbmc.decoder.gesture import warp_sample
 from mbmc.decoder.hybrid import inverse_dct
 from mbmc.decoder.posture import end_slope, hermite_segment, key_slope
+from mbmc.decoder.transform import (MAX_SCALED_COEFF, CountClass, LevelClass, QStep, TransformSize, dof_qp,
+                                    transform_segment)
 from mbmc.decoder.window import mix, window_weight
 
 REPO = Path(__file__).resolve().parents[1]
@@ -160,4 +162,35 @@ def test_windows_warp_and_transform_match_the_reference(batch):
                   ["Round2", [x, 15]], ["RoundDiv", [x, max(1, turn)]], ["WrapDiff", [x % (2 ** 25), turn]]]
         want += [window_weight(k, length), mix(diff, 0, window_weight(k, length)), warp_sample(column, kk, lag),
                  inverse_dct(coeffs, size), Round2(x, 15), RoundDiv(x, max(1, turn)), WrapDiff(x % (2 ** 25), turn)]
+    assert _oracle(cases) == want
+
+
+def _transform_block(draw):
+    lag = draw(st.integers(1, 32))
+    k = draw(st.integers(1, 3))
+    size = TransformSize(lag)
+    coeff = st.one_of(st.integers(-MAX_SCALED_COEFF, MAX_SCALED_COEFF),
+                      st.sampled_from([-MAX_SCALED_COEFF, MAX_SCALED_COEFF, 0, -1]))
+    prev = draw(st.lists(st.one_of(samples, extreme_samples), min_size=k, max_size=k))
+    coeffs = [draw(st.lists(coeff, min_size=0, max_size=size)) for _ in range(k)]
+    return prev, coeffs, lag
+
+
+@needs_web
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.composite(lambda draw: _transform_block(draw))(), min_size=1, max_size=20))
+@example([([0], [[-MAX_SCALED_COEFF] * 32], 32), ([0], [[MAX_SCALED_COEFF, -MAX_SCALED_COEFF] * 16], 32),
+          ([-SAMPLE], [[-MAX_SCALED_COEFF] * 4], 3), ([SAMPLE - 1], [[-1, -1, -1, -1, -1, -1, -1, -1]], 5),
+          # sums just below a negative half: Round2 by 17 shall floor the exact integer
+          ([0, 7], [[-(2 ** 16) - 1], [-(3 * 2 ** 16) + 1, 2 ** 33 - 3]], 4)])
+def test_transform_matches_the_reference_up_to_2_52(blocks):
+    # 8.8.3: the inverse DCT sum of up to 32 terms of 2^33 x 2^14 approaches 2^52; 8.8.1, 8.8.2, 9.9.1
+    cases = [["transform_segment", [prev, coeffs, lag]] for prev, coeffs, lag in blocks]
+    want = [transform_segment(prev, coeffs, lag) for prev, coeffs, lag in blocks]
+    cases += [["TransformSize", [r]] for r in range(1, 33)] + [["QStep", [qp]] for qp in range(128)]
+    want += [TransformSize(r) for r in range(1, 33)] + [QStep(qp) for qp in range(128)]
+    cases += [["dof_qp", [b, o]] for b in (0, 5, 64, 127) for o in (-64, -6, 0, 64)]
+    want += [dof_qp(b, o) for b in (0, 5, 64, 127) for o in (-64, -6, 0, 64)]
+    cases += [["CountClass", [c]] for c in range(33)] + [["LevelClass", [k]] for k in range(32)]
+    want += [CountClass(c) for c in range(33)] + [LevelClass(k) for k in range(32)]
     assert _oracle(cases) == want

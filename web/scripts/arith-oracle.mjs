@@ -11,6 +11,12 @@ const out = cases.map(([name, args]) => {
     t.hermiteSegment(Int32Array.of(v0), Int32Array.of(v1), Float64Array.of(s0), Float64Array.of(s1), lag, out, 0);
     return Array.from(out);
   }
+  if (name === "transform_segment") {
+    const [prev, coeffs, lag] = args;
+    const res = new Int32Array(lag * prev.length);
+    t.transformSegment(Int32Array.from(prev), coeffs.map((c) => Float64Array.from(c)), lag, res, 0);
+    return Array.from({ length: lag }, (_, i) => Array.from(res.subarray(i * prev.length, (i + 1) * prev.length)));
+  }
   if (name === "warp_sample") return t.warpSample(Int32Array.from(args[0]), args[1], args[2]);
   if (name === "inverse_dct") {
     const res = new Float64Array(args[1]);
@@ -18,7 +24,8 @@ const out = cases.map(([name, args]) => {
     return Array.from(res);
   }
   const fn = { key_slope: t.keySlope, end_slope: t.endSlope, window_weight: t.windowWeight, mix: t.mix,
-               Round2: t.Round2, RoundDiv: t.RoundDiv, WrapDiff: t.WrapDiff }[name];
+               Round2: t.Round2, RoundDiv: t.RoundDiv, WrapDiff: t.WrapDiff, TransformSize: t.TransformSize,
+               QStep: t.QStep, dof_qp: t.dofQp, CountClass: t.CountClass, LevelClass: t.LevelClass }[name];
   return fn(...args);
 });
 process.stdout.write(JSON.stringify(out));

@@ -80,12 +80,12 @@ def _reference(source: str, decoded) -> dict:
     from .eval import _prepared_reference
     motion = load_motion(source)
     prepared = _prepared_reference(motion, decoded.seq, len(decoded.frames), source)
-    values = np.ascontiguousarray(prepared.values, dtype="<f4")
+    values = np.ascontiguousarray(prepared.motion.values, dtype="<f4")
     return {
         "name": Path(source).name if not source.startswith("builtin:") else source,
         "joints": [{"name": j.name, "parent": j.parent, "offset": list(j.offset), "channels": list(j.channels),
                     "endSite": list(j.end_site) if j.end_site is not None else None}
-                   for j in prepared.skeleton.joints],
+                   for j in prepared.motion.skeleton.joints],
         "frames": int(values.shape[0]),
         "dofs": int(values.shape[1]),
         "values": base64.b64encode(values.tobytes()).decode("ascii"),

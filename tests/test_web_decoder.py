@@ -194,3 +194,34 @@ def test_transform_matches_the_reference_up_to_2_52(blocks):
     cases += [["CountClass", [c]] for c in range(33)] + [["LevelClass", [k]] for k in range(32)]
     want += [CountClass(c) for c in range(33)] + [LevelClass(k) for k in range(32)]
     assert _oracle(cases) == want
+
+
+@needs_web
+def test_join_at_every_random_access_point(tmp_path):
+    # 8.1.5 / 8.2.1: started at a random access point (header and tables, then the units
+    # from the point on), the decoder outputs the frames after it as a decode from the start.
+    import numpy as np
+    from mbmc.decoder.decoder import StreamDecoder, load_table_library
+    from mbmc.seek import access_points
+    from mbmc.syntax.structures import UNIT_SEGMENT_DATA
+    from mbmc.syntax.units import split_units
+    joined = 0
+    for case in ("enc_transform_walk", "enc_transform_dance_fine", "enc_transform_layout_ref"):
+        folder = REPO / "bitstreams" / case
+        data = (folder / "stream.mbmc").read_bytes()
+        tables = [str(folder / t) for t in json.loads((folder / "case.json").read_text())["tables"]]
+        head_end = next(u.offset for u in split_units(data) if u.unit_type == UNIT_SEGMENT_DATA)
+        for point in access_points(data)[1:]:
+            stream = tmp_path / f"{case}_{point.frame}.mbmc"
+            stream.write_bytes(data[:head_end] + data[point.offset:])
+            ref = StreamDecoder(library=load_table_library(tables), join=True)
+            want = ref.feed(stream.read_bytes()) + ref.finish()
+            out = tmp_path / "out.raw"
+            subprocess.run([NODE, str(CLI), "--join", str(stream), str(out), *tables], check=True, capture_output=True)
+            got = np.frombuffer(out.read_bytes(), dtype="<i4").reshape(len(want), -1)
+            assert len(want) > 0 and (got == np.array(want)).all(), f"{case} from frame {point.frame}"
+            joined += 1
+            # without --join the same stream is rejected: its first unit is not at frame 0
+            plain = subprocess.run([NODE, str(CLI), str(stream), str(out), *tables], capture_output=True, text=True)
+            assert plain.returncode == 1 and "[syntax]" in plain.stderr
+    assert joined >= 3

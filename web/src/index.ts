@@ -2,6 +2,7 @@
 //
 //   decode(bytes, tables?)  -> { frames, dofs, samples, header }   (whole stream)
 //   new MbmcDecoder(tables?) .feed(chunk) / .finish()               (streaming)
+//   { join: true } as the last argument of either: from a random access point (8.1.5)
 //
 // Samples are the exact integers of the decoding process (clause 8.7), frame
 // major: sample of DOF d at frame f is samples[f * dofs + d].
@@ -37,12 +38,19 @@ function library(tables?: Tables): TableLibrary {
   return lib;
 }
 
+/** join: the stream starts at a random access point (the units before the first
+ * segment_data unit, then those from the point on); output begins with the frame
+ * after the point (8.1.5). */
+export interface DecodeOptions {
+  join?: boolean;
+}
+
 /** A streaming decoder: feed chunks of any size; each call returns the frames completed so far. */
 export class MbmcDecoder {
   private readonly inner: StreamDecoder;
 
-  constructor(tables?: Tables, path?: string) {
-    this.inner = new StreamDecoder(library(tables), path);
+  constructor(tables?: Tables, path?: string, options: DecodeOptions = {}) {
+    this.inner = new StreamDecoder(library(tables), path, options.join ?? false);
   }
 
   /** The sequence header, once its unit has been decoded. */
@@ -67,8 +75,8 @@ export class MbmcDecoder {
 }
 
 /** Decode a whole stream. Throws BitstreamError for a stream that violates the specification. */
-export function decode(bytes: Uint8Array, tables?: Tables): Decoded {
-  const dec = new MbmcDecoder(tables);
+export function decode(bytes: Uint8Array, tables?: Tables, options: DecodeOptions = {}): Decoded {
+  const dec = new MbmcDecoder(tables, undefined, options);
   const samples = concat([dec.feed(bytes), dec.finish()]);
   const header = dec.header;
   if (header === null) throw new BitstreamError("truncated", "stream has no sequence header");

@@ -2,7 +2,8 @@
 // decoder and write the raw form of clause 8.7 (little-endian int32, frame
 // major). Table files may also be given as --tables FILE; --chunk N feeds the
 // stream to the streaming decoder N bytes at a time (the output must not
-// depend on N, clause E.1). Exit status 1 with
+// depend on N, clause E.1); --join decodes a stream that starts at a random
+// access point (8.1.5). Exit status 1 with
 // one line `mbmc: error: ... [class] ...` for an invalid stream or bad input,
 // 2 for bad usage.
 
@@ -14,8 +15,8 @@ function usage(message: string): never {
   process.exit(2);
 }
 
-function decodeInChunks(data: Uint8Array, library: TableLibrary, size: number): Int32Array {
-  const dec = new MbmcDecoder(library);
+function decodeInChunks(data: Uint8Array, library: TableLibrary, size: number, join: boolean): Int32Array {
+  const dec = new MbmcDecoder(library, undefined, { join });
   const chunks: Int32Array[] = [];
   for (let at = 0; at < data.length; at += size) chunks.push(dec.feed(data.subarray(at, at + size)));
   chunks.push(dec.finish());
@@ -31,6 +32,7 @@ function main(argv: string[]): number {
   const positional: string[] = [];
   const tables: string[] = [];
   let chunk = 0;
+  let join = false;
   for (let i = 0; i < argv.length; i++) {
     if (argv[i] === "--tables") {
       if (i + 1 >= argv.length) usage("--tables needs a file");
@@ -38,9 +40,12 @@ function main(argv: string[]): number {
     } else if (argv[i] === "--chunk") {
       chunk = Number(argv[++i]);
       if (!Number.isInteger(chunk) || chunk < 1) usage("--chunk needs a whole number of bytes >= 1");
+    } else if (argv[i] === "--join") {
+      join = true;
     } else if (argv[i] === "-h" || argv[i] === "--help") {
-      process.stdout.write("usage: mbmc-decode [--chunk N] INPUT OUTPUT [TABLES...]\n"
-        + "Decode an MBMC stream; OUTPUT gets the raw samples (little-endian int32, frame-major).\n");
+      process.stdout.write("usage: mbmc-decode [--chunk N] [--join] INPUT OUTPUT [TABLES...]\n"
+        + "Decode an MBMC stream; OUTPUT gets the raw samples (little-endian int32, frame-major).\n"
+        + "--join: the stream starts at a random access point; output begins after it.\n");
       return 0;
     } else {
       positional.push(argv[i]);
@@ -58,7 +63,7 @@ function main(argv: string[]): number {
     }
     current = input;
     const data = new Uint8Array(readFileSync(input));
-    const samples = chunk ? decodeInChunks(data, library, chunk) : decode(data, library).samples;
+    const samples = chunk ? decodeInChunks(data, library, chunk, join) : decode(data, library, { join }).samples;
     const raw = new Uint8Array(samples.length * 4);
     const view = new DataView(raw.buffer);
     samples.forEach((v, i) => view.setInt32(4 * i, v, true));

@@ -65,7 +65,8 @@ def test_output_does_not_depend_on_chunking():
     # E.1: the frames and the first error are the same however the input is split.
     cases = ["enc_posture_walk", "enc_gesture_walk", "enc_hybrid_dance", "enc_mixed_counting",
              "enc_tables_referenced", "enc_live_hybrid", "st_many_units_interleaved", "st_unknown_units",
-             "st_tables_replaced", "inv_crc_payload", "inv_truncated_in_unit", "inv_unit_size_over_level_limit",
+             "st_tables_replaced", "enc_transform_walk", "enc_transform_layout_ref", "enc_transform_live",
+             "inv_crc_payload", "inv_truncated_in_unit", "inv_unit_size_over_level_limit",
              "inv_limit_MaxUnitSize_l1_past", "inv_unit_after_end", "inv_first_unit_not_header"]
     for chunk in (1, 4093):
         results = run_suite(REPO / "bitstreams", f"{NODE} {CLI} --chunk {chunk} {{input}} {{output}} {{tables}}",

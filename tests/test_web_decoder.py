@@ -23,6 +23,8 @@ from mbmc.decoder.conventions import Round2, RoundDiv, WrapDiff
 from mbmc.decoder.gesture import warp_sample
 from mbmc.decoder.hybrid import inverse_dct
 from mbmc.decoder.posture import end_slope, hermite_segment, key_slope
+from mbmc.decoder.transform import (MAX_SCALED_COEFF, CountClass, LevelClass, QStep, TransformSize, dof_qp,
+                                    transform_segment)
 from mbmc.decoder.window import mix, window_weight
 
 REPO = Path(__file__).resolve().parents[1]
@@ -63,7 +65,8 @@ def test_output_does_not_depend_on_chunking():
     # E.1: the frames and the first error are the same however the input is split.
     cases = ["enc_posture_walk", "enc_gesture_walk", "enc_hybrid_dance", "enc_mixed_counting",
              "enc_tables_referenced", "enc_live_hybrid", "st_many_units_interleaved", "st_unknown_units",
-             "st_tables_replaced", "inv_crc_payload", "inv_truncated_in_unit", "inv_unit_size_over_level_limit",
+             "st_tables_replaced", "enc_transform_walk", "enc_transform_layout_ref", "enc_transform_live",
+             "inv_crc_payload", "inv_truncated_in_unit", "inv_unit_size_over_level_limit",
              "inv_limit_MaxUnitSize_l1_past", "inv_unit_after_end", "inv_first_unit_not_header"]
     for chunk in (1, 4093):
         results = run_suite(REPO / "bitstreams", f"{NODE} {CLI} --chunk {chunk} {{input}} {{output}} {{tables}}",
@@ -161,3 +164,65 @@ def test_windows_warp_and_transform_match_the_reference(batch):
         want += [window_weight(k, length), mix(diff, 0, window_weight(k, length)), warp_sample(column, kk, lag),
                  inverse_dct(coeffs, size), Round2(x, 15), RoundDiv(x, max(1, turn)), WrapDiff(x % (2 ** 25), turn)]
     assert _oracle(cases) == want
+
+
+def _transform_block(draw):
+    lag = draw(st.integers(1, 32))
+    k = draw(st.integers(1, 3))
+    size = TransformSize(lag)
+    coeff = st.one_of(st.integers(-MAX_SCALED_COEFF, MAX_SCALED_COEFF),
+                      st.sampled_from([-MAX_SCALED_COEFF, MAX_SCALED_COEFF, 0, -1]))
+    prev = draw(st.lists(st.one_of(samples, extreme_samples), min_size=k, max_size=k))
+    coeffs = [draw(st.lists(coeff, min_size=0, max_size=size)) for _ in range(k)]
+    return prev, coeffs, lag
+
+
+@needs_web
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.composite(lambda draw: _transform_block(draw))(), min_size=1, max_size=20))
+@example([([0], [[-MAX_SCALED_COEFF] * 32], 32), ([0], [[MAX_SCALED_COEFF, -MAX_SCALED_COEFF] * 16], 32),
+          ([-SAMPLE], [[-MAX_SCALED_COEFF] * 4], 3), ([SAMPLE - 1], [[-1, -1, -1, -1, -1, -1, -1, -1]], 5),
+          # sums just below a negative half: Round2 by 17 shall floor the exact integer
+          ([0, 7], [[-(2 ** 16) - 1], [-(3 * 2 ** 16) + 1, 2 ** 33 - 3]], 4)])
+def test_transform_matches_the_reference_up_to_2_52(blocks):
+    # 8.8.3: the inverse DCT sum of up to 32 terms of 2^33 x 2^14 approaches 2^52; 8.8.1, 8.8.2, 9.9.1
+    cases = [["transform_segment", [prev, coeffs, lag]] for prev, coeffs, lag in blocks]
+    want = [transform_segment(prev, coeffs, lag) for prev, coeffs, lag in blocks]
+    cases += [["TransformSize", [r]] for r in range(1, 33)] + [["QStep", [qp]] for qp in range(128)]
+    want += [TransformSize(r) for r in range(1, 33)] + [QStep(qp) for qp in range(128)]
+    cases += [["dof_qp", [b, o]] for b in (0, 5, 64, 127) for o in (-64, -6, 0, 64)]
+    want += [dof_qp(b, o) for b in (0, 5, 64, 127) for o in (-64, -6, 0, 64)]
+    cases += [["CountClass", [c]] for c in range(33)] + [["LevelClass", [k]] for k in range(32)]
+    want += [CountClass(c) for c in range(33)] + [LevelClass(k) for k in range(32)]
+    assert _oracle(cases) == want
+
+
+@needs_web
+def test_join_at_every_random_access_point(tmp_path):
+    # 8.1.5 / 8.2.1: started at a random access point (header and tables, then the units
+    # from the point on), the decoder outputs the frames after it as a decode from the start.
+    import numpy as np
+    from mbmc.decoder.decoder import StreamDecoder, load_table_library
+    from mbmc.seek import access_points
+    from mbmc.syntax.structures import UNIT_SEGMENT_DATA
+    from mbmc.syntax.units import split_units
+    joined = 0
+    for case in ("enc_transform_walk", "enc_transform_dance_fine", "enc_transform_layout_ref"):
+        folder = REPO / "bitstreams" / case
+        data = (folder / "stream.mbmc").read_bytes()
+        tables = [str(folder / t) for t in json.loads((folder / "case.json").read_text())["tables"]]
+        head_end = next(u.offset for u in split_units(data) if u.unit_type == UNIT_SEGMENT_DATA)
+        for point in access_points(data)[1:]:
+            stream = tmp_path / f"{case}_{point.frame}.mbmc"
+            stream.write_bytes(data[:head_end] + data[point.offset:])
+            ref = StreamDecoder(library=load_table_library(tables), join=True)
+            want = ref.feed(stream.read_bytes()) + ref.finish()
+            out = tmp_path / "out.raw"
+            subprocess.run([NODE, str(CLI), "--join", str(stream), str(out), *tables], check=True, capture_output=True)
+            got = np.frombuffer(out.read_bytes(), dtype="<i4").reshape(len(want), -1)
+            assert len(want) > 0 and (got == np.array(want)).all(), f"{case} from frame {point.frame}"
+            joined += 1
+            # without --join the same stream is rejected: its first unit is not at frame 0
+            plain = subprocess.run([NODE, str(CLI), str(stream), str(out), *tables], capture_output=True, text=True)
+            assert plain.returncode == 1 and "[syntax]" in plain.stderr
+    assert joined >= 3

@@ -114,7 +114,7 @@ _GROUPS = (
     Field("num_groups", UE, (1, "MaxGroups"), error_class="level"),
     Loop("groups", "num_groups", "g", (
         Field("group_name", STRING),
-        Field("group_mode", U(2), (0, 3), error_class="profile"),
+        Field("group_mode", U(2)),   # every value 0..3 is a mode; the profile says which are allowed (7.3.3)
         Field("group_dofs_contiguous", U(1)),
         If("group_dofs_contiguous", (
             Field("group_first_dof", UE, (0, "num_dofs - 1")),

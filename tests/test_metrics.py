@@ -311,8 +311,8 @@ def test_eval_with_referenced_tables(tmp_path, capsys):
 def test_eval_compares_with_the_files_own_frames_at_120_hz(tmp_path, capsys):
     """A 120 Hz file coded at 30 Hz: the reference is every 4th frame of the
     file, unfiltered, so a still first second followed by motion is compared
-    with exactly those frames; the prepared (filtered) reference is reported
-    only under its own label."""
+    with exactly those frames; the prepared reference is reported only under
+    its own label."""
     from mbmc.encoder.encode import encode
     from mbmc.encoder.params import EncoderParams
     from mbmc.io.bvh import read_bvh, write_bvh
@@ -330,4 +330,6 @@ def test_eval_compares_with_the_files_own_frames_at_120_hz(tmp_path, capsys):
     assert "every 4th frame" in report["reference"]
     prepared = joint_errors_cm(motion.skeleton, result.prepared.motion.values, decoded)[0]
     assert report["prepared_reference"]["joint_rms_cm"] == pytest.approx(prepared, rel=1e-9)
-    assert prepared != pytest.approx(rms, rel=1e-6)   # the two references do differ
+    # The encoder decimates plainly when the rates divide (C.1), so here the prepared reference
+    # is the file's every 4th frame too (its Euler branches may differ; positions do not)
+    assert prepared == pytest.approx(rms, rel=1e-9)

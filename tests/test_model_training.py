@@ -344,8 +344,8 @@ def test_batch_codes_a_library_and_reports_a_bad_clip(tmp_path, capsys):
     odd = write_clip(lib / "b_odd.bvh", walk, rename={walk.skeleton.joints[3].name: "Renamed"})
     model = tmp_path / "model.mbmc"
     assert run_cli(["train", "builtin:dance", "builtin:counting", "-o", str(model)], capsys)[0] == 0
-    code, out, err = run_cli(["batch", str(lib), "--tables", str(model), "-o", str(tmp_path / "out"),
-                              "--json"], capsys)
+    code, out, err = run_cli(["batch", str(lib), "--tables", str(model), "--mode", "posture",
+                              "-o", str(tmp_path / "out"), "--json"], capsys)
     assert code == 1
     assert err.strip().splitlines() == [err.strip()] and err.startswith(f"mbmc: error: {odd}: ")
     rows = json.loads(out)

@@ -118,7 +118,7 @@ def test_profile_and_level_lists(profile, level):
     assert proc.returncode == 0, proc.stderr
     listed = set(proc.stdout.split())
     assert listed == expected_ids(profile, level)
-    assert {m["id"] for _, m in load_suite(SUITE, profile=profile, level=level)} == listed   # mbmc conform
+    assert {c.case_id for c in load_suite(SUITE, profile=profile, level=level)} == listed   # mbmc conform
 
 
 def test_profile_0_level_1_list_holds_the_cases_of_every_decoder_and_not_the_others():

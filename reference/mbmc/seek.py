@@ -29,10 +29,8 @@ class AccessPoint:
 
 def access_points(data: bytes) -> list[AccessPoint]:
     """Every random access point of a stream, frame 0 first."""
-    units = list(split_units(data))
-    groups = None
-    by_frame: dict[int, list[int]] = {}
-    for u in units:
+    by_frame: dict[int, list[tuple[int, int]]] = {}
+    for u in split_units(data):
         if u.unit_type != UNIT_SEGMENT_DATA:
             continue
         h = dsl.parse(SEGMENT_DATA_HEADER, BitReader(u.payload), limits=level_limits(max(LEVELS)))

@@ -22,21 +22,12 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def clip_paths(inputs) -> list[str]:
-    out = []
-    for item in inputs:
-        path = Path(item)
-        out += sorted(str(p) for p in path.rglob("*.bvh")) if path.is_dir() else [item]
-    return out
-
-
 def run(args) -> int:
+    from ..encoder.corpus import collect_clips
     from ..encoder.layout_file import write_layout_file
     from ..encoder.prepare import prepare
     from ..errors import ParameterError
-    paths = clip_paths(args.inputs)
-    if not paths:
-        raise ParameterError("no BVH clips in the inputs")
+    paths = collect_clips(args.inputs)
     prepared = [prepare(load_motion(p), frame_rate=args.frame_rate or None) for p in paths]
     names = {tuple(p.motion.dof_names) for p in prepared}
     if len(names) != 1:

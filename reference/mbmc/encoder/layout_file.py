@@ -84,13 +84,8 @@ def read_layout(paths) -> LayoutRef:
         raise MbmcError(f"expected one layout unit in {', '.join(map(str, paths))}, found {len(found)}")
     payload = found[0]
     values = dsl.parse(LAYOUT, BitReader(payload, unit="layout"), limits=level_limits(max(LEVELS)))
-    from ..decoder.sequence import dof_steps
-    if values["skeleton_present"]:
-        from ..syntax.structures import CHANNEL_TYPES
-        names = tuple(f"{j['joint_name']}.{CHANNEL_TYPES[c]}" for j in values["joints"] for c in j["channel_type"])
-    else:
-        names = tuple(values["dof_name"])
-    return LayoutRef(payload, names, tuple(dof_steps(values)), tuple(values["dof_qp_offset"]),
+    from ..decoder.sequence import _dof_names, dof_steps
+    return LayoutRef(payload, tuple(_dof_names(values)), tuple(dof_steps(values)), tuple(values["dof_qp_offset"]),
                      tuple(values["dof_default"]))
 
 

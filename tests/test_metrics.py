@@ -184,6 +184,20 @@ def test_position_vpsnr_ignores_the_euler_branch():
     assert m["vpsnr_db"] < 0                     # the DOF-space figure sees other angles
 
 
+def test_joint_error_poses_the_decoded_motion_on_the_decoded_skeleton():
+    # Same angles, a child bone 1 unit longer in the decoded skeleton: the root is
+    # exact, the child joint and its end site are 1 unit off, so the RMS over the
+    # 3 points is sqrt(2/3) units and the maximum 1 unit (hand-derived).
+    def skeleton(length):
+        return Skeleton([Joint("root", -1, (0.0, 0.0, 0.0), ["Zrotation"]),
+                         Joint("child", 0, (length, 0.0, 0.0), ["Zrotation"], end_site=(5.0, 0.0, 0.0))])
+    values = np.zeros((4, 2))
+    m = evaluate(values, values, skeleton=skeleton(10.0), decoded_skeleton=skeleton(11.0), length_unit_cm=2.0)
+    assert m["joint_rms_cm"] == pytest.approx(2.0 * math.sqrt(2 / 3))
+    assert m["joint_max_cm"] == pytest.approx(2.0)
+    assert evaluate(values, values, skeleton=skeleton(10.0))["joint_rms_cm"] == 0.0
+
+
 def test_sample_original_decimates_without_a_filter():
     skeleton = _point_skeleton()
     values = np.zeros((13, 3))

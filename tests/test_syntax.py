@@ -61,7 +61,7 @@ def sequence_headers(draw):
     num_dofs = draw(st.integers(1, 12))
     dofs = [{"dof_name": draw(names), "dof_kind": draw(st.integers(0, 1)),
              "dof_step_mantissa": draw(st.integers(1, 1 << 20)), "dof_step_exponent": draw(st.integers(-12, 6)),
-             "dof_qp_offset": draw(st.integers(-64, 64)),
+             "dof_qp_delta": draw(st.integers(-64, 64)),
              "dof_default": draw(st.integers(-(1 << 23), (1 << 23) - 1))}
             for _ in range(num_dofs)]
     order = draw(st.permutations(range(num_dofs)))

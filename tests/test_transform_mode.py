@@ -124,6 +124,33 @@ def test_layout_by_reference_shrinks_the_header_and_needs_its_file(tmp_path):
     assert [u.unit_type for u in split_units(path.read_bytes())] == [0x01, 0x05]
 
 
+def test_a_named_layout_decodes_to_the_clips_own_bones(tmp_path):
+    # 7.3.5: another actor of the family (every offset 7% longer) codes offset deltas, and
+    # the decoded skeleton is the input's, to the 10^-4 units the header carries
+    from dataclasses import replace
+    from mbmc.decoder.decoder import load_table_library
+    from mbmc.io.decoded import skeleton_of
+    path = tmp_path / "layout.mbmc"
+    path.write_bytes(layout_file_bytes(family_layout([prepare(builtin_motion("dance"))])))
+    walk = builtin_motion("walk")
+    joints = [replace(j, offset=tuple(round(1.07 * v, 4) for v in j.offset),
+                      end_site=None if j.end_site is None else tuple(round(1.07 * v, 4) for v in j.end_site))
+              for j in walk.skeleton.joints]
+    walk.skeleton = type(walk.skeleton)(joints)
+    named = encode(walk, EncoderParams(mode="transform", qp=30, layout=read_layout([path])))
+    seq = decode_stream(named.stream, library=load_table_library([path])).seq
+    assert seq.header["offset_deltas_present"] == 1
+    decoded = skeleton_of(seq)
+    for mine, theirs in zip(joints, decoded.joints):
+        assert np.allclose(mine.offset, theirs.offset, atol=5e-5)
+        assert (mine.end_site is None) == (theirs.end_site is None)
+        if mine.end_site is not None:
+            assert np.allclose(mine.end_site, theirs.end_site, atol=5e-5)
+    # the clip of the layout's own actor codes no deltas
+    same = encode(builtin_motion("walk"), EncoderParams(mode="transform", qp=30, layout=read_layout([path])))
+    assert decode_stream(same.stream, library=load_table_library([path])).seq.header["offset_deltas_present"] == 0
+
+
 def test_a_layout_of_another_skeleton_is_refused(tmp_path):
     from mbmc.errors import ParameterError
     path = tmp_path / "layout.mbmc"

@@ -152,7 +152,8 @@ def dequantise(samples: np.ndarray, steps) -> np.ndarray:
 
 
 def evaluate(decoded, reference=None, *, steps=None, skeleton=None, length_unit_cm: float = 1.0,
-             include_end_sites: bool = True, frame_rate: float | None = None) -> dict:
+             include_end_sites: bool = True, frame_rate: float | None = None,
+             decoded_skeleton=None) -> dict:
     """Every metric of the module docstring, as a dict (floats, and the
     ``reference`` label of the module docstring).
 
@@ -166,7 +167,10 @@ def evaluate(decoded, reference=None, *, steps=None, skeleton=None, length_unit_
     comes from the result or stream, or ``frame_rate`` for arrays, and
     defaults to the reference's own rate), a ``PreparedMotion``, or a float
     array at the coded instants (then pass ``skeleton`` for the joint
-    figures; without one they are None).
+    figures; without one they are None). ``decoded_skeleton`` is the skeleton the
+    decoded motion is posed on when it is not the reference's (a stream whose
+    layout, named by hash, carries other bone lengths): its joint positions
+    are then those a user of the decoded file sees.
     """
     values, default_reference, coded_rate = _decoded_values(decoded, steps)
     reference = default_reference if reference is None else reference
@@ -193,7 +197,7 @@ def evaluate(decoded, reference=None, *, steps=None, skeleton=None, length_unit_
     }
     if skeleton is not None:
         a = forward_kinematics(skeleton, original, include_end_sites=include_end_sites)
-        b = forward_kinematics(skeleton, values, include_end_sites=include_end_sites)
+        b = forward_kinematics(decoded_skeleton or skeleton, values, include_end_sites=include_end_sites)
         out["joint_rms_cm"], out["joint_max_cm"] = position_errors_cm(a, b, length_unit_cm)
         out["position_vpsnr_db"] = _flat_vpsnr(a, b)
     return out

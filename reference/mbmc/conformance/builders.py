@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 from functools import lru_cache
 
+from ..encoder.stream_writer import qp_deltas
 from ..syntax import dsl
 from ..syntax.dsl import Field, If, Loop, Syntax
 from ..syntax.structures import (CONSTANT_LIMITS, MBMC_VERSION, SEQUENCE_HEADER, STREAM_SIGNATURE,
@@ -85,8 +86,9 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
         "frame_count_present": int(num_frames is not None), "length_unit": length_unit,
         "num_dofs": len(dof_kinds), "layout_ref_present": 0, "dof_steps_uniform": 0,
         "dofs": [{"dof_name": n, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
-                  "dof_qp_offset": q, "dof_default": dv}
-                 for n, k, (m, e), q, dv in zip(names, dof_kinds, dof_steps, qp_offsets or [0] * len(dof_kinds),
+                  "dof_qp_delta": q, "dof_default": dv}
+                 for n, k, (m, e), q, dv in zip(names, dof_kinds, dof_steps,
+                                                qp_deltas(qp_offsets or [0] * len(dof_kinds)),
                                                 defaults or [0] * len(dof_kinds))],
         "num_groups": len(gvals), "groups": gvals,
         "skeleton_present": int(joints is not None),

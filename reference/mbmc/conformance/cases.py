@@ -29,7 +29,8 @@ class Case:
 SMALL_TABLES = {"max_posture_entries": 48, "max_gesture_entries": 12, "gesture_length": 16}
 
 
-def _enc(case_id, exercises, motion, seconds, train_on=None, layout_from=None, turn=None, **params) -> Case:
+def _enc(case_id, exercises, motion, seconds, train_on=None, layout_from=None, turn=None, bones=None,
+         **params) -> Case:
     if case_id != "enc_gesture_walk":
         params = {**SMALL_TABLES, **params}
     recipe = {"generator": "encoder", "motion": motion, "seconds": seconds, "params": params}
@@ -39,6 +40,8 @@ def _enc(case_id, exercises, motion, seconds, train_on=None, layout_from=None, t
         recipe["layout_from"] = layout_from
     if turn:
         recipe["turn"] = turn   # a DOF turned steadily (package._turning)
+    if bones:
+        recipe["bones"] = bones   # every offset scaled: another actor (package._scaled)
     return Case(case_id, "encoder", tuple(exercises), recipe)
 
 
@@ -80,6 +83,9 @@ ENCODER_CASES = [
     _enc("enc_transform_layout_ref", ["layout named by hash (layout unit in the table file)",
                                       "uniform DOF steps", "contiguous group"], "wave", 3.0,
          layout_from=["walk", "dance"], mode="transform", qp=36),
+    _enc("enc_transform_layout_offsets", ["layout named by hash, the clip's bones 7% longer (offset deltas)",
+                                          "end-site deltas"], "wave", 2.0,
+         layout_from=["walk", "dance"], bones=1.07, mode="transform", qp=44),
     _enc("enc_transform_live", ["live transform stream", "random access every 0.5 s"], "dance", 3.0,
          mode="transform", qp=40, live=True, unit_frames=10, rap_interval=0.5, block=16),
 ]
@@ -352,6 +358,13 @@ INVALID_CASES += _edge_cases() + [
     _inv("column_bits_25", "range", "column_bits = 25"),
     _inv("column_min_over_sample_max", "range", "column_min = SampleMax + 1"),
     _inv("table_file_crc", "crc", "the table file the stream needs has a unit with a wrong unit_crc"),
+    *[_inv(f"offset_delta_{name}", "range", what) for name, what in (
+        ("x_over", "offset_delta_x = 2^31"), ("y_under", "offset_delta_y = -2^31 - 1"),
+        ("z_over", "offset_delta_z = 2^31"), ("end_site_x_under", "end_site_delta_x = -2^31 - 1"),
+        ("end_site_y_over", "end_site_delta_y = 2^31"), ("end_site_z_under", "end_site_delta_z = -2^31 - 1"),
+        ("sum_over", "offset_delta_y in range, but the layout's offset_y plus it is 2^31 (7.3.5)"),
+        ("end_site_sum_out", "an end_site_delta in range, but the layout's end site plus it is just outside "
+                             "-2^31 .. 2^31 - 1 (7.3.5)"))],
     _inv("table_file_same_payload_other_type", "missing_table",
          "the table file holds the referenced posture table, then a gesture_table unit with the same payload: "
          "the later unit wins, so the posture table_ref finds no posture table"),
@@ -372,6 +385,11 @@ STRESS_CASES.append(Case("st_transform_round_edge", "stress",
 STRESS_CASES.append(Case("st_transform_coeff_2_33", "stress",
                          ("a transform coefficient of exactly 2^33 (level x QStep), the largest legal",),
                          {"generator": "invalid", "mutation": "transform_coeff_2_33"}))
+
+for _edge, _what in (("max", "2^31 - 1, the largest"), ("min", "-2^31, the smallest")):
+    STRESS_CASES.append(Case(f"st_offset_delta_sum_{_edge}", "stress",
+                             (f"a layout offset moved by its delta (7.3.5) to exactly {_what} legal value",),
+                             {"generator": "invalid", "mutation": f"offset_delta_sum_{_edge}"}))
 
 # Cases whose required behaviour the reference decoder does not show yet; kept
 # out of the package until it is fixed (see conformance/README.md).

@@ -374,6 +374,11 @@ def header_trailing_one_bit_zero():
 def header_trailing_zero_bit_one():
     units = _base()
     p = bytearray(units[0][1])
+    if p[-1] & 1:   # no zero bit follows the trailing one bit: move it by 2 bits with a
+        hv = _base_header_values()   # first dof_default of 1 (se(1) is 3 bits, se(0) 1 bit)
+        hv["dof_default"] = [1, *hv["dof_default"][1:]]
+        hv["dofs"] = [{**hv["dofs"][0], "dof_default": 1}, *hv["dofs"][1:]]
+        p = bytearray(sequence_header(hv, check=False))
     if p[-1] & 1:
         raise AssertionError("base header ends with its trailing one bit in bit 0")
     p[-1] |= 1
@@ -863,8 +868,8 @@ HEADER_EDGES = [
     ("num_coeffs_0", {"group_num_coeffs": 0, "group_coeff_steps": []}, "level"),
     ("num_dofs_0", {"num_dofs": 0, "dofs": []}, "level"),
     ("num_groups_0", {"num_groups": 0, "groups": []}, "level"),
-    ("dof_qp_offset_under", {"dof_dof_qp_offset": -65}, "range"),
-    ("dof_qp_offset_over", {"dof_dof_qp_offset": 65}, "range"),
+    ("dof_qp_delta_under", {"dof_dof_qp_delta": -65}, "range"),
+    ("dof_qp_delta_over", {"dof_dof_qp_delta": 65}, "range"),
     ("dof_default_over", {"dof_dof_default": SAMPLE_MAX + 1}, "range"),
     ("dof_default_under", {"dof_dof_default": SAMPLE_MIN - 1}, "range"),
     ("rotation_step_mantissa_0", {"dof_steps_uniform": 1, "rotation_step_mantissa": 0, "rotation_step_exponent": 0,
@@ -1304,3 +1309,93 @@ def transform_coeff_over_2_33():
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33)})
+
+
+# -- 6.3.5 offset deltas (a layout named by hash, another actor's bones) -------------------
+
+def _offsets_stream(joint: int, field: str, value=None, to=None):
+    """enc_transform_layout_offsets with one delta of ``joint`` set to ``value``, or to the
+    value that moves the layout's offset (or end site) to ``to``: (stream, table file)."""
+    from .cases import ENCODER_CASES
+    from .package import build_case, library_of
+    from ..decoder.decoder import StreamDecoder
+    case = next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets")
+    built = build_case(case)
+    units = units_of(built.stream)
+    dec = StreamDecoder(library=library_of(built.tables))
+    dec.feed(join(units[:1]))
+    hv = {k: v for k, v in dec.seq.header.items() if not k.startswith("_")}
+    delta = dict(hv["offset_deltas"][joint])
+    if to is not None:
+        base = hv["joints"][joint][field.replace("_delta", "")]
+        value = to - base
+    delta[field] = value
+    hv["offset_deltas"] = [delta if n == joint else d for n, d in enumerate(hv["offset_deltas"])]
+    return join(_replace(units, 0, UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))), built.tables
+
+
+def _end_site_joint() -> int:
+    from .cases import ENCODER_CASES
+    from .package import build_case, library_of
+    from ..decoder.decoder import StreamDecoder
+    built = build_case(next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets"))
+    dec = StreamDecoder(library=library_of(built.tables))
+    dec.feed(join(units_of(built.stream)[:1]))
+    return next(n for n, j in enumerate(dec.seq.header["joints"]) if j["end_site_present"])
+
+
+def offset_delta_x_over():
+    return _offsets_stream(0, "offset_delta_x", 1 << 31)
+
+
+def offset_delta_y_under():
+    return _offsets_stream(1, "offset_delta_y", -(1 << 31) - 1)
+
+
+def offset_delta_z_over():
+    return _offsets_stream(2, "offset_delta_z", 1 << 31)
+
+
+def offset_delta_end_site_x_under():
+    return _offsets_stream(_end_site_joint(), "end_site_delta_x", -(1 << 31) - 1)
+
+
+def offset_delta_end_site_y_over():
+    return _offsets_stream(_end_site_joint(), "end_site_delta_y", 1 << 31)
+
+
+def offset_delta_end_site_z_under():
+    return _offsets_stream(_end_site_joint(), "end_site_delta_z", -(1 << 31) - 1)
+
+
+def offset_delta_sum_over():
+    return _offsets_stream(1, "offset_delta_y", to=1 << 31)
+
+
+def offset_delta_end_site_sum_out():
+    # the first end site with a non-zero coordinate moved just past the range on its side
+    from .cases import ENCODER_CASES
+    from .package import build_case, library_of
+    from ..decoder.decoder import StreamDecoder
+    built = build_case(next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets"))
+    dec = StreamDecoder(library=library_of(built.tables))
+    dec.feed(join(units_of(built.stream)[:1]))
+    joint, axis, value = next((n, a, j[f"end_site_{a}"]) for n, j in enumerate(dec.seq.header["joints"])
+                              if j["end_site_present"] for a in "xyz" if j[f"end_site_{a}"])
+    return _offsets_stream(joint, f"end_site_delta_{axis}", to=(1 << 31) if value > 0 else -(1 << 31) - 1)
+
+
+def offset_delta_sum_max():
+    # valid: joint 1's offset_y moved to exactly 2^31 - 1 (the largest legal, 7.3.5)
+    return _offsets_stream(1, "offset_delta_y", to=(1 << 31) - 1)
+
+
+def offset_delta_sum_min():
+    # valid: the root's offset_x (0 in the layout) moved to exactly -2^31 (the smallest legal)
+    return _offsets_stream(0, "offset_delta_x", to=-(1 << 31))
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (
+    offset_delta_sum_max, offset_delta_sum_min, offset_delta_x_over, offset_delta_y_under, offset_delta_z_over, offset_delta_end_site_x_under,
+    offset_delta_end_site_y_over, offset_delta_end_site_z_under, offset_delta_sum_over,
+    offset_delta_end_site_sum_out)})

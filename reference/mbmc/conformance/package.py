@@ -74,6 +74,8 @@ def _encoder_case(recipe: dict) -> Built:
     motion = builtin_motion(recipe["motion"], seconds=recipe["seconds"])
     if recipe.get("turn"):
         motion = _turning(motion, **recipe["turn"])
+    if recipe.get("bones"):
+        motion = _scaled(motion, recipe["bones"])
     tables = None
     if recipe.get("train_on"):
         prepared = prepare(motion, frame_rate=params.frame_rate)
@@ -102,6 +104,17 @@ def _turning(motion, dof: str, start: float, degrees_per_second: float):
     t = np.arange(motion.num_frames) / motion.frame_rate
     values[:, j] = np.round((values[:, j] + start + degrees_per_second * t + 180.0) % 360.0 - 180.0, 4) + 0.0
     motion.values = values
+    return motion
+
+
+def _scaled(motion, factor: float):
+    """The motion on a skeleton whose offsets and end sites are ``factor`` times longer
+    (another actor of the same family); its translation channels are left as they are."""
+    from dataclasses import replace as replaced
+    joints = [replaced(j, offset=tuple(round(v * factor, 4) for v in j.offset),
+                       end_site=None if j.end_site is None else tuple(round(v * factor, 4) for v in j.end_site))
+              for j in motion.skeleton.joints]
+    motion.skeleton = type(motion.skeleton)(joints)
     return motion
 
 

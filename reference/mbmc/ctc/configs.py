@@ -40,6 +40,7 @@ class Coded:
     stream: bytes | None = None       # the whole stream, when there is one
     bits: int | None = None           # otherwise the bits counted
     side_bytes: int = 0               # one-time table/model file bytes (referenced by hash)
+    skeleton: object = None           # the decoded skeleton, when it is not the clip's own
 
     @property
     def rate_bits(self) -> int:
@@ -100,13 +101,14 @@ def knob_label(config: Config, knob) -> str:
 
 def mbmc_coded(result) -> Coded:
     """An MBMC ``EncodeResult`` as a Coded: the whole stream, the decoder's output
-    dequantised, and any table file it references by hash as a side cost."""
+    dequantised, posed on the stream's own skeleton, and any table file it
+    references by hash as a side cost."""
     from ..metrics import dequantise
     # TableLibrary.tables: hash -> (unit type, payload); a table file adds a few
     # bytes of unit header per table, not counted here.
     side = sum(len(payload) for _, payload in result.library.tables.values())
     return Coded(dequantise(result.reconstruction, result.prepared.steps), stream=result.stream,
-                 side_bytes=side)
+                 side_bytes=side, skeleton=result.decoded_skeleton)
 
 
 # -- the anchor ---------------------------------------------------------------------

@@ -3,7 +3,8 @@
 Per point: the rate (every stream byte, or the bits a streamless coder
 counts) over the coded duration, the one-time side bytes, and the metrics
 of :func:`mbmc.metrics.evaluate` against ``clip.reference`` (the file's own
-samples at the coded instants): joint RMS / max in cm (headline), position
+samples at the coded instants; joint positions of the decoded motion on the
+skeleton the stream decodes to, which a layout named by hash supplies): joint RMS / max in cm (headline), position
 VPSNR, DOF-space VPSNR and SNR (wrap rule). A configuration that fails on a
 clip is recorded with its error, not raised: one bad point must not lose a
 whole run.
@@ -33,7 +34,7 @@ def measure_point(clip, config: Config, knob) -> dict:
             raise ParameterError(f"{config.name} returned {values.shape} values for a reference of "
                                  f"{clip.reference.values.shape} (frames, DOFs) at the coded instants")
         m = evaluate(values, clip.reference, skeleton=clip.reference.skeleton,
-                     length_unit_cm=clip.length_unit_cm)
+                     decoded_skeleton=coded.skeleton, length_unit_cm=clip.length_unit_cm)
     except MbmcError as exc:
         return {**head, "error": f"{type(exc).__name__}: {exc}"}
     bits = coded.rate_bits

@@ -58,6 +58,7 @@ class TableLibrary:
 
 
 # 8.1.4 The units a table file contributes to a decoder's library
+LAYOUT_FIELDS_SEEN = ("num_dofs", "layout_ref_present", "skeleton_present", "num_joints", "end_site_present")
 LIBRARY_UNIT_TYPES = (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_LAYOUT)
 
 
@@ -159,7 +160,8 @@ class StreamDecoder:
             values.update(self._referenced_layout(unit, values["layout_hash"], limits))
         else:
             values.update(dsl.parse(LAYOUT_INLINE, reader, limits=limits, trace=trace))
-        limits = {**limits, "num_dofs": values["num_dofs"]}
+        # the groups part sees the layout fields its conditions name (6.3.5, 6.3.3)
+        limits = {**limits, **{k: values[k] for k in LAYOUT_FIELDS_SEEN if k in values}}
         values.update(dsl.parse(SEQUENCE_HEADER_GROUPS, reader, limits=limits, trace=trace))
         self._expect_end(reader, unit)
         self.seq = sequence_info(values, unit)

@@ -66,7 +66,7 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
             raise _fail(f"DOF {i} has an empty name or one with a line feed", unit, "dof_name")
     if -1 in owner:
         raise _fail(f"DOF {owner.index(-1)} is in no group", unit, "group_dof", "range")
-    skeleton = h["joints"] if h["skeleton_present"] else None
+    skeleton = skeleton_joints(h, unit) if h["skeleton_present"] else None
     if skeleton is not None:
         _check_skeleton(h, unit)
     return SequenceInfo(
@@ -99,6 +99,16 @@ def dof_steps(h: dict) -> list[tuple[int, int]]:
     return [by_kind[kind] for kind in h["dof_kind"]]
 
 
+def dof_qp_offsets(h: dict) -> list[int]:
+    # 7.3.2 DofQpOffset[i] = DofQpOffset[i - 1] + dof_qp_delta[i], from DofQpOffset[-1] = 0:
+    # neighbouring DOFs (a joint's three rotations) mostly share their offset
+    offsets, offset = [], 0
+    for delta in h["dof_qp_delta"]:
+        offset += delta
+        offsets.append(offset)
+    return offsets
+
+
 def group_dofs(gh: dict) -> list[int]:
     # 7.3.3 A group's DOFs: a contiguous run from group_first_dof, or listed one by one
     if gh["group_dofs_contiguous"]:
@@ -124,7 +134,8 @@ def _group_info(g: int, gh: dict, h: dict, steps, allowed_modes, owner: list[int
             raise _fail(f"DOF {d} is in groups {owner[d]} and {g}", unit, "group_dof", "range")
         owner[d] = g
     coeff_steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"]) for c in gh.get("coeff_steps", []))
-    qps = tuple(dof_qp(gh["base_qp"], h["dof_qp_offset"][d]) for d in dofs) if mode == MODE_TRANSFORM else ()
+    qp_offsets = dof_qp_offsets(h)
+    qps = tuple(dof_qp(gh["base_qp"], qp_offsets[d]) for d in dofs) if mode == MODE_TRANSFORM else ()
     return GroupInfo(g, gh["group_name"], mode, tuple(dofs),
                      gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), coeff_steps,
                      tuple(h["dof_kind"][d] for d in dofs),
@@ -147,3 +158,25 @@ def _check_skeleton(h: dict, unit) -> None:
             kinds.append(0 if CHANNEL_TYPES[c].endswith("rotation") else 1)
     if len(kinds) != h["num_dofs"] or kinds != list(h["dof_kind"]):
         raise _fail("the skeleton's channels do not match the DOF list", unit, "channel_type")
+
+
+OFFSET_MIN, OFFSET_MAX = -(1 << 31), (1 << 31) - 1   # 6.3.4: the legal range of offset_x
+
+
+def skeleton_joints(h: dict, unit) -> list[dict]:
+    # 7.3.5 The skeleton: the layout's joints, each offset and end site moved by its delta
+    # when offset_deltas_present is 1; a moved value outside the range of offset_x is an error
+    if not h.get("offset_deltas_present"):
+        return h["joints"]
+    joints = []
+    for n, (joint, delta) in enumerate(zip(h["joints"], h["offset_deltas"])):
+        moved = dict(joint)
+        for name in ("offset", "end_site") if joint["end_site_present"] else ("offset",):
+            for axis in "xyz":
+                value = joint[f"{name}_{axis}"] + delta[f"{name}_delta_{axis}"]
+                if not OFFSET_MIN <= value <= OFFSET_MAX:
+                    raise _fail(f"joint {n}: {name}_{axis} plus its delta is {value}, outside "
+                                f"{OFFSET_MIN}..{OFFSET_MAX}", unit, f"{name}_delta_{axis}", "range")
+                moved[f"{name}_{axis}"] = value
+        joints.append(moved)
+    return joints

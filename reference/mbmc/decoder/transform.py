@@ -39,7 +39,7 @@ def QStep(qp: int) -> int:
 
 
 def dof_qp(base_qp: int, qp_offset: int) -> int:
-    # 8.8.1 A DOF's qp: the group's base_qp moved by the layout's dof_qp_offset
+    # 8.8.1 A DOF's qp: the group's base_qp moved by the DOF's DofQpOffset (7.3.2)
     return Clip3(0, MAX_QP, base_qp + qp_offset)
 
 

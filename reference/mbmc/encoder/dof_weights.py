@@ -41,7 +41,8 @@ def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps) -> np.ndarray:
 
 
 def qp_offsets(weights: np.ndarray) -> list[int]:
-    """dof_qp_offset per DOF: 0 for the DOF that matters most, larger steps for the rest."""
+    """DofQpOffset per DOF (7.3.2): 0 for the DOF that matters most, larger steps for the
+    rest; never negative, so neighbouring offsets differ by a legal dof_qp_delta."""
     offsets = np.rint(-4.0 * np.log2(weights / weights.max()))
     return [int(v) for v in np.clip(offsets, -MAX_OFFSET, MAX_OFFSET)]
 

@@ -12,7 +12,9 @@ import numpy as np
 
 from ..decoder.decoder import TableLibrary, decode_stream
 from ..errors import ParameterError
+from ..io.decoded import skeleton_of
 from ..motion.motion import Motion
+from ..motion.skeleton import Skeleton
 from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, PROFILES
 from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
@@ -41,6 +43,7 @@ class EncodeResult:
     unit_bytes: dict[str, int]      # bytes per unit kind (with unit headers and CRCs)
     library: TableLibrary           # tables referenced by hash (empty when embedded)
     encoder_reconstruction: np.ndarray | None = None  # the encoder's own closed loop (transform groups)
+    decoded_skeleton: Skeleton | None = None  # the skeleton the stream decodes to, when it has one
 
     @property
     def duration(self) -> float:
@@ -141,7 +144,8 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
             "segments" if t == UNIT_SEGMENT_DATA else "headers"
         unit_bytes[kind] = unit_bytes.get(kind, 0) + len(b)
     return EncodeResult(stream, decoded.samples(), prepared, layout, unit_bytes, library,
-                        _encoder_reconstruction(prepared, layout, coded))
+                        _encoder_reconstruction(prepared, layout, coded),
+                        skeleton_of(decoded.seq) if decoded.seq.skeleton is not None else None)
 
 
 def _encoder_reconstruction(prepared, layout, coded) -> np.ndarray | None:

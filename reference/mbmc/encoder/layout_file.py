@@ -8,6 +8,9 @@ stream without segments: a sequence header with the layout inline, then the
 layout unit itself, which decoders load into their library as they load
 tables (``mbmc decode --tables LAYOUT.mbmc``).
 
+A clip of another actor of the family (the same joints, other bone lengths)
+names the layout too: the stream codes its offsets' differences (6.3.5).
+
 The qp offsets come from the Jacobian of forward kinematics averaged over
 poses of the training clips (:mod:`mbmc.encoder.dof_weights`), never of
 the clip a stream will code.
@@ -28,7 +31,7 @@ from ..syntax.levels import LEVELS, MODE_TRANSFORM
 from ..syntax.structures import LAYOUT, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, level_limits
 from ..syntax.units import build_unit
 from .dof_weights import dof_weights, median_defaults, qp_offsets
-from .stream_writer import GroupLayout, StreamLayout, layout_payload, sequence_header_payload
+from .stream_writer import GroupLayout, StreamLayout, joint_values, layout_payload, sequence_header_payload
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,7 @@ class LayoutRef:
     steps: tuple[tuple[int, int], ...]
     qp_offsets: tuple[int, ...]
     defaults: tuple[int, ...]
+    joints: tuple[dict, ...] = ()   # the layout's skeleton, as its syntax fields (6.3.4)
 
     @property
     def digest(self) -> bytes:
@@ -51,6 +55,11 @@ class LayoutRef:
                                  f"{len(self.dof_names)} ({self.dof_names[:2]}...), the clip's {len(names)}")
         if tuple(prepared.steps) != self.steps:
             raise ParameterError("the layout's DOF steps differ from the encoder's")
+        skeleton = prepared.motion.skeleton
+        if self.joints and [structure_of(j) for j in self.joints] != \
+                [structure_of(joint_values(j)) for j in skeleton.joints]:
+            raise ParameterError("the layout's skeleton differs from the clip's in its joints, parents, "
+                                 "channels or end sites (only offsets may differ)")
 
 
 def family_layout(prepared_list, level: int = max(LEVELS)) -> StreamLayout:
@@ -84,9 +93,9 @@ def read_layout(paths) -> LayoutRef:
         raise MbmcError(f"expected one layout unit in {', '.join(map(str, paths))}, found {len(found)}")
     payload = found[0]
     values = dsl.parse(LAYOUT, BitReader(payload, unit="layout"), limits=level_limits(max(LEVELS)))
-    from ..decoder.sequence import _dof_names, dof_steps
-    return LayoutRef(payload, tuple(_dof_names(values)), tuple(dof_steps(values)), tuple(values["dof_qp_offset"]),
-                     tuple(values["dof_default"]))
+    from ..decoder.sequence import _dof_names, dof_qp_offsets, dof_steps
+    return LayoutRef(payload, tuple(_dof_names(values)), tuple(dof_steps(values)), tuple(dof_qp_offsets(values)),
+                     tuple(values["dof_default"]), tuple(values.get("joints", ())))
 
 
 def write_layout_file(path: str | Path, prepared_list) -> StreamLayout:
@@ -100,5 +109,12 @@ def layout_payload_ref(layout: StreamLayout) -> LayoutRef:
     """The LayoutRef of a layout built here (what read_layout returns for its file)."""
     payload = layout_payload(layout)
     names = tuple(layout.skeleton.dof_names) if layout.skeleton is not None else tuple(layout.dof_names)
+    joints = tuple(joint_values(j) for j in layout.skeleton.joints) if layout.skeleton is not None else ()
     return LayoutRef(payload, names, tuple(layout.dof_steps), tuple(layout.dof_qp_offsets),
-                     tuple(layout.dof_defaults))
+                     tuple(layout.dof_defaults), joints)
+
+
+def structure_of(joint: dict) -> tuple:
+    """A joint's syntax fields but its offsets: what a stream cannot change of a named layout."""
+    channels = joint.get("channel_type") or [c["channel_type"] for c in joint["channels"]]
+    return joint["joint_name"], joint["joint_parent_plus1"], tuple(channels), joint["end_site_present"]

@@ -55,6 +55,7 @@ class StreamLayout:
     dof_qp_offsets: list[int] | None = None   # per DOF (7.3.2); None: all 0
     dof_defaults: list[int] | None = None     # per DOF (7.3.2); None: all 0
     layout_hash: bytes | None = None          # set: the layout is referenced, not carried
+    layout_joints: tuple | None = None        # the named layout's skeleton (6.3.4 fields), if any
 
 
 @dataclass(frozen=True)
@@ -102,9 +103,9 @@ def layout_values(layout: StreamLayout) -> dict:
     values = {
         "length_unit": layout.length_unit, "num_dofs": n, "dof_steps_uniform": int(uniform),
         "dofs": [{"dof_name": name, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
-                  "dof_qp_offset": q, "dof_default": dv}
+                  "dof_qp_delta": q, "dof_default": dv}
                  for name, k, (m, e), q, dv in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
-                                                   offsets, defaults)],
+                                                   qp_deltas(offsets), defaults)],
         # With a skeleton the DOF names are those of its channels (7.3.4) and are not coded.
         "skeleton_present": int(layout.skeleton is not None),
     }
@@ -114,7 +115,7 @@ def layout_values(layout: StreamLayout) -> dict:
             values[f"{prefix}_step_mantissa"], values[f"{prefix}_step_exponent"] = m, e
     if layout.skeleton is not None:
         values["num_joints"] = layout.skeleton.num_joints
-        values["joints"] = [_joint_values(j) for j in layout.skeleton.joints]
+        values["joints"] = [joint_values(j) for j in layout.skeleton.joints]
     return values
 
 
@@ -135,6 +136,7 @@ def sequence_header_payload(layout: StreamLayout) -> bytes:
     }
     if layout.layout_hash is not None:
         values["layout_hash"] = layout.layout_hash
+        values.update(offset_delta_values(layout))
     if layout.num_frames is not None:
         values["num_frames"] = layout.num_frames
     return _build(SEQUENCE_HEADER, values, None)
@@ -144,7 +146,8 @@ def _fixed(v: float) -> int:
     return int(round(v * 10 ** OFFSET_DECIMALS))
 
 
-def _joint_values(joint) -> dict:
+def joint_values(joint) -> dict:
+    """A skeleton joint as its syntax fields (6.3.4), offsets in 10^-4 length_unit."""
     values = {"joint_name": joint.name, "joint_parent_plus1": joint.parent + 1,
               "num_channels": len(joint.channels),
               "channels": [{"channel_type": CHANNEL_TYPES.index(c)} for c in joint.channels],
@@ -258,3 +261,23 @@ def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> 
             magnitude = min(abs(prev[k]), 2) if k < len(prev) else 0
             encode_svlc(enc, state.level[LevelClass(k)][magnitude], int(q))
         state.prev_levels[j] = list(row)
+
+
+def offset_delta_values(layout: StreamLayout) -> dict:
+    """6.3.5 The differences of the clip's offsets from those of the layout it names."""
+    if not layout.layout_joints or layout.skeleton is None:
+        return {}
+    deltas, moved = [], False
+    for ref, joint in zip(layout.layout_joints, (joint_values(j) for j in layout.skeleton.joints)):
+        names = ("offset", "end_site") if ref["end_site_present"] else ("offset",)
+        delta = {f"{n}_delta_{a}": joint[f"{n}_{a}"] - ref[f"{n}_{a}"] for n in names for a in "xyz"}
+        moved = moved or any(delta.values())
+        deltas.append(delta)
+    # the loop reads end_site_present[n] of the named layout, which this header does not carry
+    return {"offset_deltas_present": int(moved), "offset_deltas": deltas,
+            "end_site_present": [ref["end_site_present"] for ref in layout.layout_joints]}
+
+
+def qp_deltas(offsets) -> list[int]:
+    """dof_qp_delta per DOF (7.3.2): each qp offset from the previous DOF's."""
+    return [b - a for a, b in zip([0, *offsets[:-1]], offsets)]

@@ -3,7 +3,7 @@
 Blocks of ``block`` frames, each DOF predicted from its last decoded sample
 and its residual transformed by the normative DCT basis (B.3). Levels come
 from a dead-zone quantiser with the DOF's step, QStep(base_qp +
-dof_qp_offset) / 8 samples. The coding runs in closed loop: every block is
+DofQpOffset) / 8 samples. The coding runs in closed loop: every block is
 predicted from the reconstruction the normative decoder will make of the
 one before, computed here with exact integer arithmetic (the same sums,
 roundings and clips as :func:`mbmc.decoder.transform.transform_dof`;

@@ -105,12 +105,27 @@ _LAYOUT = (
             Field("dof_step_mantissa", UE, (1, 1 << 20)),
             Field("dof_step_exponent", SE, (-12, 6)),
         )),
-        Field("dof_qp_offset", SE, (-64, 64)),
+        Field("dof_qp_delta", SE, (-64, 64)),   # from the previous DOF's qp offset (7.3.2)
         Field("dof_default", SE, ("SampleMin", "SampleMax")),
     )),
 )
 
-_GROUPS = (
+# 6.3.5 A layout named by hash gives the skeleton of its family; a clip of
+# another actor of that family moves every offset a little. The differences
+# follow the layout, so the stream decodes to the clip's own skeleton.
+_OFFSET_DELTAS = (
+    If("layout_ref_present and skeleton_present", (
+        Field("offset_deltas_present", U(1)),
+        If("offset_deltas_present", (
+            Loop("offset_deltas", "num_joints", "n", (
+                *_xyz("offset_delta"),
+                If("end_site_present[n]", _xyz("end_site_delta")),
+            )),
+        )),
+    )),
+)
+
+_GROUPS = _OFFSET_DELTAS + (
     Field("num_groups", UE, (1, "MaxGroups"), error_class="level"),
     Loop("groups", "num_groups", "g", (
         Field("group_name", STRING),

@@ -3,7 +3,7 @@
 
 import { BitstreamError, type ErrorClass } from "../errors.js";
 import { LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, type Level } from "../levels.js";
-import type { SequenceHeaderSyntax } from "../syntax/sequence_header.js";
+import type { JointSyntax, SequenceHeaderSyntax } from "../syntax/sequence_header.js";
 import type { Unit } from "../syntax/units.js";
 import { dofQp } from "./transform.js";
 
@@ -67,10 +67,17 @@ export function dofNames(h: SequenceHeaderSyntax): string[] {
   return h.joints.flatMap((j) => j.channel_type.map((c) => `${j.joint_name}.${CHANNEL_TYPES[c]}`));
 }
 
+export function dofQpOffsets(h: SequenceHeaderSyntax): number[] {
+  // 7.3.2 DofQpOffset[i] = DofQpOffset[i - 1] + dof_qp_delta[i], from DofQpOffset[-1] = 0
+  let offset = 0;
+  return h.dof_qp_delta.map((delta) => (offset += delta));
+}
+
 function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][], owner: number[], unit: Unit): GroupInfo {
   // 7.3.3 One group: mode allowed by the profile, a hybrid group's lag_bits at most 6 and a
   // transform group's at most 5, no DOF in two groups (owner[d] is the group of DOF d)
   const gh = h.groups[g];
+  const qpOffsets = dofQpOffsets(h);
   if (!PROFILES[h.profile].modes.includes(gh.group_mode)) {
     throw fail(`group ${g} uses mode ${gh.group_mode}, not allowed in profile ${h.profile}`, unit, "group_mode", "profile");
   }
@@ -90,9 +97,36 @@ function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][]
     coeffSteps: gh.rotation_coeff_step.map((r, k) => [r, gh.translation_coeff_step[k]]),
     dofKinds: gh.group_dof.map((d) => h.dof_kind[d]),
     turns: gh.group_dof.map((d) => turnSamples(h.dof_kind[d], steps[d][0], steps[d][1])),
-    qps: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => dofQp(gh.base_qp, h.dof_qp_offset[d])) : [],
+    qps: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => dofQp(gh.base_qp, qpOffsets[d])) : [],
     defaults: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => h.dof_default[d]) : [],
   };
+}
+
+const OFFSET_MIN = -(2 ** 31);      // 6.3.4: the legal range of offset_x
+const OFFSET_MAX = 2 ** 31 - 1;
+
+function moved(value: [number, number, number], delta: [number, number, number], n: number, name: string,
+               unit: Unit): [number, number, number] {
+  return value.map((v, a) => {
+    const sum = v + delta[a];
+    const axis = "xyz"[a];
+    if (sum < OFFSET_MIN || sum > OFFSET_MAX) {
+      throw fail(`joint ${n}: ${name}_${axis} plus its delta is ${sum}, outside ${OFFSET_MIN}..${OFFSET_MAX}`,
+                 unit, `${name}_delta_${axis}`, "range");
+    }
+    return sum;
+  }) as [number, number, number];
+}
+
+function skeletonJoints(h: SequenceHeaderSyntax, unit: Unit): JointSyntax[] {
+  // 7.3.5 The skeleton: the layout's joints, each offset and end site moved by its delta
+  // when offset_deltas_present is 1; a moved value outside the range of offset_x is an error
+  const deltas = h.offset_deltas;
+  if (!deltas) return h.joints!;
+  return h.joints!.map((j, n) => ({
+    ...j, offset: moved(j.offset, deltas[n].offset, n, "offset", unit),
+    end_site: j.end_site ? moved(j.end_site, deltas[n].end_site!, n, "end_site", unit) : null,
+  }));
 }
 
 function checkSkeleton(h: SequenceHeaderSyntax, unit: Unit): void {
@@ -115,6 +149,7 @@ export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo 
   });
   const orphan = owner.indexOf(-1);
   if (orphan !== -1) throw fail(`DOF ${orphan} is in no group`, unit, "group_dof", "range");
+  if (h.joints) h = { ...h, joints: skeletonJoints(h, unit) };
   if (h.joints) checkSkeleton(h, unit);
   return {
     profile: h.profile, level: LEVELS[h.level], frameRateNum: h.frame_rate_num, frameRateDen: h.frame_rate_den,

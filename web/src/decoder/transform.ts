@@ -35,7 +35,7 @@ export function QStep(qp: number): number {
 }
 
 export function dofQp(baseQp: number, qpOffset: number): number {
-  // 8.8.1 A DOF's qp: the group's base_qp moved by the layout's dof_qp_offset
+  // 8.8.1 A DOF's qp: the group's base_qp moved by the DOF's DofQpOffset (7.3.2)
   return Clip3(0, MAX_QP, baseQp + qpOffset);
 }
 

@@ -41,7 +41,7 @@ export interface LayoutSyntax {
   translation_step: [number, number] | null;
   dof_step_mantissa: number[]; // per DOF when dof_steps_uniform is 0, else empty
   dof_step_exponent: number[];
-  dof_qp_offset: number[];
+  dof_qp_delta: number[];
   dof_default: number[];
 }
 
@@ -53,7 +53,14 @@ export interface SequenceHeaderSyntax extends LayoutSyntax {
   frame_rate_den: number;
   num_frames: number | null;   // null: frame_count_present is 0 (open-ended)
   layout_hash: Uint8Array | null; // null: the layout is inline
+  offset_deltas: OffsetDeltaSyntax[] | null; // null: offset_deltas_present absent or 0
   groups: GroupSyntax[];
+}
+
+/** 6.3.5 One joint's offset deltas (and its end site's, when it has one). */
+export interface OffsetDeltaSyntax {
+  offset: [number, number, number];
+  end_site: [number, number, number] | null;
 }
 
 /** Finds and parses a layout named by hash (8.1.3). */
@@ -95,7 +102,7 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
   const dof_kind: number[] = [];
   const dof_step_mantissa: number[] = [];
   const dof_step_exponent: number[] = [];
-  const dof_qp_offset: number[] = [];
+  const dof_qp_delta: number[] = [];
   const dof_default: number[] = [];
   for (let i = 0; i < num_dofs; i++) {
     if (dof_name) dof_name.push(r.string("dof_name"));
@@ -104,11 +111,11 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
       dof_step_mantissa.push(ue(r, "dof_step_mantissa", 1, 2 ** 20));
       dof_step_exponent.push(se(r, "dof_step_exponent", -12, 6));
     }
-    dof_qp_offset.push(se(r, "dof_qp_offset", -64, 64));
+    dof_qp_delta.push(se(r, "dof_qp_delta", -64, 64));
     dof_default.push(se(r, "dof_default", SAMPLE_MIN, SAMPLE_MAX));
   }
   return { length_unit, joints, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
-           dof_step_mantissa, dof_step_exponent, dof_qp_offset, dof_default };
+           dof_step_mantissa, dof_step_exponent, dof_qp_delta, dof_default };
 }
 
 export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver): SequenceHeaderSyntax {
@@ -125,6 +132,13 @@ export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver)
   const layout_ref_present = u(r, 1, "layout_ref_present");
   const layout_hash = layout_ref_present ? r.bytes(32, "layout_hash") : null;
   const layout = layout_hash ? resolveLayout(layout_hash, L) : parseLayout(r, L);
+  // 6.3.5 offset deltas: the clip's skeleton differs from the named layout's in its offsets
+  let offset_deltas: OffsetDeltaSyntax[] | null = null;
+  if (layout_hash && layout.joints && u(r, 1, "offset_deltas_present")) {
+    offset_deltas = layout.joints.map((j) => ({
+      offset: xyz(r, "offset_delta"), end_site: j.end_site ? xyz(r, "end_site_delta") : null,
+    }));
+  }
   const num_dofs = layout.dof_kind.length;
   const num_groups = ue(r, "num_groups", 1, L.MaxGroups, "level");
   const groups: GroupSyntax[] = [];
@@ -158,5 +172,6 @@ export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver)
                   rotation_coeff_step, translation_coeff_step, base_qp });
   }
   r.trailingBits();
-  return { mbmc_version, profile, level, frame_rate_num, frame_rate_den, num_frames, layout_hash, ...layout, groups };
+  return { mbmc_version, profile, level, frame_rate_num, frame_rate_den, num_frames, layout_hash, ...layout,
+           offset_deltas, groups };
 }

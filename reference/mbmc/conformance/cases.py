@@ -363,6 +363,7 @@ INVALID_CASES += _edge_cases() + [
         ("z_over", "offset_delta_z = 2^31"), ("end_site_x_under", "end_site_delta_x = -2^31 - 1"),
         ("end_site_y_over", "end_site_delta_y = 2^31"), ("end_site_z_under", "end_site_delta_z = -2^31 - 1"),
         ("sum_over", "offset_delta_y in range, but the layout's offset_y plus it is 2^31 (7.3.5)"),
+        ("sum_under", "an offset_delta in range, but the layout's (negative) offset plus it is -2^31 - 1"),
         ("end_site_sum_out", "an end_site_delta in range, but the layout's end site plus it is just outside "
                              "-2^31 .. 2^31 - 1 (7.3.5)"))],
     _inv("table_file_same_payload_other_type", "missing_table",

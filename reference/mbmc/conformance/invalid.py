@@ -1385,6 +1385,18 @@ def offset_delta_end_site_sum_out():
     return _offsets_stream(joint, f"end_site_delta_{axis}", to=(1 << 31) if value > 0 else -(1 << 31) - 1)
 
 
+def offset_delta_sum_under():
+    # the first negative offset coordinate moved to -2^31 - 1 by a delta in range
+    from .cases import ENCODER_CASES
+    from .package import build_case, library_of
+    from ..decoder.decoder import StreamDecoder
+    built = build_case(next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets"))
+    dec = StreamDecoder(library=library_of(built.tables))
+    dec.feed(join(units_of(built.stream)[:1]))
+    joint, axis = next((n, a) for n, j in enumerate(dec.seq.header["joints"]) for a in "xyz" if j[f"offset_{a}"] < 0)
+    return _offsets_stream(joint, f"offset_delta_{axis}", to=-(1 << 31) - 1)
+
+
 def offset_delta_sum_max():
     # valid: joint 1's offset_y moved to exactly 2^31 - 1 (the largest legal, 7.3.5)
     return _offsets_stream(1, "offset_delta_y", to=(1 << 31) - 1)
@@ -1396,6 +1408,6 @@ def offset_delta_sum_min():
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (
-    offset_delta_sum_max, offset_delta_sum_min, offset_delta_x_over, offset_delta_y_under, offset_delta_z_over, offset_delta_end_site_x_under,
+    offset_delta_sum_max, offset_delta_sum_min, offset_delta_sum_under, offset_delta_x_over, offset_delta_y_under, offset_delta_z_over, offset_delta_end_site_x_under,
     offset_delta_end_site_y_over, offset_delta_end_site_z_under, offset_delta_sum_over,
     offset_delta_end_site_sum_out)})

@@ -174,3 +174,14 @@ def test_seeking_decodes_one_interval_and_matches_the_full_decode():
     for start in (0, 1, 30, 31, 45, 100):
         first, frames = decode_from(result.stream, start, end_frame=start + 10)
         assert np.array_equal(np.array(frames), full[start:start + 10]), start
+
+
+def test_rdoq_levels_hand_derived():
+    # mu = 0.12: a coefficient of 0.55 steps costs 0.45^2 + 0.12 * 2 = 0.4425 as level 1 and
+    # 0.55^2 = 0.3025 dropped, so RDOQ drops it where rounding keeps it; 3.0 stays 3
+    # (0 + 0.12 * (2 + 2 log2 3) against 9); 2.6 becomes 3 (0.16 + 0.62 < 0.36 + 0.48), and a
+    # count of 1 is cheaper than 2 for [3.0, 0.55] (dropping 0.55 costs 0.3025 vs 0.4425 + count)
+    from mbmc.encoder.rdoq import rd_levels
+    x = np.array([[3.0, -2.6, 0.55], [0.55, 0.0, 0.0]])
+    assert rd_levels(x, 0.12).tolist() == [[3, -3, 0], [0, 0, 0]]
+    assert rd_levels(x, 0.0).tolist() == [[3, -3, 1], [1, 0, 0]]   # mu 0: plain rounding

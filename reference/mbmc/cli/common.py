@@ -64,6 +64,12 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
                             help=f"transform: base quantiser, 0..127, 8 steps per octave (default {d.qp})")
         parser.add_argument("--block", type=int, default=d.block, choices=[4, 8, 16, 32],
                             help=f"transform: block length in frames (default {d.block})")
+        parser.add_argument("--rdoq", type=float, default=d.rdoq, metavar="MU",
+                            help=f"transform: rate-distortion optimised levels with lambda = MU step^2, "
+                                 f"0 for the plain dead-zone quantiser (default {d.rdoq:g})")
+        parser.add_argument("--split", type=float, default=d.split, metavar="MU",
+                            help=f"transform: split blocks in halves (to 8 frames) where D + MU R is lower, "
+                                 f"0 for fixed --block blocks (default {d.split:g})")
         parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
                             help=f"transform: seconds between random access points, 0 for frame 0 only "
                                  f"(default {d.rap_interval:g})")
@@ -87,7 +93,8 @@ def encoder_params(args: argparse.Namespace):
     for name, attr in (("threshold", "threshold"), ("coefficients", "coefficients"), ("quality", "quality"),
                        ("blend", "blend_length"), ("level", "level"), ("live", "live"),
                        ("unit_frames", "unit_frames"), ("reference_tables", "reference_tables"),
-                       ("qp", "qp"), ("block", "block"), ("rap_interval", "rap_interval")):
+                       ("qp", "qp"), ("block", "block"), ("rap_interval", "rap_interval"),
+                       ("rdoq", "rdoq"), ("split", "split")):
         if hasattr(args, name):
             setattr(p, attr, getattr(args, name))
     if getattr(args, "group_modes", ""):

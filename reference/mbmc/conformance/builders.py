@@ -102,7 +102,7 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
 
 
 def _joint(j: dict) -> dict:
-    out = {"joint_name": j["name"], "joint_parent_plus1": j["parent"] + 1,
+    out = {"name_base": 0, "channels_as_previous": 0, "joint_name": j["name"], "joint_parent_plus1": j["parent"] + 1,
            "num_channels": len(j["channels"]), "channels": [{"channel_type": c} for c in j["channels"]],
            "end_site_present": int(j.get("end_site") is not None)}
     for axis, v in zip("xyz", j["offset"]):

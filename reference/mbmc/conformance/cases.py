@@ -366,6 +366,17 @@ INVALID_CASES += _edge_cases() + [
         ("sum_under", "an offset_delta in range, but the layout's (negative) offset plus it is -2^31 - 1"),
         ("end_site_sum_out", "an end_site_delta in range, but the layout's end site plus it is just outside "
                              "-2^31 .. 2^31 - 1 (7.3.5)"))],
+    _inv("joint_splice_valid", "truncated", "joint 1 named Hand_R by a splice of Hand_L, channels as joint 0's; "
+                                            "then the stream ends"),
+    _inv("joint_splice_past_base", "range", "splice_start + splice_delete = 7 > 6 bytes of the base name"),
+    _inv("joint_splice_at_base_end", "truncated", "splice_start + splice_delete = 6, the base name's length; "
+                                                  "then the stream ends"),
+    _inv("joint_splice_too_long", "range", "a spliced name of 65 bytes"),
+    _inv("joint_splice_64_bytes", "truncated", "a spliced name of exactly 64 bytes; then the stream ends"),
+    _inv("joint_splice_not_utf8", "syntax", "a splice that cuts a two-byte UTF-8 character"),
+    _inv("joint_name_base_over", "range", "name_base = n + 1 (a joint naming itself)"),
+    _inv("joint_splice_start_over", "range", "splice_start = 65"),
+    _inv("joint_splice_delete_over", "range", "splice_delete = 65"),
     _inv("table_file_same_payload_other_type", "missing_table",
          "the table file holds the referenced posture table, then a gesture_table unit with the same payload: "
          "the later unit wins, so the posture table_ref finds no posture table"),

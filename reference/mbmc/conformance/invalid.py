@@ -1411,3 +1411,72 @@ MUTATIONS.update({fn.__name__: fn for fn in (
     offset_delta_sum_max, offset_delta_sum_min, offset_delta_sum_under, offset_delta_x_over, offset_delta_y_under, offset_delta_z_over, offset_delta_end_site_x_under,
     offset_delta_end_site_y_over, offset_delta_end_site_z_under, offset_delta_sum_over,
     offset_delta_end_site_sum_out)})
+
+
+# -- 7.3.4 spliced joint names and channels as the previous joint's ----------------------
+
+def _two_joint_header(**second) -> bytes:
+    """Header-only stream: joint 0 "Hand_L" (Xrotation), joint 1 named by a splice of it and
+    with its channels as joint 0's, with ``second``'s fields changed (unchecked)."""
+    joints = [{"name": "Hand_L", "parent": -1, "offset": [0, 0, 0], "channels": [3]},
+              {"name": "", "parent": 0, "offset": [0, 0, 0], "channels": []}]
+    hv = header_values(profile=0, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
+                       groups=[{"name": "g", "mode": 0, "dofs": [0, 1], "lag_bits": 1}], num_frames=2, joints=joints)
+    hv["joints"][1].update({"name_base": 1, "splice_start": 5, "splice_delete": 1, "splice_insert": "R",
+                            "channels_as_previous": 1, **second})
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
+def joint_splice_valid():
+    # valid: "Hand_R" from "Hand_L", channels as the previous joint's; then the stream ends
+    return _two_joint_header()
+
+
+def joint_splice_past_base():
+    # splice_start + splice_delete = 7 > the 6 bytes of "Hand_L": [range]
+    return _two_joint_header(splice_start=5, splice_delete=2)
+
+
+def joint_splice_at_base_end():
+    # splice_start + splice_delete = 6, exactly the base's length ("Hand_" + "R"): valid, then ends
+    return _two_joint_header(splice_start=6, splice_delete=0, splice_insert="R")
+
+
+def joint_splice_too_long():
+    # "Hand_" + 60 bytes = 65 bytes after the splice: [range]
+    return _two_joint_header(splice_start=5, splice_delete=1, splice_insert="x" * 60)
+
+
+def joint_splice_64_bytes():
+    # "Hand_" + 59 bytes = 64 bytes exactly: valid, then the stream ends
+    return _two_joint_header(splice_start=5, splice_delete=1, splice_insert="x" * 59)
+
+
+def joint_splice_not_utf8():
+    # deleting the second byte of a two-byte UTF-8 character leaves invalid UTF-8: [syntax]
+    joints = [{"name": "Hand_\u00e9", "parent": -1, "offset": [0, 0, 0], "channels": [3]},
+              {"name": "", "parent": 0, "offset": [0, 0, 0], "channels": []}]
+    hv = header_values(profile=0, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
+                       groups=[{"name": "g", "mode": 0, "dofs": [0, 1], "lag_bits": 1}], num_frames=2, joints=joints)
+    hv["joints"][1].update({"name_base": 1, "splice_start": 6, "splice_delete": 1, "splice_insert": "",
+                            "channels_as_previous": 1})
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
+def joint_name_base_over():
+    # joint 1 names joint 1 (name_base = 2 > n = 1): [range]
+    return _two_joint_header(name_base=2)
+
+
+def joint_splice_start_over():
+    return _two_joint_header(splice_start=65)
+
+
+def joint_splice_delete_over():
+    return _two_joint_header(splice_delete=65)
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (
+    joint_splice_valid, joint_splice_past_base, joint_splice_at_base_end, joint_splice_too_long,
+    joint_splice_64_bytes, joint_splice_not_utf8, joint_name_base_over, joint_splice_start_over,
+    joint_splice_delete_over)})

@@ -69,6 +69,7 @@ class Config:
 
 
 REGISTRY: dict[str, Config] = {}
+ABLATION_PREFIX = "abl_"   # configurations a plain run leaves out
 
 
 def register(name: str, knobs, *, knob_name: str = "knob", rate_note: str = "whole stream",
@@ -85,8 +86,10 @@ def unregister(name: str) -> None:
 
 
 def select(names=None) -> list[Config]:
-    """The named configurations (the anchor always first), or all of them."""
-    names = list(REGISTRY) if not names else [ANCHOR, *[n for n in names if n != ANCHOR]]
+    """The named configurations (the anchor always first), or all but the ablations
+    (Annex G.8, ``tools/ablation.py``)."""
+    names = [n for n in REGISTRY if not n.startswith(ABLATION_PREFIX)] if not names else \
+        [ANCHOR, *[n for n in names if n != ANCHOR]]
     unknown = [n for n in names if n not in REGISTRY]
     if unknown:
         raise ParameterError(f"unknown configuration(s) {', '.join(unknown)}; known: {', '.join(REGISTRY)}")
@@ -173,17 +176,24 @@ def transform_layout(clip, qp: int) -> Coded:
     return coded
 
 
-def family_layout_ref(clip):
-    """The layout of the clip's family from its training clips (never the clip itself), cached."""
+def family_layout_ref(clip, *, weights: bool = True):
+    """The layout of the clip's family from its training clips (never the clip itself), cached;
+    without ``weights`` every DOF's qp offset is 0 (the ablation of Annex G.8)."""
     from ..encoder.layout_file import family_layout, layout_payload_ref
     from ..encoder.prepare import prepare
     from ..io.bvh import read_bvh
     paths = clip.training_clips()
     if not paths:
         raise ParameterError(f"{clip.name}: no training clips for a family layout")
-    key = f"{clip.family}:{paths[0]}"
+    key = f"{clip.family}:{paths[0]}:{weights}"
     if key not in _LAYOUTS:
         step = max(1, len(paths) // LAYOUT_TRAINING_CLIPS)
         picked = paths[::step][:LAYOUT_TRAINING_CLIPS]
-        _LAYOUTS[key] = layout_payload_ref(family_layout([prepare(read_bvh(p)) for p in picked]))
+        layout = family_layout([prepare(read_bvh(p)) for p in picked])
+        if not weights:
+            layout.dof_qp_offsets = [0] * len(layout.dof_qp_offsets)
+        _LAYOUTS[key] = layout_payload_ref(layout)
     return _LAYOUTS[key]
+
+
+from . import ablation  # noqa: E402,F401 - registers the ablation configurations (Annex G.8)

@@ -160,13 +160,14 @@ def plot_clip(name: str, result: dict, out_dir: Path) -> Path:
     return path
 
 
-def update_annex(annex: Path, block_markdown: str) -> None:
+def update_annex(annex: Path, block_markdown: str, markers: tuple[str, str] = (BEGIN, END)) -> None:
     """Replace the region between the markers of ``annex`` (append it when absent)."""
-    block = f"{BEGIN}\n{block_markdown}{END}"
+    begin, end = markers
+    block = f"{begin}\n{block_markdown}{end}"
     text = annex.read_text(encoding="utf-8")
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + block + rest.split(END, 1)[1]
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        text = head + block + rest.split(end, 1)[1]
     else:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
     write_text_atomic(annex, text)

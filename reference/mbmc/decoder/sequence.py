@@ -50,12 +50,14 @@ class SequenceInfo:
 
 
 def _fail(message: str, unit, element: str, error_class: str = "syntax") -> BitstreamError:
-    return BitstreamError(message, error_class=error_class, byte_offset=unit.payload_offset,
+    return BitstreamError(message, error_class=error_class, byte_offset=unit.payload_offset if unit else None,
                           unit="sequence_header", element=element)
 
 
 def sequence_info(h: dict, unit) -> SequenceInfo:
     # 7.3 Sequence header semantics: the constraints the syntax table cannot express
+    if h["skeleton_present"]:
+        h = {**h, "joints": named_joints(h["joints"], unit)}
     level = LEVELS[h["level"]]
     allowed_modes = PROFILES[h["profile"]][1]
     owner = [-1] * h["num_dofs"]
@@ -180,3 +182,34 @@ def skeleton_joints(h: dict, unit) -> list[dict]:
                 moved[f"{name}_{axis}"] = value
         joints.append(moved)
     return joints
+
+
+MAX_NAME_BYTES = 64   # 4.10.4: the longest string
+
+
+def named_joints(joints: list[dict], unit) -> list[dict]:
+    # 7.3.4 Each joint's name: its own joint_name, or the name of joint name_base - 1 with
+    # splice_delete bytes at splice_start replaced by splice_insert; and its channels: its
+    # own, or the previous joint's when channels_as_previous is 1
+    out = []
+    for n, joint in enumerate(joints):
+        named = dict(joint)
+        if joint["name_base"]:
+            base = out[joint["name_base"] - 1]["joint_name"].encode("utf-8")
+            start, delete = joint["splice_start"], joint["splice_delete"]
+            if start + delete > len(base):
+                raise _fail(f"joint {n}: splice_start + splice_delete = {start + delete} exceeds the "
+                            f"{len(base)} bytes of its base name", unit, "splice_delete", "range")
+            name = base[:start] + joint["splice_insert"].encode("utf-8") + base[start + delete:]
+            if len(name) > MAX_NAME_BYTES:
+                raise _fail(f"joint {n}: the spliced name has {len(name)} bytes, more than {MAX_NAME_BYTES}",
+                            unit, "splice_insert", "range")
+            try:
+                named["joint_name"] = name.decode("utf-8")
+            except UnicodeDecodeError:
+                raise _fail(f"joint {n}: the spliced name is not valid UTF-8", unit, "splice_insert") from None
+        if n > 0 and joint.get("channels_as_previous"):
+            named["num_channels"] = out[n - 1]["num_channels"]
+            named["channel_type"] = list(out[n - 1]["channel_type"])
+        out.append(named)
+    return out

@@ -245,7 +245,7 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
         interval = rap_interval_frames(params, rate)
         raps = tuple(range(interval, prepared.num_frames, interval)) if interval else ()
         return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
-                                    raps, params.deadzone)
+                                    raps, params.deadzone, params.rdoq, params.split)
     if group.mode == MODE_HYBRID:
         base = params.segmentation
         base = replace(base, max_length=min(base.max_length, params.hybrid_max_length),

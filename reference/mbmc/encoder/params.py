@@ -10,6 +10,7 @@ from .gesture_coder import DEFAULT_TABLE_THRESHOLD, DEFAULT_THRESHOLD
 from .gesture_segmentation import GestureSegmentationParams
 from .hybrid_coder import DEFAULT_BLEND, DEFAULT_COEFFS, DEFAULT_QUALITY
 from .posture_coder import DEFAULT_DISTANCE, DEFAULT_TABLE_DISTANCE
+from .rdoq import DEFAULT_MU
 
 MODES = {"posture": MODE_POSTURE, "gesture": MODE_GESTURE, "hybrid": MODE_HYBRID,
          "transform": MODE_TRANSFORM}
@@ -60,6 +61,8 @@ class EncoderParams:
     qp: int = DEFAULT_QP
     block: int = DEFAULT_BLOCK
     deadzone: float = 0.12
+    rdoq: float = DEFAULT_MU    # > 0: RDOQ with this lambda / step^2 (encoder.rdoq); 0: the dead zone
+    split: float = DEFAULT_MU   # > 0: blocks split in halves (down to 8 frames) where D + split * R is lower
     #: Seconds between random access points (transform groups); 0: only at frame 0.
     rap_interval: float = DEFAULT_RAP_INTERVAL
     #: A layout (6.3.1) to name by hash instead of carrying: its qp offsets and defaults are used.
@@ -89,6 +92,7 @@ class EncoderParams:
             (0 <= self.qp <= 127, f"--qp must be 0..127, got {self.qp}"),
             (self.block in (4, 8, 16, 32), f"--block must be 4, 8, 16 or 32, got {self.block}"),
             (0 <= self.deadzone < 0.5, f"dead zone must be in [0, 0.5), got {self.deadzone}"),
+            (self.rdoq >= 0 and self.split >= 0, f"--rdoq and --split must be >= 0, got {self.rdoq}, {self.split}"),
             (self.rap_interval >= 0, f"--rap-interval must be >= 0 seconds, got {self.rap_interval}"),
         ]
         for ok, msg in checks:

@@ -115,7 +115,7 @@ def layout_values(layout: StreamLayout) -> dict:
             values[f"{prefix}_step_mantissa"], values[f"{prefix}_step_exponent"] = m, e
     if layout.skeleton is not None:
         values["num_joints"] = layout.skeleton.num_joints
-        values["joints"] = [joint_values(j) for j in layout.skeleton.joints]
+        values["joints"] = coded_joints([joint_values(j) for j in layout.skeleton.joints])
     return values
 
 
@@ -281,3 +281,43 @@ def offset_delta_values(layout: StreamLayout) -> dict:
 def qp_deltas(offsets) -> list[int]:
     """dof_qp_delta per DOF (7.3.2): each qp offset from the previous DOF's."""
     return [b - a for a, b in zip([0, *offsets[:-1]], offsets)]
+
+
+def _splice_bits(base: bytes, name: bytes) -> tuple[int, int, int, bytes]:
+    """(model bits, splice_start, splice_delete, splice_insert) of ``name`` from ``base``."""
+    prefix = 0
+    while prefix < min(len(base), len(name)) and base[prefix] == name[prefix]:
+        prefix += 1
+    suffix = 0
+    while suffix < min(len(base), len(name)) - prefix and base[-1 - suffix] == name[-1 - suffix]:
+        suffix += 1
+    insert = name[prefix:len(name) - suffix]
+    delete = len(base) - prefix - suffix
+    return _ue_bits(prefix) + _ue_bits(delete) + _ue_bits(len(insert)) + 8 * len(insert), prefix, delete, insert
+
+
+def _ue_bits(v: int) -> int:
+    return 2 * (v + 1).bit_length() - 1
+
+
+def coded_joints(joints: list[dict]) -> list[dict]:
+    """The joints' syntax (6.3.4) with the compact codings of 7.3.4: each name spliced from
+    the earlier name that makes it cheapest (or its own), channels as the previous joint's."""
+    out = []
+    for n, joint in enumerate(joints):
+        coded = dict(joint)
+        name = joint["joint_name"].encode("utf-8")
+        best = (_ue_bits(0) + _ue_bits(len(name)) + 8 * len(name), 0, None)
+        for k in range(n):
+            bits, start, delete, insert = _splice_bits(joints[k]["joint_name"].encode("utf-8"), name)
+            bits += _ue_bits(k + 1)
+            if bits < best[0]:
+                best = (bits, k + 1, (start, delete, insert.decode("utf-8", errors="strict")))
+        coded["name_base"] = best[1]
+        if best[2] is not None:
+            coded["splice_start"], coded["splice_delete"], coded["splice_insert"] = best[2]
+        if n > 0:
+            same = joint["channels"] == joints[n - 1]["channels"]
+            coded["channels_as_previous"] = int(same)
+        out.append(coded)
+    return out

@@ -24,6 +24,7 @@ from ..decoder.constant_tables import BASIS_BITS, TRANSFORM_BASIS
 from ..decoder.segments import KIND_TRANSFORM
 from ..decoder.transform import QSTEP_BITS, QStep, TransformSize
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
+from .rdoq import rd_levels
 from .stream_writer import CodedSegment
 
 DEFAULT_BLOCK = 32
@@ -53,7 +54,7 @@ def quantise_initial(values: np.ndarray, defaults: np.ndarray, qstep8: np.ndarra
     return [int(v) for v in levels], rebuilt
 
 
-def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzone: float):
+def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzone: float, mu: float = 0.0):
     """Levels per DOF (trailing zeros dropped) and the decoder's samples for one block.
 
     target: (lag, K) samples; prev: (K,) last decoded samples."""
@@ -63,8 +64,11 @@ def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzon
     basis = _basis(n)
     coeffs = (basis / (1 << BASIS_BITS)) @ (padded - prev)          # (N, K), in samples
     step = qstep8 / 8.0
-    magnitude = np.floor(np.abs(coeffs) / step + (0.5 - deadzone))
-    levels = (np.sign(coeffs) * np.maximum(magnitude, 0)).astype(np.int64)
+    if mu > 0:
+        levels = rd_levels(coeffs / step, mu)
+    else:
+        magnitude = np.floor(np.abs(coeffs) / step + (0.5 - deadzone))
+        levels = (np.sign(coeffs) * np.maximum(magnitude, 0)).astype(np.int64)
     scaled = levels * qstep8                                         # (N, K) exact integers
     recon = np.clip(prev + _round2(basis.T @ scaled, BASIS_BITS + QSTEP_BITS), SAMPLE_MIN, SAMPLE_MAX)
     rows = []
@@ -77,7 +81,8 @@ def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzon
 
 def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.ndarray,
                          block: int = DEFAULT_BLOCK, rap_frames: tuple[int, ...] = (),
-                         deadzone: float = DEFAULT_DEADZONE) -> TransformCoded:
+                         deadzone: float = DEFAULT_DEADZONE, mu: float = 0.0, split_mu: float = 0.0,
+                         min_block: int = 8) -> TransformCoded:
     """Code a group's (frames, K) samples; random access points at frame 0 and ``rap_frames``."""
     frames = samples.shape[0]
     samples = samples.astype(np.int64)
@@ -93,13 +98,49 @@ def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.n
         frame = start
         while frame < end:
             lag = min(block, end - frame)
-            rows, out = code_block(samples[frame + 1:frame + 1 + lag], prev, qstep8, deadzone)
-            recon[frame + 1:frame + 1 + lag] = out
-            prev = out[-1]
-            segments.append(CodedSegment(KIND_TRANSFORM, lag, levels=rows))
-            frame += lag
+            if split_mu > 0:
+                _, blocks = best_split(samples, frame, lag, prev, qstep8, deadzone, mu, split_mu, min_block)
+            else:
+                blocks = [(lag, *code_block(samples[frame + 1:frame + 1 + lag], prev, qstep8, deadzone, mu))]
+            for lag_i, rows, out in blocks:
+                recon[frame + 1:frame + 1 + lag_i] = out
+                prev = out[-1]
+                segments.append(CodedSegment(KIND_TRANSFORM, lag_i, levels=rows))
+                frame += lag_i
     return TransformCoded(initial, segments, recon)
 
 
 def qstep8_of(qps) -> np.ndarray:
     return np.array([QStep(int(q)) for q in qps], dtype=np.int64)
+
+
+SEGMENT_BITS = 4.0   # model bits of a segment's own syntax (kind, lag)
+
+
+def block_cost(target, out, rows, qstep8, split_mu: float) -> float:
+    """D + mu R of one coded block: squared error in steps, model bits of its levels."""
+    from .rdoq import count_bits, level_bits
+    step = qstep8 / 8.0
+    d = float(np.sum(((target - out) / step) ** 2))
+    r = SEGMENT_BITS
+    for row in rows:
+        r += 0.3 + float(count_bits(len(row)))
+        if row:
+            r += float(np.sum(level_bits(np.abs(np.array(row)))))
+    return d + split_mu * r
+
+
+def best_split(samples, frame, lag, prev, qstep8, deadzone, mu, split_mu, min_block):
+    """(cost, [(lag, rows, out), ...]): one block of ``lag`` frames, or its two halves
+    (each split again), whichever costs less."""
+    target = samples[frame + 1:frame + 1 + lag]
+    rows, out = code_block(target, prev, qstep8, deadzone, mu)
+    whole = block_cost(target, out, rows, qstep8, split_mu)
+    if lag < 2 * min_block or lag & (lag - 1):
+        return whole, [(lag, rows, out)]
+    half = lag // 2
+    c1, b1 = best_split(samples, frame, half, prev, qstep8, deadzone, mu, split_mu, min_block)
+    c2, b2 = best_split(samples, frame + half, half, b1[-1][2][-1], qstep8, deadzone, mu, split_mu, min_block)
+    if c1 + c2 < whole:
+        return c1 + c2, b1 + b2
+    return whole, [(lag, rows, out)]

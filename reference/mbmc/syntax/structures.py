@@ -77,12 +77,26 @@ _LAYOUT = (
     If("skeleton_present", (
         Field("num_joints", UE, (1, "MaxJoints"), error_class="level"),
         Loop("joints", "num_joints", "n", (
-            Field("joint_name", STRING),
+            # 7.3.4 a name of its own, or an earlier joint's name with one splice
+            Field("name_base", UE, (0, "n")),
+            If("name_base == 0", (
+                Field("joint_name", STRING),
+            )),
+            If("name_base != 0", (
+                Field("splice_start", UE, (0, 64)),
+                Field("splice_delete", UE, (0, 64)),
+                Field("splice_insert", STRING),
+            )),
             Field("joint_parent_plus1", UE, (0, "n")),
             *_xyz("offset"),
-            Field("num_channels", U(3), (0, 6)),
-            Loop("channels", "num_channels", "c", (
-                Field("channel_type", U(3), (0, 5)),
+            If("n > 0", (
+                Field("channels_as_previous", U(1)),
+            )),
+            If("n == 0 or channels_as_previous == 0", (
+                Field("num_channels", U(3), (0, 6)),
+                Loop("channels", "num_channels", "c", (
+                    Field("channel_type", U(3), (0, 5)),
+                )),
             )),
             Field("end_site_present", U(1)),
             If("end_site_present", _xyz("end_site")),

@@ -137,9 +137,44 @@ function checkSkeleton(h: SequenceHeaderSyntax, unit: Unit): void {
   }
 }
 
+const MAX_NAME_BYTES = 64;   // 4.10.4: the longest string
+
+function namedJoints(joints: JointSyntax[], unit: Unit): JointSyntax[] {
+  // 7.3.4 Each joint's name: its own joint_name, or the name of joint name_base - 1 with
+  // splice_delete bytes at splice_start replaced by splice_insert; and its channels: its
+  // own, or the previous joint's when channels_as_previous is 1
+  const out: JointSyntax[] = [];
+  joints.forEach((j, n) => {
+    let joint_name = j.joint_name;
+    if (j.name_base) {
+      const base = new TextEncoder().encode(out[j.name_base - 1].joint_name);
+      if (j.splice_start + j.splice_delete > base.length) {
+        throw fail(`joint ${n}: splice_start + splice_delete = ${j.splice_start + j.splice_delete} exceeds the ` +
+                   `${base.length} bytes of its base name`, unit, "splice_delete", "range");
+      }
+      const insert = new TextEncoder().encode(j.splice_insert);
+      const name = new Uint8Array([...base.subarray(0, j.splice_start), ...insert,
+                                   ...base.subarray(j.splice_start + j.splice_delete)]);
+      if (name.length > MAX_NAME_BYTES) {
+        throw fail(`joint ${n}: the spliced name has ${name.length} bytes, more than ${MAX_NAME_BYTES}`,
+                   unit, "splice_insert", "range");
+      }
+      try {
+        joint_name = new TextDecoder("utf-8", { fatal: true }).decode(name);
+      } catch {
+        throw fail(`joint ${n}: the spliced name is not valid UTF-8`, unit, "splice_insert");
+      }
+    }
+    const channel_type = n > 0 && j.channels_as_previous ? [...out[n - 1].channel_type] : j.channel_type;
+    out.push({ ...j, joint_name, channel_type });
+  });
+  return out;
+}
+
 export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo {
   // 7.3 Sequence header semantics, checked in the order of 7.3.3: groups, DOF names,
   // a DOF in no group, then the skeleton
+  if (h.joints) h = { ...h, joints: namedJoints(h.joints, unit) };
   const owner = new Array<number>(h.dof_kind.length).fill(-1);
   const steps = dofSteps(h);
   const groups = h.groups.map((_, g) => groupInfo(g, h, steps, owner, unit));

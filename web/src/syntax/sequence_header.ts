@@ -10,10 +10,15 @@ const S32_MIN = -(2 ** 31);
 const S32_MAX = 2 ** 31 - 1;
 
 export interface JointSyntax {
-  joint_name: string;
+  name_base: number;                      // 0: joint_name is the joint's own; else spliced (7.3.4)
+  joint_name: string;                     // after sequenceInfo: the joint's name (7.3.4)
+  splice_start: number;
+  splice_delete: number;
+  splice_insert: string;
   joint_parent_plus1: number;
   offset: [number, number, number];       // units of 10^-4 length_unit
-  channel_type: number[];
+  channels_as_previous: number;
+  channel_type: number[];                 // after sequenceInfo: the joint's channels (7.3.4)
   end_site: [number, number, number] | null;
 }
 
@@ -84,14 +89,22 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
     const num_joints = ue(r, "num_joints", 1, L.MaxJoints, "level");
     joints = [];
     for (let n = 0; n < num_joints; n++) {
-      const joint_name = r.string("joint_name");
+      const name_base = ue(r, "name_base", 0, n);
+      const joint_name = name_base === 0 ? r.string("joint_name") : "";
+      const splice_start = name_base !== 0 ? ue(r, "splice_start", 0, 64) : 0;
+      const splice_delete = name_base !== 0 ? ue(r, "splice_delete", 0, 64) : 0;
+      const splice_insert = name_base !== 0 ? r.string("splice_insert") : "";
       const joint_parent_plus1 = ue(r, "joint_parent_plus1", 0, n);
       const offset = xyz(r, "offset");
-      const num_channels = u(r, 3, "num_channels", 0, 6);
+      const channels_as_previous = n > 0 ? u(r, 1, "channels_as_previous") : 0;
       const channel_type: number[] = [];
-      for (let c = 0; c < num_channels; c++) channel_type.push(u(r, 3, "channel_type", 0, 5));
+      if (!channels_as_previous) {
+        const num_channels = u(r, 3, "num_channels", 0, 6);
+        for (let c = 0; c < num_channels; c++) channel_type.push(u(r, 3, "channel_type", 0, 5));
+      }
       const end_site = u(r, 1, "end_site_present") ? xyz(r, "end_site") : null;
-      joints.push({ joint_name, joint_parent_plus1, offset, channel_type, end_site });
+      joints.push({ name_base, joint_name, splice_start, splice_delete, splice_insert, joint_parent_plus1, offset,
+                    channels_as_previous, channel_type, end_site });
     }
   }
   const num_dofs = ue(r, "num_dofs", 1, L.MaxDofs, "level");

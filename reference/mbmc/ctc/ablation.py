@@ -1,0 +1,37 @@
+"""Ablation configurations (Annex G.8): the best configuration with one coding tool off.
+
+Each is ``transform_layout`` (the family layout named by hash, every encoder
+default) with one tool switched off or changed, so its BD-rate against the
+anchor, compared with transform_layout's, is what that tool earns.
+``tools/ablation.py`` runs them and writes the table.
+"""
+
+from __future__ import annotations
+
+from .configs import TRANSFORM_QP, Coded, family_layout_ref, mbmc_coded, register
+
+FULL = "transform_layout"
+#: name -> (what is off, EncoderParams overrides, family layout with DOF weights)
+ABLATIONS = {
+    "abl_no_rdoq": ("RDOQ (dead-zone quantiser instead)", {"rdoq": 0.0}, True),
+    "abl_no_split": ("block split (fixed 32-frame blocks)", {"split": 0.0}, True),
+    "abl_no_dof_weights": ("qp offsets from the FK Jacobian (every DofQpOffset 0)", {}, False),
+    "abl_block16": ("32-frame blocks (16-frame blocks at most)", {"block": 16}, True),
+    "abl_rap_2s": ("10 s between random access points (2 s instead)", {"rap_interval": 2.0}, True),
+    "transform": ("the family layout by hash (layout carried in the header)", None, True),
+}
+
+
+def _ablation(overrides: dict, weights: bool):
+    def encode_with(clip, qp: int) -> Coded:
+        from ..encoder.encode import encode
+        from ..encoder.params import EncoderParams
+        layout = family_layout_ref(clip, weights=weights)
+        return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=layout, **overrides)))
+    return encode_with
+
+
+for _name, (_what, _overrides, _weights) in ABLATIONS.items():
+    if _overrides is not None:
+        register(_name, TRANSFORM_QP, knob_name="qp", description=f"transform_layout without {_what}",
+                 rate_note="whole stream; the family layout is a one-time side cost")(_ablation(_overrides, _weights))

@@ -62,7 +62,7 @@ def sequence_headers(draw):
     dofs = [{"dof_name": draw(names), "dof_kind": draw(st.integers(0, 1)),
              "dof_step_mantissa": draw(st.integers(1, 1 << 20)), "dof_step_exponent": draw(st.integers(-12, 6)),
              "dof_qp_delta": draw(st.integers(-64, 64)),
-             "dof_default": draw(st.integers(-(1 << 23), (1 << 23) - 1))}
+             "dof_default_delta": draw(st.integers(-(1 << 24) + 1, (1 << 24) - 1))}
             for _ in range(num_dofs)]
     order = draw(st.permutations(range(num_dofs)))
     cut = sorted(draw(st.sets(st.integers(1, num_dofs - 1), max_size=min(4, num_dofs - 1)))) if num_dofs > 1 else []

@@ -185,3 +185,33 @@ def test_rdoq_levels_hand_derived():
     x = np.array([[3.0, -2.6, 0.55], [0.55, 0.0, 0.0]])
     assert rd_levels(x, 0.12).tolist() == [[3, -3, 0], [0, 0, 0]]
     assert rd_levels(x, 0.0).tolist() == [[3, -3, 1], [1, 0, 0]]   # mu 0: plain rounding
+
+
+def test_rest_sample_and_default_hand_derived():
+    # 7.3.2: offset 12350 x 10^-4 cm in steps of 10^-2 cm is 123.5 steps -> 124 (halves away
+    # from zero); -12350 x 10^-4 cm in steps of 3 x 10^-6 cm is -411666.7 -> -411667; with
+    # dof_default_delta 5 and -5 the defaults are 129 and -411672
+    from mbmc.decoder.sequence import dof_defaults, rest_samples
+    h = {"num_dofs": 3, "skeleton_present": 1, "dof_default_delta": [5, -5, 7],
+         "joints": [{"channel_type": [0, 1, 5], "offset_x": 12350, "offset_y": -12350, "offset_z": 99}]}
+    steps = [(1, -2), (3, -6), (1, -2)]
+    assert rest_samples(h, steps) == [124, -411667, 0]          # a rotation's rest sample is 0
+    assert dof_defaults(h, steps) == [129, -411672, 7]
+    h["dof_default_delta"] = [(1 << 23) - 1, 0, 0]                 # clipped to SampleMax = 2^23 - 1
+    assert dof_defaults(h, steps)[0] == (1 << 23) - 1
+
+
+def test_inline_defaults_at_rest_code_no_deltas():
+    # the encoder's rest-pose defaults are RestSample itself: every dof_default_delta is 0, and
+    # each position channel's default is its joint's offset over the step (float arithmetic)
+    walk = builtin_motion("walk")
+    result = encode(walk, EncoderParams(mode="transform", qp=40))
+    seq = decode_stream(result.stream).seq
+    assert set(seq.header["dof_default_delta"]) == {0}
+    i = 0
+    for joint in walk.skeleton.joints:
+        for channel in joint.channels:
+            if channel.endswith("position"):
+                expected = round(joint.offset["XYZ".index(channel[0])] / step_value(seq.dof_steps[i]))
+                assert seq.groups[0].defaults[i] == expected, (joint.name, channel)
+            i += 1

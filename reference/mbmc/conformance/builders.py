@@ -56,7 +56,7 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
                   groups: list[dict], num_frames: int | None, frame_rate: tuple[int, int] = (30, 1),
                   dof_names: list[str] | None = None, length_unit: str = "cm",
                   joints: list[dict] | None = None, version: int = MBMC_VERSION,
-                  qp_offsets: list[int] | None = None, defaults: list[int] | None = None) -> dict:
+                  qp_offsets: list[int] | None = None, default_deltas: list[int] | None = None) -> dict:
     """The value dict of a sequence_header (the shape dsl.parse returns).
 
     ``groups``: dicts with name, mode, dofs, lag_bits, blend_length, coeff_steps.
@@ -86,10 +86,10 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
         "frame_count_present": int(num_frames is not None), "length_unit": length_unit,
         "num_dofs": len(dof_kinds), "layout_ref_present": 0, "dof_steps_uniform": 0,
         "dofs": [{"dof_name": n, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
-                  "dof_qp_delta": q, "dof_default": dv}
+                  "dof_qp_delta": q, "dof_default_delta": dv}
                  for n, k, (m, e), q, dv in zip(names, dof_kinds, dof_steps,
                                                 qp_deltas(qp_offsets or [0] * len(dof_kinds)),
-                                                defaults or [0] * len(dof_kinds))],
+                                                default_deltas or [0] * len(dof_kinds))],
         "num_groups": len(gvals), "groups": gvals,
         "skeleton_present": int(joints is not None),
     }

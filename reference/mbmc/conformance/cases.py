@@ -403,6 +403,14 @@ for _edge, _what in (("max", "2^31 - 1, the largest"), ("min", "-2^31, the small
                              (f"a layout offset moved by its delta (7.3.5) to exactly {_what} legal value",),
                              {"generator": "invalid", "mutation": f"offset_delta_sum_{_edge}"}))
 
+for _mutation, _what in (
+        ("rest_sample_rounding", "RestSample (7.3.2) of position channels: offset / step rounded halves away "
+                                 "from zero, with the offset scaled up for a fine step"),
+        ("rest_sample_clipped", "RestSample far outside the sample range: DofDefault clipped to SampleMax and "
+                                "SampleMin"),
+        ("default_delta_to_max", "RestSample + dof_default_delta exactly SampleMax, and SampleMin - 1 (clipped)")):
+    STRESS_CASES.append(Case(f"st_{_mutation}", "stress", (_what,), {"generator": "invalid", "mutation": _mutation}))
+
 # Cases whose required behaviour the reference decoder does not show yet; kept
 # out of the package until it is fixed (see conformance/README.md).
 PENDING_CASES: list[Case] = []

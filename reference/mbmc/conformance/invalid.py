@@ -375,9 +375,9 @@ def header_trailing_zero_bit_one():
     units = _base()
     p = bytearray(units[0][1])
     if p[-1] & 1:   # no zero bit follows the trailing one bit: move it by 2 bits with a
-        hv = _base_header_values()   # first dof_default of 1 (se(1) is 3 bits, se(0) 1 bit)
-        hv["dof_default"] = [1, *hv["dof_default"][1:]]
-        hv["dofs"] = [{**hv["dofs"][0], "dof_default": 1}, *hv["dofs"][1:]]
+        hv = _base_header_values()   # first dof_default_delta of 1 (se(1) is 3 bits, se(0) 1 bit)
+        hv["dof_default_delta"] = [1, *hv["dof_default_delta"][1:]]
+        hv["dofs"] = [{**hv["dofs"][0], "dof_default_delta": 1}, *hv["dofs"][1:]]
         p = bytearray(sequence_header(hv, check=False))
     if p[-1] & 1:
         raise AssertionError("base header ends with its trailing one bit in bit 0")
@@ -870,8 +870,8 @@ HEADER_EDGES = [
     ("num_groups_0", {"num_groups": 0, "groups": []}, "level"),
     ("dof_qp_delta_under", {"dof_dof_qp_delta": -65}, "range"),
     ("dof_qp_delta_over", {"dof_dof_qp_delta": 65}, "range"),
-    ("dof_default_over", {"dof_dof_default": SAMPLE_MAX + 1}, "range"),
-    ("dof_default_under", {"dof_dof_default": SAMPLE_MIN - 1}, "range"),
+    ("dof_default_delta_over", {"dof_dof_default_delta": SAMPLE_MAX - SAMPLE_MIN + 1}, "range"),
+    ("dof_default_delta_under", {"dof_dof_default_delta": SAMPLE_MIN - SAMPLE_MAX - 1}, "range"),
     ("rotation_step_mantissa_0", {"dof_steps_uniform": 1, "rotation_step_mantissa": 0, "rotation_step_exponent": 0,
                                   "translation_step_mantissa": 1, "translation_step_exponent": 0}, "range"),
     ("rotation_step_exponent_over", {"dof_steps_uniform": 1, "rotation_step_mantissa": 1, "rotation_step_exponent": 7,
@@ -1480,3 +1480,42 @@ MUTATIONS.update({fn.__name__: fn for fn in (
     joint_splice_valid, joint_splice_past_base, joint_splice_at_base_end, joint_splice_too_long,
     joint_splice_64_bytes, joint_splice_not_utf8, joint_name_base_over, joint_splice_start_over,
     joint_splice_delete_over)})
+
+
+# -- 7.3.2 RestSample and DofDefault -----------------------------------------------------
+
+def _rest_stream(offset: tuple[int, int, int], steps, deltas=(0, 0)) -> bytes:
+    """Valid: one joint with channels Xposition, Yposition and ``offset`` (10^-4 cm), one
+    transform group whose initial sample is its DofDefaults (levels 0), 2 frames."""
+    from ..decoder.segments import KIND_TRANSFORM
+    from ..decoder.transform import TransformState
+    joints = [{"name": "root", "parent": -1, "offset": list(offset), "channels": [0, 1]}]
+    hv = header_values(profile=2, level=1, dof_kinds=[1, 1], dof_steps=list(steps),
+                       groups=[{"name": "g0", "mode": 3, "dofs": [0, 1], "lag_bits": 2, "base_qp": 8}],
+                       num_frames=2, joints=joints, default_deltas=list(deltas))
+    layout = GroupLayout("g0", 3, [0, 1], 2, 0, [], 8)
+    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), ()))
+    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0, 0],
+                                   transform_state=TransformState(2))
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
+                 (UNIT_END_OF_STREAM, b"")])
+
+
+def rest_sample_rounding():
+    # offsets 1.235 cm in steps of 0.01 cm: 123.5 -> 124 (halves away from zero); -1.235 cm in
+    # steps of 3 x 10^-6 cm: -411666.67 -> -411667 (the offset scaled up, 10^(-4 - exponent))
+    return _rest_stream((12350, -12350, 0), [(1, -2), (3, -6)])
+
+
+def rest_sample_clipped():
+    # offsets of +-(2^31 - 1) x 10^-4 cm in steps of 10^-12 cm are far outside the sample
+    # range: the defaults are clipped to SampleMax and SampleMin (7.3.2)
+    return _rest_stream(((1 << 31) - 1, -(1 << 31) + 1, 0), [(1, -12), (1, -12)])
+
+
+def default_delta_to_max():
+    # RestSample 124 plus a delta reaching exactly SampleMax, and -124 plus one reaching SampleMin - 1
+    return _rest_stream((12350, -12350, 0), [(1, -2), (1, -2)], (SAMPLE_MAX - 124, SAMPLE_MIN + 124 - 1))
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (rest_sample_rounding, rest_sample_clipped, default_delta_to_max)})

@@ -235,6 +235,7 @@ class _Generator:
         else:
             names, rate, unit = None, (rng.choice([24, 30, 60, 120]), 1), "cm"
         offsets = [rng.choice([-64, 64, 0]) if extreme else rng.randint(-16, 16) for _ in range(num_dofs)]
+        # dof_default_delta: with a skeleton, from the joint's offset for position channels (7.3.2)
         defaults = [rng.choice([SAMPLE_MIN, SAMPLE_MAX]) if extreme else rng.randint(-(1 << 12), 1 << 12)
                     for _ in range(num_dofs)]
         for g in groups:
@@ -247,7 +248,7 @@ class _Generator:
                      and g.dofs == list(range(g.dofs[0], g.dofs[0] + len(g.dofs)))}
                     for g in groups],
             num_frames=None if self.opt("live") else frames, frame_rate=rate, dof_names=names,
-            length_unit=unit, joints=joints, qp_offsets=offsets, defaults=defaults)
+            length_unit=unit, joints=joints, qp_offsets=offsets, default_deltas=defaults)
 
     # -- tables ------------------------------------------------------------------
     def _tables(self, g: _Group) -> None:

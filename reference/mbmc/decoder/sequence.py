@@ -5,8 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import BitstreamError
-from ..syntax.levels import LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, Level
+from ..syntax.levels import LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, SAMPLE_MAX, SAMPLE_MIN, Level
 from ..syntax.structures import CHANNEL_TYPES
+from .conventions import Clip3, RoundDiv
 from .transform import dof_qp
 
 MAX_HYBRID_LAG_BITS = 6  # 7.3.3: a hybrid segment's transform size lag + 1 is at most 65
@@ -26,7 +27,7 @@ class GroupInfo:
     dof_kinds: tuple[int, ...]  # dof_kind of each of the group's DOFs
     turns: tuple[int, ...]      # TurnSamples of each of the group's DOFs (7.3.2)
     qps: tuple[int, ...] = ()       # transform mode: each DOF's qp (8.8.1)
-    defaults: tuple[int, ...] = ()  # transform mode: each DOF's dof_default (7.3.2)
+    defaults: tuple[int, ...] = ()  # transform mode: each DOF's DofDefault (7.3.2)
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,30 @@ def dof_qp_offsets(h: dict) -> list[int]:
     return offsets
 
 
+def rest_samples(h: dict, steps) -> list[int]:
+    # 7.3.2 RestSample[i]: for DOF i that is the Xposition, Yposition or Zposition channel
+    # of a joint, that joint's offset along the axis in the DOF's steps, rounded to nearest
+    # (offsets are in 10^-4 length_unit, a step is mantissa x 10^exponent); 0 otherwise
+    rest = [0] * h["num_dofs"]
+    if not h["skeleton_present"]:
+        return rest
+    i = 0
+    for joint in h["joints"]:
+        for channel in joint["channel_type"]:
+            if i < len(rest) and channel < 3:   # the position channels (6.3.4)
+                mantissa, exponent = steps[i]
+                offset = joint["offset_" + "xyz"[channel]]
+                rest[i] = RoundDiv(offset * 10 ** max(0, -4 - exponent), mantissa * 10 ** max(0, exponent + 4))
+            i += 1
+    return rest
+
+
+def dof_defaults(h: dict, steps) -> list[int]:
+    # 7.3.2 DofDefault[i] = Clip3(SampleMin, SampleMax, RestSample[i] + dof_default_delta[i])
+    rest = rest_samples(h, steps)
+    return [Clip3(SAMPLE_MIN, SAMPLE_MAX, r + d) for r, d in zip(rest, h["dof_default_delta"])]
+
+
 def group_dofs(gh: dict) -> list[int]:
     # 7.3.3 A group's DOFs: a contiguous run from group_first_dof, or listed one by one
     if gh["group_dofs_contiguous"]:
@@ -137,12 +162,13 @@ def _group_info(g: int, gh: dict, h: dict, steps, allowed_modes, owner: list[int
         owner[d] = g
     coeff_steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"]) for c in gh.get("coeff_steps", []))
     qp_offsets = dof_qp_offsets(h)
+    defaults = dof_defaults(h, steps)
     qps = tuple(dof_qp(gh["base_qp"], qp_offsets[d]) for d in dofs) if mode == MODE_TRANSFORM else ()
     return GroupInfo(g, gh["group_name"], mode, tuple(dofs),
                      gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), coeff_steps,
                      tuple(h["dof_kind"][d] for d in dofs),
                      tuple(turn_samples(h["dof_kind"][d], *steps[d]) for d in dofs),
-                     qps, tuple(h["dof_default"][d] for d in dofs))
+                     qps, tuple(defaults[d] for d in dofs))
 
 
 def _dof_names(h: dict) -> list[str]:

@@ -48,22 +48,15 @@ def qp_offsets(weights: np.ndarray) -> list[int]:
 
 
 def rest_defaults(skeleton: Skeleton, steps) -> list[int]:
-    """dof_default per DOF: the joint's OFFSET for position channels (which BVH exporters
-    often repeat in them), 0 for rotations, in samples."""
-    out = []
-    for joint in skeleton.joints:
-        for channel in joint.channels:
-            if channel.endswith("position"):
-                axis = "XYZ".index(channel[0])
-                out.append(joint.offset[axis])
-            else:
-                out.append(0.0)
-    step = np.array([step_value(s) for s in steps])
-    return [int(v) for v in np.rint(np.array(out) / step)]
+    """DofDefault per DOF at the rest pose: the joint's OFFSET for position channels (which
+    BVH exporters often repeat in them), 0 for rotations, in samples - RestSample of 7.3.2,
+    so every dof_default_delta is 0 and costs one bit."""
+    from .stream_writer import rest_samples_of
+    return rest_samples_of(skeleton, steps)
 
 
 def median_defaults(poses: np.ndarray, steps) -> list[int]:
-    """dof_default per DOF: the median of the training poses, in samples. A random access
+    """DofDefault per DOF: the median of the training poses, in samples. A random access
     point codes each DOF's offset from its default, so a typical pose makes it cheap."""
     step = np.array([step_value(s) for s in steps])
     return [int(v) for v in np.rint(np.median(np.asarray(poses, dtype=np.float64), axis=0) / step)]

@@ -93,11 +93,12 @@ def read_layout(paths) -> LayoutRef:
         raise MbmcError(f"expected one layout unit in {', '.join(map(str, paths))}, found {len(found)}")
     payload = found[0]
     values = dsl.parse(LAYOUT, BitReader(payload, unit="layout"), limits=level_limits(max(LEVELS)))
-    from ..decoder.sequence import _dof_names, dof_qp_offsets, dof_steps, named_joints
+    from ..decoder.sequence import _dof_names, dof_defaults, dof_qp_offsets, dof_steps, named_joints
     if values["skeleton_present"]:
         values["joints"] = named_joints(values["joints"], None)
-    return LayoutRef(payload, tuple(_dof_names(values)), tuple(dof_steps(values)), tuple(dof_qp_offsets(values)),
-                     tuple(values["dof_default"]), tuple(values.get("joints", ())))
+    steps = dof_steps(values)
+    return LayoutRef(payload, tuple(_dof_names(values)), tuple(steps), tuple(dof_qp_offsets(values)),
+                     tuple(dof_defaults(values, steps)), tuple(values.get("joints", ())))
 
 
 def write_layout_file(path: str | Path, prepared_list) -> StreamLayout:

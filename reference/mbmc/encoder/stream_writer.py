@@ -103,9 +103,9 @@ def layout_values(layout: StreamLayout) -> dict:
     values = {
         "length_unit": layout.length_unit, "num_dofs": n, "dof_steps_uniform": int(uniform),
         "dofs": [{"dof_name": name, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
-                  "dof_qp_delta": q, "dof_default": dv}
-                 for name, k, (m, e), q, dv in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
-                                                   qp_deltas(offsets), defaults)],
+                  "dof_qp_delta": q, "dof_default_delta": dv - r}
+                 for name, k, (m, e), q, dv, r in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
+                                                      qp_deltas(offsets), defaults, _rest_samples(layout))],
         # With a skeleton the DOF names are those of its channels (7.3.4) and are not coded.
         "skeleton_present": int(layout.skeleton is not None),
     }
@@ -321,3 +321,18 @@ def coded_joints(joints: list[dict]) -> list[dict]:
             coded["channels_as_previous"] = int(same)
         out.append(coded)
     return out
+
+
+def _rest_samples(layout: StreamLayout) -> list[int]:
+    """RestSample per DOF (7.3.2) of the layout, for dof_default_delta."""
+    if layout.skeleton is None:
+        return [0] * len(layout.dof_names)
+    return rest_samples_of(layout.skeleton, layout.dof_steps)
+
+
+def rest_samples_of(skeleton, steps) -> list[int]:
+    """RestSample per DOF (7.3.2) of a skeleton, by the decoder's own rule."""
+    from ..decoder.sequence import rest_samples
+    joints = [{**j, "channel_type": [c["channel_type"] for c in j["channels"]]}
+              for j in (joint_values(j) for j in skeleton.joints)]
+    return rest_samples({"num_dofs": len(steps), "skeleton_present": 1, "joints": joints}, list(steps))

@@ -120,7 +120,7 @@ _LAYOUT = (
             Field("dof_step_exponent", SE, (-12, 6)),
         )),
         Field("dof_qp_delta", SE, (-64, 64)),   # from the previous DOF's qp offset (7.3.2)
-        Field("dof_default", SE, ("SampleMin", "SampleMax")),
+        Field("dof_default_delta", SE, ("SampleMin - SampleMax", "SampleMax - SampleMin")),   # from RestSample (7.3.2)
     )),
 )
 

@@ -2,7 +2,8 @@
 // and the per-group facts the decoding process uses.
 
 import { BitstreamError, type ErrorClass } from "../errors.js";
-import { LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, type Level } from "../levels.js";
+import { LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, SAMPLE_MAX, SAMPLE_MIN, type Level } from "../levels.js";
+import { Clip3 } from "../conventions.js";
 import type { JointSyntax, SequenceHeaderSyntax } from "../syntax/sequence_header.js";
 import type { Unit } from "../syntax/units.js";
 import { dofQp } from "./transform.js";
@@ -24,7 +25,7 @@ export interface GroupInfo {
   dofKinds: number[];             // dof_kind of each of the group's DOFs
   turns: number[];                // TurnSamples of each of the group's DOFs (7.3.2)
   qps: number[];                  // transform mode: each DOF's qp (8.8.1); empty otherwise
-  defaults: number[];             // transform mode: each DOF's dof_default (7.3.2); empty otherwise
+  defaults: number[];             // transform mode: each DOF's DofDefault (7.3.2); empty otherwise
 }
 
 export interface SequenceInfo {
@@ -67,6 +68,40 @@ export function dofNames(h: SequenceHeaderSyntax): string[] {
   return h.joints.flatMap((j) => j.channel_type.map((c) => `${j.joint_name}.${CHANNEL_TYPES[c]}`));
 }
 
+function roundDivBig(a: bigint, b: bigint): bigint {
+  // 4.6.2 RoundDiv on integers beyond 2^53 (an offset times a power of ten)
+  return a >= 0n ? (a + b / 2n) / b : -((-a + b / 2n) / b);
+}
+
+export function restSamples(h: SequenceHeaderSyntax, steps: [number, number][]): number[] {
+  // 7.3.2 RestSample[i]: for DOF i that is the Xposition, Yposition or Zposition channel
+  // of a joint, that joint's offset along the axis in the DOF's steps, rounded to nearest
+  // (offsets are in 10^-4 length_unit, a step is mantissa x 10^exponent); 0 otherwise
+  const rest = new Array<number>(h.dof_kind.length).fill(0);
+  if (!h.joints) return rest;
+  let i = 0;
+  for (const joint of h.joints) {
+    for (const channel of joint.channel_type) {
+      if (i < rest.length && channel < 3) {
+        const [mantissa, exponent] = steps[i];
+        const num = BigInt(joint.offset[channel]) * 10n ** BigInt(Math.max(0, -4 - exponent));
+        const den = BigInt(mantissa) * 10n ** BigInt(Math.max(0, exponent + 4));
+        const r = roundDivBig(num, den);
+        // a rest sample past the sample range is clipped with the sum below: keep it exact enough
+        rest[i] = Number(r > 2n ** 40n ? 2n ** 40n : r < -(2n ** 40n) ? -(2n ** 40n) : r);
+      }
+      i++;
+    }
+  }
+  return rest;
+}
+
+export function dofDefaults(h: SequenceHeaderSyntax, steps: [number, number][]): number[] {
+  // 7.3.2 DofDefault[i] = Clip3(SampleMin, SampleMax, RestSample[i] + dof_default_delta[i])
+  const rest = restSamples(h, steps);
+  return h.dof_default_delta.map((d, i) => Clip3(SAMPLE_MIN, SAMPLE_MAX, rest[i] + d));
+}
+
 export function dofQpOffsets(h: SequenceHeaderSyntax): number[] {
   // 7.3.2 DofQpOffset[i] = DofQpOffset[i - 1] + dof_qp_delta[i], from DofQpOffset[-1] = 0
   let offset = 0;
@@ -78,6 +113,7 @@ function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][]
   // transform group's at most 5, no DOF in two groups (owner[d] is the group of DOF d)
   const gh = h.groups[g];
   const qpOffsets = dofQpOffsets(h);
+  const defaults = dofDefaults(h, steps);
   if (!PROFILES[h.profile].modes.includes(gh.group_mode)) {
     throw fail(`group ${g} uses mode ${gh.group_mode}, not allowed in profile ${h.profile}`, unit, "group_mode", "profile");
   }
@@ -98,7 +134,7 @@ function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][]
     dofKinds: gh.group_dof.map((d) => h.dof_kind[d]),
     turns: gh.group_dof.map((d) => turnSamples(h.dof_kind[d], steps[d][0], steps[d][1])),
     qps: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => dofQp(gh.base_qp, qpOffsets[d])) : [],
-    defaults: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => h.dof_default[d]) : [],
+    defaults: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => defaults[d]) : [],
   };
 }
 

@@ -47,7 +47,7 @@ export interface LayoutSyntax {
   dof_step_mantissa: number[]; // per DOF when dof_steps_uniform is 0, else empty
   dof_step_exponent: number[];
   dof_qp_delta: number[];
-  dof_default: number[];
+  dof_default_delta: number[];
 }
 
 export interface SequenceHeaderSyntax extends LayoutSyntax {
@@ -116,7 +116,7 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
   const dof_step_mantissa: number[] = [];
   const dof_step_exponent: number[] = [];
   const dof_qp_delta: number[] = [];
-  const dof_default: number[] = [];
+  const dof_default_delta: number[] = [];
   for (let i = 0; i < num_dofs; i++) {
     if (dof_name) dof_name.push(r.string("dof_name"));
     dof_kind.push(u(r, 1, "dof_kind"));
@@ -125,10 +125,10 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
       dof_step_exponent.push(se(r, "dof_step_exponent", -12, 6));
     }
     dof_qp_delta.push(se(r, "dof_qp_delta", -64, 64));
-    dof_default.push(se(r, "dof_default", SAMPLE_MIN, SAMPLE_MAX));
+    dof_default_delta.push(se(r, "dof_default_delta", SAMPLE_MIN - SAMPLE_MAX, SAMPLE_MAX - SAMPLE_MIN));
   }
   return { length_unit, joints, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
-           dof_step_mantissa, dof_step_exponent, dof_qp_delta, dof_default };
+           dof_step_mantissa, dof_step_exponent, dof_qp_delta, dof_default_delta };
 }
 
 export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver): SequenceHeaderSyntax {

@@ -226,3 +226,18 @@ def test_quick_run_on_a_short_real_clip(tmp_path):
     assert (tmp_path / "rd_bandai_run_normal.png").is_file() and (tmp_path / "ctc_report.md").is_file()
     assert tool.ANNEX.read_text(encoding="utf-8") == annex_before     # only a full run rewrites it
     assert tool.main(["--clips", "no_such_clip", "--out", str(tmp_path)]) == 2
+
+
+def test_worse_than_anchor_finds_the_crossing_hand_derived():
+    # anchor: 1 cm at 1000 bit/s, 0.1 cm at 10000 (quality 20 t dB, t = log10(rate) - 3); test:
+    # 2 cm at 1000, 0.01 cm at 10000 (-6.02 + 46.02 t dB): they cross at t = 6.02 / 26.02 = 0.2314,
+    # 1703 bit/s; below it the test is worse, by 6.02 dB at 1000 bit/s
+    from mbmc.ctc.bdrate import worse_than_anchor
+    anchor = [{"bps": 1000.0, "joint_rms_cm": 1.0}, {"bps": 10000.0, "joint_rms_cm": 0.1}]
+    test = [{"bps": 1000.0, "joint_rms_cm": 2.0}, {"bps": 10000.0, "joint_rms_cm": 0.01}]
+    w = worse_than_anchor(anchor, test, samples=4001)
+    assert w["covered"] == (1000.0, 10000.0)
+    assert len(w["worse"]) == 1 and w["worse"][0][0] == 1000.0
+    assert w["worse"][0][1] == pytest.approx(10 ** (3 + 6.0206 / 26.0206), rel=2e-3)
+    assert w["worst_db"] == pytest.approx(6.0206, abs=1e-3)
+    assert worse_than_anchor(test, anchor, samples=4001)["worse"][0][0] == pytest.approx(1703, rel=1e-3)

@@ -366,6 +366,7 @@ INVALID_CASES += _edge_cases() + [
         ("sum_under", "an offset_delta in range, but the layout's (negative) offset plus it is -2^31 - 1"),
         ("end_site_sum_out", "an end_site_delta in range, but the layout's end site plus it is just outside "
                              "-2^31 .. 2^31 - 1 (7.3.5)"))],
+    _inv("joint_channels_past_dofs", "syntax", "a position channel more than the DOFs (7.3.4), after RestSample"),
     _inv("joint_splice_valid", "truncated", "joint 1 named Hand_R by a splice of Hand_L, channels as joint 0's; "
                                             "then the stream ends"),
     _inv("joint_splice_past_base", "range", "splice_start + splice_delete = 7 > 6 bytes of the base name"),

@@ -1485,18 +1485,20 @@ MUTATIONS.update({fn.__name__: fn for fn in (
 # -- 7.3.2 RestSample and DofDefault -----------------------------------------------------
 
 def _rest_stream(offset: tuple[int, int, int], steps, deltas=(0, 0)) -> bytes:
-    """Valid: one joint with channels Xposition, Yposition and ``offset`` (10^-4 cm), one
-    transform group whose initial sample is its DofDefaults (levels 0), 2 frames."""
+    """Valid: one joint with channels Xposition, Xrotation, Yposition and ``offset`` (10^-4 cm),
+    one transform group whose initial sample is its DofDefaults (levels 0), 2 frames; the
+    rotation between the positions makes DOF order and channel order both matter."""
     from ..decoder.segments import KIND_TRANSFORM
     from ..decoder.transform import TransformState
-    joints = [{"name": "root", "parent": -1, "offset": list(offset), "channels": [0, 1]}]
-    hv = header_values(profile=2, level=1, dof_kinds=[1, 1], dof_steps=list(steps),
-                       groups=[{"name": "g0", "mode": 3, "dofs": [0, 1], "lag_bits": 2, "base_qp": 8}],
-                       num_frames=2, joints=joints, default_deltas=list(deltas))
-    layout = GroupLayout("g0", 3, [0, 1], 2, 0, [], 8)
-    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), ()))
-    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0, 0],
-                                   transform_state=TransformState(2))
+    joints = [{"name": "root", "parent": -1, "offset": list(offset), "channels": [0, 3, 1]}]
+    steps = [steps[0], (1, -2), steps[1]]
+    hv = header_values(profile=2, level=1, dof_kinds=[1, 0, 1], dof_steps=steps,
+                       groups=[{"name": "g0", "mode": 3, "dofs": [0, 1, 2], "lag_bits": 2, "base_qp": 8}],
+                       num_frames=2, joints=joints, default_deltas=[deltas[0], 0, deltas[1]])
+    layout = GroupLayout("g0", 3, [0, 1, 2], 2, 0, [], 8)
+    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), (), ()))
+    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0, 0, 0],
+                                   transform_state=TransformState(3))
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
                  (UNIT_END_OF_STREAM, b"")])
 
@@ -1519,3 +1521,15 @@ def default_delta_to_max():
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (rest_sample_rounding, rest_sample_clipped, default_delta_to_max)})
+
+
+def joint_channels_past_dofs():
+    # the skeleton has a position channel more than the DOF list has DOFs: [syntax] (7.3.4);
+    # RestSample (7.3.2) is computed before that check and must not read past the DOFs
+    joints = [{"name": "root", "parent": -1, "offset": [10000, 0, 0], "channels": [3, 0]}]
+    hv = header_values(profile=0, level=1, dof_kinds=[0], dof_steps=[(1, -2)],
+                       groups=[{"name": "g", "mode": 0, "dofs": [0], "lag_bits": 1}], num_frames=2, joints=joints)
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
+MUTATIONS[joint_channels_past_dofs.__name__] = joint_channels_past_dofs

@@ -124,3 +124,36 @@ def summarise(clips: dict[str, dict], anchor: str) -> dict:
             overall[axis] = {"mean_percent": mean, "clips": count, "of": len(results)}
         out[config] = {"per_clip": per_clip, "by_type": by_type, "mean": overall}
     return out
+
+
+GOAL_RATES = (300.0, 15000.0)   # bit/s: the range issue 12 asks to be never worse than the anchor in
+
+
+def worse_than_anchor(anchor_points: list[dict], test_points: list[dict], axis: str = "joint",
+                      rates: tuple[float, float] = GOAL_RATES, samples: int = 400) -> dict:
+    """Where, within ``rates`` and the range both curves cover, the test curve's quality is
+    below the anchor's (both interpolated linearly in log rate on their monotone curves).
+
+    Returns {"covered": (lo, hi) or None, "worse": [(lo, hi), ...], "worst_db": float}: the
+    rate range compared, the sub-ranges where the test is worse, and the largest deficit
+    (quality units of the axis: dB, or for joint RMS -20 log10 of the error ratio)."""
+    ra, qa, _ = curve(anchor_points, axis)
+    rt, qt, _ = curve(test_points, axis)
+    if len(ra) < 2 or len(rt) < 2:
+        return {"covered": None, "worse": [], "worst_db": 0.0}
+    lo, hi = max(rates[0], ra[0], rt[0]), min(rates[1], ra[-1], rt[-1])
+    if hi <= lo:
+        return {"covered": None, "worse": [], "worst_db": 0.0}
+    import numpy as np
+    grid = np.logspace(math.log10(lo), math.log10(hi), samples)
+    gap = np.interp(np.log10(grid), np.log10(ra), qa) - np.interp(np.log10(grid), np.log10(rt), qt)
+    worse, start = [], None
+    for rate, bad in zip(grid, gap > 1e-9):
+        if bad and start is None:
+            start = rate
+        if not bad and start is not None:
+            worse.append((float(start), float(rate)))
+            start = None
+    if start is not None:
+        worse.append((float(start), float(grid[-1])))
+    return {"covered": (float(lo), float(hi)), "worse": worse, "worst_db": float(max(0.0, gap.max()))}

@@ -42,6 +42,7 @@ def markdown(results: dict, settings: dict) -> str:
     lines += _bd_tables(results)
     lines += _notes(results)
     lines += _range_table(results)
+    lines += _anchor_table(results)
     return "\n".join(lines) + "\n"
 
 
@@ -171,3 +172,32 @@ def update_annex(annex: Path, block_markdown: str, markers: tuple[str, str] = (B
     else:
         text = text.rstrip("\n") + "\n\n" + block + "\n"
     write_text_atomic(annex, text)
+
+
+def _anchor_table(results: dict) -> list[str]:
+    """G.7.5: where each configuration is worse than the anchor at equal rate (joint RMS)."""
+    from .bdrate import GOAL_RATES, worse_than_anchor
+    clips = results["clips"]
+    configs = [c for c in (next(iter(clips.values()))["configs"] if clips else []) if c != ANCHOR]
+    lo, hi = (r / 1000 for r in GOAL_RATES)
+    lines = ["### G.7.5 Never worse than the anchor?", "",
+             f"Joint RMS at equal rate, both curves interpolated linearly in log rate, over {lo:g}-{hi:g} kbit/s "
+             "where both curves reach: \"never worse over A-B\", or the rates (kbit/s) where the configuration "
+             "has the larger error, with the largest deficit in dB of error (20 log10 of the error ratio).", "",
+             "| clip | " + " | ".join(configs) + " |", "|---|" + "---|" * len(configs)]
+    for name in _order(clips):
+        cells = []
+        for config in configs:
+            if config not in clips[name]["configs"]:
+                cells.append("-")
+                continue
+            w = worse_than_anchor(clips[name]["configs"][ANCHOR]["points"], clips[name]["configs"][config]["points"])
+            if w["covered"] is None:
+                cells.append("no common range")
+            elif not w["worse"]:
+                cells.append(f"never worse over {w['covered'][0] / 1000:.2f}-{w['covered'][1] / 1000:.2f}")
+            else:
+                spans = ", ".join(f"{a / 1000:.2f}-{b / 1000:.2f}" for a, b in w["worse"])
+                cells.append(f"worse at {spans} (up to {w['worst_db']:.1f} dB)")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return lines + [""]

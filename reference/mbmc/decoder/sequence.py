@@ -234,8 +234,7 @@ def named_joints(joints: list[dict], unit) -> list[dict]:
                 named["joint_name"] = name.decode("utf-8")
             except UnicodeDecodeError:
                 raise _fail(f"joint {n}: the spliced name is not valid UTF-8", unit, "splice_insert") from None
-        if n > 0 and joint.get("channels_as_previous"):
-            named["num_channels"] = out[n - 1]["num_channels"]
+        if joint.get("channels_as_previous"):   # present from joint 1 on (6.3.4)
             named["channel_type"] = list(out[n - 1]["channel_type"])
         out.append(named)
     return out

@@ -201,7 +201,7 @@ function namedJoints(joints: JointSyntax[], unit: Unit): JointSyntax[] {
         throw fail(`joint ${n}: the spliced name is not valid UTF-8`, unit, "splice_insert");
       }
     }
-    const channel_type = n > 0 && j.channels_as_previous ? [...out[n - 1].channel_type] : j.channel_type;
+    const channel_type = j.channels_as_previous ? [...out[n - 1].channel_type] : j.channel_type;  // from joint 1 on
     out.push({ ...j, joint_name, channel_type });
   });
   return out;

@@ -30,3 +30,10 @@ def real_clips() -> list[Path]:
     if not clips:
         pytest.skip("real motion-capture clips (../shared/mocap) are absent")
     return clips
+
+
+@pytest.fixture(autouse=True)
+def empty_layout_library(tmp_path, monkeypatch):
+    """Every test starts with an empty layout library (mbmc.encoder.layout_library), not
+    the one of the user running the tests."""
+    monkeypatch.setenv("MBMC_LIBRARY", str(tmp_path / "layout-library"))

@@ -69,7 +69,11 @@ def _decode_all(suite: Path) -> int:
         meta = json.loads(meta_path.read_text())
         folder = meta_path.parent
         data = (folder / "stream.mbmc").read_bytes()
-        library = load_table_library([folder / t for t in meta["tables"]])
+        try:   # a case's table file may itself be the fault (inv_table_file_crc)
+            library = load_table_library([folder / t for t in meta["tables"]])
+        except BitstreamError:
+            count += 1
+            continue
         trace: list = []
         try:
             decode_stream(data, library=library, trace=trace).samples()

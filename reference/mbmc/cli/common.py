@@ -80,9 +80,11 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
                                  "(cm; length units are taken as cm unless --length-unit-cm says otherwise)")
         parser.add_argument("--length-unit-cm", type=float, default=1.0,
                             help="centimetres per length unit of the clip, for --target-error (default 1)")
-        parser.add_argument("--layout", metavar="LAYOUT.mbmc",
+        parser.add_argument("--layout", metavar="LAYOUT.mbmc", default="auto",
                             help="name this layout file's layout by hash instead of carrying skeleton and "
-                                 "DOF steps in the header (from 'mbmc layout'; decoders need the file too)")
+                                 "DOF steps in the header (from 'mbmc layout'; decoders need the file too); "
+                                 "'auto' (default): a layout of the clip's skeleton from the layout library "
+                                 "('mbmc layout --install'), if there is one; 'none': carry it in the header")
 
 
 def encoder_params(args: argparse.Namespace):
@@ -101,7 +103,7 @@ def encoder_params(args: argparse.Namespace):
         p.group_modes = parse_group_modes(args.group_modes)
     if getattr(args, "no_skeleton", False):
         p.include_skeleton = False
-    if getattr(args, "layout", None):
+    if getattr(args, "layout", None) not in (None, "auto", "none"):
         from ..encoder.layout_file import read_layout
         p.layout = read_layout([args.layout])
     p.check()
@@ -131,10 +133,13 @@ def require_file(path: str) -> None:
 
 
 def load_tables(paths):
-    """The table library of ``--tables`` files, each error naming its file."""
+    """The table library of ``--tables`` files, each error naming its file, and the
+    layouts of the user's layout library (mbmc.encoder.layout_library)."""
     from ..decoder.decoder import TableLibrary, load_table_library
+    from ..encoder.layout_library import library_tables
     library = TableLibrary()
     for path in paths or []:
         with naming_file(path):
             library.tables.update(load_table_library([path]).tables)
+    library_tables(library)
     return library

@@ -36,6 +36,15 @@ def run(args) -> int:
     tables, _ = merge_table_files(args.tables)
     with stages.step("preparing (resampling, quantising)"):
         prepared = prepare(motion, frame_rate=params.frame_rate)
+    library_layout = None
+    if getattr(args, "layout", "auto") == "auto" and params.mode == "transform" and not params.group_modes \
+            and params.include_skeleton:
+        from ..encoder.layout_library import find_layout
+        found = find_layout(prepared)
+        if found:
+            params.layout, library_layout = found
+            print(f"mbmc encode: naming the layout of {library_layout} (layout library) by hash; "
+                  f"decoders need that file too (--layout none carries it in the header)", file=sys.stderr)
     if args.target_rate is not None or args.target_error is not None:
         from ..encoder.rate_control import encode_to_target
         with stages.step("choosing the qp for the target"):
@@ -51,7 +60,8 @@ def run(args) -> int:
     with stages.step(f"writing {args.output}"):
         write_bytes_atomic(args.output, result.stream)
     stages.done()
-    print_result(summary(result, args.output), args.json)
+    print_result({**summary(result, args.output),
+                  **({"layout_file": str(library_layout)} if library_layout else {})}, args.json)
     return 0
 
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 from .common import load_motion, print_result
 
 
@@ -16,7 +14,10 @@ def register(subparsers) -> None:
                                           "each DOF moves the joints over the clips' poses; pass clips "
                                           "other than the ones you will code.")
     p.add_argument("inputs", nargs="+", metavar="CLIP_OR_DIR", help="BVH files, folders of them, or builtin:NAME")
-    p.add_argument("-o", "--output", required=True, metavar="LAYOUT.mbmc", help="layout file to write")
+    p.add_argument("-o", "--output", metavar="LAYOUT.mbmc", help="layout file to write")
+    p.add_argument("--install", action="store_true",
+                   help="also put it in the layout library (MBMC_LIBRARY, else ~/.local/share/mbmc/library), "
+                        "where 'mbmc encode' and 'mbmc decode' find it without being told")
     p.add_argument("--frame-rate", type=float, default=30.0, help="coding frame rate in Hz (default 30)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
@@ -24,7 +25,9 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..encoder.corpus import collect_clips
-    from ..encoder.layout_file import write_layout_file
+    from ..encoder.layout_file import family_layout, layout_file_bytes, layout_payload_ref
+    from ..encoder.layout_library import install
+    from ..io.atomic import write_bytes_atomic
     from ..encoder.prepare import prepare
     from ..errors import ParameterError
     paths = collect_clips(args.inputs)
@@ -32,7 +35,15 @@ def run(args) -> int:
     names = {tuple(p.motion.dof_names) for p in prepared}
     if len(names) != 1:
         raise ParameterError("the clips do not share one skeleton (their DOF lists differ)")
-    layout = write_layout_file(args.output, prepared)
-    print_result({"output": args.output, "clips": len(paths), "dofs": len(layout.dof_names),
-                  "bytes": Path(args.output).stat().st_size}, args.json)
+    if not args.output and not args.install:
+        raise ParameterError("give -o LAYOUT.mbmc, --install, or both")
+    layout = family_layout(prepared)
+    data = layout_file_bytes(layout)
+    out = {"clips": len(paths), "dofs": len(layout.dof_names), "bytes": len(data)}
+    if args.output:
+        write_bytes_atomic(args.output, data)
+        out["output"] = args.output
+    if args.install:
+        out["installed"] = str(install(data, layout_payload_ref(layout).digest))
+    print_result(out, args.json)
     return 0

@@ -101,13 +101,6 @@ def read_layout(paths) -> LayoutRef:
                      tuple(dof_defaults(values, steps)), tuple(values.get("joints", ())))
 
 
-def write_layout_file(path: str | Path, prepared_list) -> StreamLayout:
-    from ..io.atomic import write_bytes_atomic
-    layout = family_layout(prepared_list)
-    write_bytes_atomic(path, layout_file_bytes(layout))
-    return layout
-
-
 def layout_payload_ref(layout: StreamLayout) -> LayoutRef:
     """The LayoutRef of a layout built here (what read_layout returns for its file)."""
     payload = layout_payload(layout)

@@ -19,7 +19,8 @@ import time
 from pathlib import Path
 
 from mbmc.ctc import report
-from mbmc.ctc.ablation import ABLATIONS, FULL
+from mbmc.ctc.ablation import ABLATIONS, EXTRA, FULL, RAP_CURVE
+from mbmc.ctc.bdrate import bd_rate
 from mbmc.ctc.clips import clip_paths, mocap_dir
 from mbmc.ctc.run import results_with_bd, run_paths
 from mbmc.errors import MbmcError
@@ -49,6 +50,20 @@ def table(results: dict, settings: dict) -> str:
     for name, (what, _, _) in ABLATIONS.items():
         mean, worst, clip, _ = stats(name)
         lines.append(f"| {name} | {what} | {mean:+.1f}% | {mean - full_mean:+.1f} | {worst:+.1f}% ({clip}) |")
+    lines += ["", "The rate cost of random access: BD-rate (joint RMS) of each interval between random access "
+              "points against none (frame 0 only), the same configuration otherwise; a clip shorter than "
+              "the interval has only frame 0.", "",
+              "| interval | configuration | mean BD-rate against none | worst clip |", "|---|---|---|---|"]
+    clips = results["clips"]
+    base = RAP_CURVE[0.0]
+    for seconds, name in sorted(RAP_CURVE.items(), reverse=True):
+        if seconds == 0.0:
+            continue
+        per = {c: bd_rate(r["configs"][base]["points"], r["configs"][name]["points"], "joint").percent
+               for c, r in clips.items()}
+        got = [v for v in per.values() if v is not None]
+        worst = max((c for c in per if per[c] is not None), key=per.get)
+        lines.append(f"| {seconds:g} s | {name} | {sum(got) / len(got):+.1f}% | {per[worst]:+.1f}% ({worst}) |")
     return "\n".join(lines) + "\n"
 
 
@@ -67,7 +82,7 @@ def main(argv=None) -> int:
         return 0
     try:
         started = time.perf_counter()
-        configs = [FULL, *ABLATIONS]
+        configs = [FULL, *ABLATIONS, *EXTRA]
         results = results_with_bd(run_paths(clip_paths(args.clips, source), configs, jobs=args.jobs))
     except MbmcError as exc:
         print(f"ablation: error: {exc}", file=sys.stderr)

@@ -1313,18 +1313,22 @@ MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coe
 
 # -- 6.3.5 offset deltas (a layout named by hash, another actor's bones) -------------------
 
-def _offsets_stream(joint: int, field: str, value=None, to=None):
-    """enc_transform_layout_offsets with one delta of ``joint`` set to ``value``, or to the
-    value that moves the layout's offset (or end site) to ``to``: (stream, table file)."""
+def _offsets_case():
+    """(built case, its units, its parsed header values) of enc_transform_layout_offsets."""
     from .cases import ENCODER_CASES
     from .package import build_case, library_of
     from ..decoder.decoder import StreamDecoder
-    case = next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets")
-    built = build_case(case)
+    built = build_case(next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets"))
     units = units_of(built.stream)
     dec = StreamDecoder(library=library_of(built.tables))
     dec.feed(join(units[:1]))
-    hv = {k: v for k, v in dec.seq.header.items() if not k.startswith("_")}
+    return built, units, {k: v for k, v in dec.seq.header.items() if not k.startswith("_")}
+
+
+def _offsets_stream(joint: int, field: str, value=None, to=None):
+    """enc_transform_layout_offsets with one delta of ``joint`` set to ``value``, or to the
+    value that moves the layout's offset (or end site) to ``to``: (stream, table file)."""
+    built, units, hv = _offsets_case()
     delta = dict(hv["offset_deltas"][joint])
     if to is not None:
         base = hv["joints"][joint][field.replace("_delta", "")]
@@ -1335,13 +1339,7 @@ def _offsets_stream(joint: int, field: str, value=None, to=None):
 
 
 def _end_site_joint() -> int:
-    from .cases import ENCODER_CASES
-    from .package import build_case, library_of
-    from ..decoder.decoder import StreamDecoder
-    built = build_case(next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets"))
-    dec = StreamDecoder(library=library_of(built.tables))
-    dec.feed(join(units_of(built.stream)[:1]))
-    return next(n for n, j in enumerate(dec.seq.header["joints"]) if j["end_site_present"])
+    return next(n for n, j in enumerate(_offsets_case()[2]["joints"]) if j["end_site_present"])
 
 
 def offset_delta_x_over():
@@ -1374,26 +1372,15 @@ def offset_delta_sum_over():
 
 def offset_delta_end_site_sum_out():
     # the first end site with a non-zero coordinate moved just past the range on its side
-    from .cases import ENCODER_CASES
-    from .package import build_case, library_of
-    from ..decoder.decoder import StreamDecoder
-    built = build_case(next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets"))
-    dec = StreamDecoder(library=library_of(built.tables))
-    dec.feed(join(units_of(built.stream)[:1]))
-    joint, axis, value = next((n, a, j[f"end_site_{a}"]) for n, j in enumerate(dec.seq.header["joints"])
+    joint, axis, value = next((n, a, j[f"end_site_{a}"]) for n, j in enumerate(_offsets_case()[2]["joints"])
                               if j["end_site_present"] for a in "xyz" if j[f"end_site_{a}"])
     return _offsets_stream(joint, f"end_site_delta_{axis}", to=(1 << 31) if value > 0 else -(1 << 31) - 1)
 
 
 def offset_delta_sum_under():
     # the first negative offset coordinate moved to -2^31 - 1 by a delta in range
-    from .cases import ENCODER_CASES
-    from .package import build_case, library_of
-    from ..decoder.decoder import StreamDecoder
-    built = build_case(next(c for c in ENCODER_CASES if c.id == "enc_transform_layout_offsets"))
-    dec = StreamDecoder(library=library_of(built.tables))
-    dec.feed(join(units_of(built.stream)[:1]))
-    joint, axis = next((n, a) for n, j in enumerate(dec.seq.header["joints"]) for a in "xyz" if j[f"offset_{a}"] < 0)
+    joint, axis = next((n, a) for n, j in enumerate(_offsets_case()[2]["joints"]) for a in "xyz"
+                       if j[f"offset_{a}"] < 0)
     return _offsets_stream(joint, f"offset_delta_{axis}", to=-(1 << 31) - 1)
 
 
@@ -1415,10 +1402,10 @@ MUTATIONS.update({fn.__name__: fn for fn in (
 
 # -- 7.3.4 spliced joint names and channels as the previous joint's ----------------------
 
-def _two_joint_header(**second) -> bytes:
-    """Header-only stream: joint 0 "Hand_L" (Xrotation), joint 1 named by a splice of it and
+def _two_joint_header(first: str = "Hand_L", **second) -> bytes:
+    """Header-only stream: joint 0 ``first`` (Xrotation), joint 1 named by a splice of it and
     with its channels as joint 0's, with ``second``'s fields changed (unchecked)."""
-    joints = [{"name": "Hand_L", "parent": -1, "offset": [0, 0, 0], "channels": [3]},
+    joints = [{"name": first, "parent": -1, "offset": [0, 0, 0], "channels": [3]},
               {"name": "", "parent": 0, "offset": [0, 0, 0], "channels": []}]
     hv = header_values(profile=0, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
                        groups=[{"name": "g", "mode": 0, "dofs": [0, 1], "lag_bits": 1}], num_frames=2, joints=joints)
@@ -1454,13 +1441,7 @@ def joint_splice_64_bytes():
 
 def joint_splice_not_utf8():
     # deleting the second byte of a two-byte UTF-8 character leaves invalid UTF-8: [syntax]
-    joints = [{"name": "Hand_\u00e9", "parent": -1, "offset": [0, 0, 0], "channels": [3]},
-              {"name": "", "parent": 0, "offset": [0, 0, 0], "channels": []}]
-    hv = header_values(profile=0, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
-                       groups=[{"name": "g", "mode": 0, "dofs": [0, 1], "lag_bits": 1}], num_frames=2, joints=joints)
-    hv["joints"][1].update({"name_base": 1, "splice_start": 6, "splice_delete": 1, "splice_insert": "",
-                            "channels_as_previous": 1})
-    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+    return _two_joint_header("Hand_\u00e9", splice_start=6, splice_delete=1, splice_insert="")
 
 
 def joint_name_base_over():

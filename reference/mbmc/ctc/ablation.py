@@ -20,6 +20,10 @@ ABLATIONS = {
     "abl_rap_2s": ("10 s between random access points (2 s instead)", {"rap_interval": 2.0}, True),
     "transform": ("the family layout by hash (layout carried in the header)", None, True),
 }
+#: The random-access interval curve (issue 17): interval in seconds -> configuration; 0: frame 0 only.
+RAP_CURVE = {0.0: "abl_rap_none", 10.0: FULL, 2.0: "abl_rap_2s", 1.0: "abl_rap_1s", 0.5: "abl_rap_0_5s"}
+EXTRA = {"abl_rap_none": {"rap_interval": 0.0}, "abl_rap_1s": {"rap_interval": 1.0},
+         "abl_rap_0_5s": {"rap_interval": 0.5}}
 
 
 def _ablation(overrides: dict, weights: bool):
@@ -35,3 +39,6 @@ for _name, (_what, _overrides, _weights) in ABLATIONS.items():
     if _overrides is not None:
         register(_name, TRANSFORM_QP, knob_name="qp", description=f"transform_layout without {_what}",
                  rate_note="whole stream; the family layout is a one-time side cost")(_ablation(_overrides, _weights))
+for _name, _overrides in EXTRA.items():
+    register(_name, TRANSFORM_QP, knob_name="qp", description=f"transform_layout with {_overrides}",
+             rate_note="whole stream; the family layout is a one-time side cost")(_ablation(_overrides, True))

@@ -36,8 +36,10 @@ def table(results: dict, settings: dict) -> str:
     bd = results["bd_rate"]
 
     def stats(name):
-        per = [v["joint"]["percent"] for v in bd[name]["per_clip"].values() if v["joint"]["percent"] is not None]
-        worst = max(bd[name]["per_clip"], key=lambda c: bd[name]["per_clip"][c]["joint"]["percent"] or -1e9)
+        clips = bd[name]["per_clip"]
+        per = [v["joint"]["bd_rate_percent"] for v in clips.values() if v["joint"]["bd_rate_percent"] is not None]
+        worst = max(clips, key=lambda c: -1e9 if clips[c]["joint"]["bd_rate_percent"] is None
+                    else clips[c]["joint"]["bd_rate_percent"])
         return bd[name]["mean"]["joint"]["mean_percent"], max(per), worst, len(per)
 
     full_mean, full_worst, full_clip, n = stats(FULL)
@@ -52,7 +54,8 @@ def table(results: dict, settings: dict) -> str:
         lines.append(f"| {name} | {what} | {mean:+.1f}% | {mean - full_mean:+.1f} | {worst:+.1f}% ({clip}) |")
     lines += ["", "The rate cost of random access: BD-rate (joint RMS) of each interval between random access "
               "points against none (frame 0 only), the same configuration otherwise; a clip shorter than "
-              "the interval has only frame 0.", "",
+              "the interval has only frame 0, and the encoder rounds an interval to whole 32-frame blocks "
+              "(at least one), so 0.5 s and 1 s are both 32 frames at 30 Hz.", "",
               "| interval | configuration | mean BD-rate against none | worst clip |", "|---|---|---|---|"]
     clips = results["clips"]
     base = RAP_CURVE[0.0]
@@ -92,9 +95,11 @@ def main(argv=None) -> int:
                 "elapsed_s": time.perf_counter() - started}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    # the results first: a long run must survive a fault in the table below
+    write_text_atomic(out / "ablation.json", json.dumps(json_safe({**results, "settings": settings}), indent=1,
+                                                       default=str) + "\n")
     text = table(results, settings)
     write_text_atomic(out / "ablation.md", text)
-    write_text_atomic(out / "ablation.json", json.dumps(json_safe(results), indent=1, default=str) + "\n")
     if not args.clips and not args.no_spec:
         report.update_annex(ANNEX, text, markers=MARKERS)
     print(text)

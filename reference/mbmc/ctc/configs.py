@@ -157,8 +157,8 @@ _LAYOUTS: dict[str, object] = {}
 
 @register("transform", TRANSFORM_QP, knob_name="qp")
 def transform(clip, qp: int) -> Coded:
-    """The default encoder (`mbmc encode IN --qp QP`): transform mode, the layout carried
-    in the header, a random access point every 10 s."""
+    """The default encoder with an empty layout library (`mbmc encode IN --qp QP --layout
+    none`): transform mode, the layout carried in the header, a random access point every 10 s."""
     from ..encoder.encode import encode
     from ..encoder.params import EncoderParams
     return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp)))

@@ -21,6 +21,9 @@ from ..syntax.steps import step_value
 POSES = 32            # poses the Jacobian is averaged over
 WEIGHT_FLOOR = 1e-12  # a DOF that moves nothing (an end joint's twist) still gets a finite step
 MAX_OFFSET = 64
+# qp per octave of weight: QStep doubles every 8 qp, so 4 qp per octave makes each DOF's step
+# proportional to w^(-1/2), the high-rate optimum for an error weighted by w
+OFFSET_SCALE = 4.0
 
 
 def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps) -> np.ndarray:
@@ -43,7 +46,7 @@ def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps) -> np.ndarray:
 def qp_offsets(weights: np.ndarray) -> list[int]:
     """DofQpOffset per DOF (7.3.2): 0 for the DOF that matters most, larger steps for the
     rest; never negative, so neighbouring offsets differ by a legal dof_qp_delta."""
-    offsets = np.rint(-4.0 * np.log2(weights / weights.max()))
+    offsets = np.rint(-OFFSET_SCALE * np.log2(weights / weights.max()))
     return [int(v) for v in np.clip(offsets, -MAX_OFFSET, MAX_OFFSET)]
 
 

@@ -215,3 +215,16 @@ def test_inline_defaults_at_rest_code_no_deltas():
                 expected = round(joint.offset["XYZ".index(channel[0])] / step_value(seq.dof_steps[i]))
                 assert seq.groups[0].defaults[i] == expected, (joint.name, channel)
             i += 1
+
+
+def test_names_that_differ_inside_a_utf8_character_round_trip():
+    # "Hé" and "Hè" share the byte 0xC3 of their last character: a splice there would cut it,
+    # so the encoder must choose another splice or the name itself (7.3.4)
+    from dataclasses import replace
+    walk = builtin_motion("walk")
+    joints = list(walk.skeleton.joints)
+    joints[1] = replace(joints[1], name="H\u00e9")
+    joints[2] = replace(joints[2], name="H\u00e8")
+    walk.skeleton = type(walk.skeleton)(joints)
+    seq = decode_stream(encode(walk, EncoderParams(mode="transform", qp=40)).stream).seq
+    assert [j["joint_name"] for j in seq.skeleton[1:3]] == ["H\u00e9", "H\u00e8"]

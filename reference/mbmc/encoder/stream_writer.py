@@ -311,8 +311,12 @@ def coded_joints(joints: list[dict]) -> list[dict]:
         for k in range(n):
             bits, start, delete, insert = _splice_bits(joints[k]["joint_name"].encode("utf-8"), name)
             bits += _ue_bits(k + 1)
+            try:   # splice_insert is a string: a splice that cuts a UTF-8 character is not one
+                text = insert.decode("utf-8")
+            except UnicodeDecodeError:
+                continue
             if bits < best[0]:
-                best = (bits, k + 1, (start, delete, insert.decode("utf-8", errors="strict")))
+                best = (bits, k + 1, (start, delete, text))
         coded["name_base"] = best[1]
         if best[2] is not None:
             coded["splice_start"], coded["splice_delete"], coded["splice_insert"] = best[2]

@@ -112,5 +112,7 @@ def layout_payload_ref(layout: StreamLayout) -> LayoutRef:
 
 def structure_of(joint: dict) -> tuple:
     """A joint's syntax fields but its offsets: what a stream cannot change of a named layout."""
-    channels = joint.get("channel_type") or [c["channel_type"] for c in joint["channels"]]
+    # parsed joints carry channel_type (7.3.4, derived even when channels_as_previous); the
+    # encoder's joint_values carry channels
+    channels = joint["channel_type"] if "channel_type" in joint else [c["channel_type"] for c in joint["channels"]]
     return joint["joint_name"], joint["joint_parent_plus1"], tuple(channels), joint["end_site_present"]

@@ -23,6 +23,7 @@ from mbmc.ctc.ablation import ABLATIONS, EXTRA, FULL, RAP_CURVE
 from mbmc.ctc.bdrate import bd_rate
 from mbmc.ctc.clips import clip_paths, mocap_dir
 from mbmc.ctc.run import results_with_bd, run_paths
+from mbmc.ctc.stamp import commit, machine
 from mbmc.errors import MbmcError
 from mbmc.io.atomic import write_text_atomic
 from mbmc.metrics import json_safe
@@ -77,8 +78,6 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=str(REPO / "build" / "ctc"), help="output directory (default build/ctc)")
     p.add_argument("--no-spec", action="store_true", help="do not rewrite the ablation region of Annex G")
     args = p.parse_args(argv)
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from ctc import commit, machine
     source = mocap_dir()
     if not source.is_dir() or not any(source.glob("*.bvh")):
         print(f"ablation: no motion-capture clips in {source}; nothing to do", file=sys.stderr)
@@ -91,7 +90,7 @@ def main(argv=None) -> int:
         print(f"ablation: error: {exc}", file=sys.stderr)
         return 2
     shown = " ".join(argv if argv is not None else sys.argv[1:])
-    settings = {"command": f"python tools/ablation.py {shown}".strip(), "commit": commit(), "machine": machine(),
+    settings = {"command": f"python tools/ablation.py {shown}".strip(), "commit": commit(REPO), "machine": machine(),
                 "elapsed_s": time.perf_counter() - started}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import platform
 import sys
 import time
 from pathlib import Path
@@ -46,8 +45,8 @@ def main(argv=None) -> int:
     print(f"encode {encode_s:.2f} s CPU (with the encoder's own verifying decode), "
           f"{result.duration / encode_s:.1f}x real time")
     print(f"decode {decode_s:.2f} s CPU, {result.duration / decode_s:.0f}x real time")
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
-          f"Python {platform.python_version()}")
+    from mbmc.ctc.stamp import machine
+    print(f"machine: {machine()}")
     return 0
 
 

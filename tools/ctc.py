@@ -21,9 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -32,35 +29,13 @@ from mbmc.ctc import report
 from mbmc.ctc.clips import QUICK_CLIPS, clip_paths, mocap_dir
 from mbmc.ctc.configs import REGISTRY, select
 from mbmc.ctc.run import results_with_bd, run_paths
+from mbmc.ctc.stamp import commit, machine
 from mbmc.errors import MbmcError
 from mbmc.io.atomic import write_text_atomic
 from mbmc.metrics import json_safe
 
 REPO = Path(__file__).resolve().parents[1]
 ANNEX = REPO / "spec" / "annex.g.ctc.md"
-
-
-def machine() -> str:
-    model = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}"
-
-
-def commit() -> str:
-    try:
-        head = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return head + ("+local changes" if dirty else "")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -84,7 +59,7 @@ def _run(args, argv) -> int:
     results = results_with_bd(run_paths(paths, configs, quick=args.quick, jobs=args.jobs))
     full = not args.quick and not args.clips
     shown = " ".join(argv if argv is not None else sys.argv[1:])
-    settings = {"command": f"python tools/ctc.py {shown}".strip(), "commit": commit(), "machine": machine(),
+    settings = {"command": f"python tools/ctc.py {shown}".strip(), "commit": commit(REPO), "machine": machine(),
                 "jobs": args.jobs, "configs": configs, "quick": args.quick,
                 "knobs": {c: [str(k) for k in (REGISTRY[c].quick_knobs() if args.quick else REGISTRY[c].knobs)]
                           for c in configs},

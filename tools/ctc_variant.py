@@ -23,28 +23,18 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _clip_points(job):
+    """(clip name, its points) of the variant, measured as tools/ctc.py measures (mbmc.ctc.measure)."""
     name, variant, layout, scale = job
-    import numpy as np
     if scale is not None:
         import mbmc.encoder.dof_weights as weights
         weights.OFFSET_SCALE = scale
+    from mbmc.ctc.ablation import transform_variant
     from mbmc.ctc.clips import clip_paths, load_clip
-    from mbmc.ctc.configs import TRANSFORM_QP, family_layout_ref, mbmc_coded
-    from mbmc.ctc.measure import METRICS
-    from mbmc.encoder.encode import encode
-    from mbmc.encoder.params import EncoderParams
-    from mbmc.metrics import evaluate
+    from mbmc.ctc.configs import TRANSFORM_QP, Config
+    from mbmc.ctc.measure import measure_point
     clip = load_clip(clip_paths([name])[0])
-    points = []
-    for qp in TRANSFORM_QP:
-        params = dict(variant, mode="transform", qp=qp)
-        if layout:
-            params["layout"] = family_layout_ref(clip)
-        coded = mbmc_coded(encode(clip.motion, EncoderParams(**params)))
-        m = evaluate(np.asarray(coded.reconstruction), clip.reference, skeleton=clip.reference.skeleton,
-                     decoded_skeleton=coded.skeleton, length_unit_cm=clip.length_unit_cm)
-        points.append({"bps": coded.rate_bits / clip.duration, **{k: m[k] for k in METRICS}})
-    return name, points
+    config = Config("variant", TRANSFORM_QP, transform_variant(variant, layout=layout), knob_name="qp")
+    return name, [measure_point(clip, config, qp) for qp in TRANSFORM_QP]
 
 
 def main(argv=None) -> int:

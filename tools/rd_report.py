@@ -42,7 +42,6 @@ import fnmatch
 import json
 import math
 import os
-import platform
 import sys
 import time
 from dataclasses import dataclass, field
@@ -57,6 +56,7 @@ from mbmc.encoder.encode import encode
 from mbmc.encoder.params import EncoderParams
 from mbmc.encoder.prepare import prepare
 from mbmc.encoder.training import train_tables
+from mbmc.ctc.stamp import machine
 from mbmc.errors import MbmcError
 from mbmc.io.atomic import write_text_atomic
 from mbmc.io.bvh import read_bvh
@@ -410,18 +410,6 @@ def sanity_problems(clips: list[Coded]) -> list[str]:
 
 
 # -- output -------------------------------------------------------------------------
-def machine() -> str:
-    model = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{model}, {os.cpu_count()} cores, Python {platform.python_version()}"
-
-
 def fmt_rate(bps: float | None) -> str:
     if bps is None:
         return "-"

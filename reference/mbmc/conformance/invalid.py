@@ -10,6 +10,8 @@ writer checks that the reference decoder reports exactly that class.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..decoder.decoder import TableLibrary, table_hash
@@ -1313,8 +1315,10 @@ MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coe
 
 # -- 6.3.5 offset deltas (a layout named by hash, another actor's bones) -------------------
 
+@functools.lru_cache(maxsize=1)
 def _offsets_case():
-    """(built case, its units, its parsed header values) of enc_transform_layout_offsets."""
+    """(built case, its units, its parsed header values) of enc_transform_layout_offsets, built
+    once for all the offset-delta cases (callers copy what they change)."""
     from .cases import ENCODER_CASES
     from .package import build_case, library_of
     from ..decoder.decoder import StreamDecoder
@@ -1329,6 +1333,7 @@ def _offsets_stream(joint: int, field: str, value=None, to=None):
     """enc_transform_layout_offsets with one delta of ``joint`` set to ``value``, or to the
     value that moves the layout's offset (or end site) to ``to``: (stream, table file)."""
     built, units, hv = _offsets_case()
+    hv = dict(hv)
     delta = dict(hv["offset_deltas"][joint])
     if to is not None:
         base = hv["joints"][joint][field.replace("_delta", "")]

@@ -26,19 +26,22 @@ EXTRA = {"abl_rap_none": {"rap_interval": 0.0}, "abl_rap_1s": {"rap_interval": 1
          "abl_rap_0_5s": {"rap_interval": 0.5}}
 
 
-def _ablation(overrides: dict, weights: bool):
+def transform_variant(overrides: dict, *, layout: bool = True, weights: bool = True):
+    """``fn(clip, qp) -> Coded``: the transform configuration with EncoderParams
+    ``overrides``, the family layout named by hash when ``layout`` (with or without
+    its DOF weights). The ablations use it, and so does ``tools/ctc_variant.py``."""
     def encode_with(clip, qp: int) -> Coded:
         from ..encoder.encode import encode
         from ..encoder.params import EncoderParams
-        layout = family_layout_ref(clip, weights=weights)
-        return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=layout, **overrides)))
+        named = {"layout": family_layout_ref(clip, weights=weights)} if layout else {}
+        return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, **named, **overrides)))
     return encode_with
 
 
 for _name, (_what, _overrides, _weights) in ABLATIONS.items():
     if _overrides is not None:
         register(_name, TRANSFORM_QP, knob_name="qp", description=f"transform_layout without {_what}",
-                 rate_note="whole stream; the family layout is a one-time side cost")(_ablation(_overrides, _weights))
+                 rate_note="whole stream; the family layout is a one-time side cost")(transform_variant(_overrides, weights=_weights))
 for _name, _overrides in EXTRA.items():
     register(_name, TRANSFORM_QP, knob_name="qp", description=f"transform_layout with {_overrides}",
-             rate_note="whole stream; the family layout is a one-time side cost")(_ablation(_overrides, True))
+             rate_note="whole stream; the family layout is a one-time side cost")(transform_variant(_overrides))

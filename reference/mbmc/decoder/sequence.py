@@ -63,6 +63,8 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
     allowed_modes = PROFILES[h["profile"]][1]
     owner = [-1] * h["num_dofs"]
     steps = dof_steps(h)
+    # the per-DOF values of 7.3.2, derived once for every group
+    h = {**h, "DofQpOffset": dof_qp_offsets(h), "DofDefault": dof_defaults(h, steps)}
     groups = [_group_info(g, gh, h, steps, allowed_modes, owner, unit) for g, gh in enumerate(h["groups"])]
     for i, name in enumerate(_dof_names(h)):
         if not name or "\n" in name:
@@ -161,14 +163,12 @@ def _group_info(g: int, gh: dict, h: dict, steps, allowed_modes, owner: list[int
             raise _fail(f"DOF {d} is in groups {owner[d]} and {g}", unit, "group_dof", "range")
         owner[d] = g
     coeff_steps = tuple((c["rotation_coeff_step"], c["translation_coeff_step"]) for c in gh.get("coeff_steps", []))
-    qp_offsets = dof_qp_offsets(h)
-    defaults = dof_defaults(h, steps)
-    qps = tuple(dof_qp(gh["base_qp"], qp_offsets[d]) for d in dofs) if mode == MODE_TRANSFORM else ()
+    qps = tuple(dof_qp(gh["base_qp"], h["DofQpOffset"][d]) for d in dofs) if mode == MODE_TRANSFORM else ()
     return GroupInfo(g, gh["group_name"], mode, tuple(dofs),
                      gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), coeff_steps,
                      tuple(h["dof_kind"][d] for d in dofs),
                      tuple(turn_samples(h["dof_kind"][d], *steps[d]) for d in dofs),
-                     qps, tuple(defaults[d] for d in dofs))
+                     qps, tuple(h["DofDefault"][d] for d in dofs))
 
 
 def _dof_names(h: dict) -> list[str]:

@@ -100,12 +100,13 @@ def layout_values(layout: StreamLayout) -> dict:
     for kind, step in zip(layout.dof_kinds, layout.dof_steps):
         by_kind.setdefault(kind, set()).add(step)
     uniform = all(len(v) == 1 for v in by_kind.values())
+    rest = rest_samples_of(layout.skeleton, layout.dof_steps) if layout.skeleton is not None else [0] * n
     values = {
         "length_unit": layout.length_unit, "num_dofs": n, "dof_steps_uniform": int(uniform),
         "dofs": [{"dof_name": name, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
                   "dof_qp_delta": q, "dof_default_delta": dv - r}
                  for name, k, (m, e), q, dv, r in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
-                                                      qp_deltas(offsets), defaults, _rest_samples(layout))],
+                                                      qp_deltas(offsets), defaults, rest)],
         # With a skeleton the DOF names are those of its channels (7.3.4) and are not coded.
         "skeleton_present": int(layout.skeleton is not None),
     }
@@ -325,13 +326,6 @@ def coded_joints(joints: list[dict]) -> list[dict]:
             coded["channels_as_previous"] = int(same)
         out.append(coded)
     return out
-
-
-def _rest_samples(layout: StreamLayout) -> list[int]:
-    """RestSample per DOF (7.3.2) of the layout, for dof_default_delta."""
-    if layout.skeleton is None:
-        return [0] * len(layout.dof_names)
-    return rest_samples_of(layout.skeleton, layout.dof_steps)
 
 
 def rest_samples_of(skeleton, steps) -> list[int]:

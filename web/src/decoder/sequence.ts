@@ -108,12 +108,11 @@ export function dofQpOffsets(h: SequenceHeaderSyntax): number[] {
   return h.dof_qp_delta.map((delta) => (offset += delta));
 }
 
-function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][], owner: number[], unit: Unit): GroupInfo {
+function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][], qpOffsets: number[],
+                   defaults: number[], owner: number[], unit: Unit): GroupInfo {
   // 7.3.3 One group: mode allowed by the profile, a hybrid group's lag_bits at most 6 and a
   // transform group's at most 5, no DOF in two groups (owner[d] is the group of DOF d)
   const gh = h.groups[g];
-  const qpOffsets = dofQpOffsets(h);
-  const defaults = dofDefaults(h, steps);
   if (!PROFILES[h.profile].modes.includes(gh.group_mode)) {
     throw fail(`group ${g} uses mode ${gh.group_mode}, not allowed in profile ${h.profile}`, unit, "group_mode", "profile");
   }
@@ -213,7 +212,10 @@ export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo 
   if (h.joints) h = { ...h, joints: namedJoints(h.joints, unit) };
   const owner = new Array<number>(h.dof_kind.length).fill(-1);
   const steps = dofSteps(h);
-  const groups = h.groups.map((_, g) => groupInfo(g, h, steps, owner, unit));
+  // the per-DOF values of 7.3.2, derived once for every group
+  const qpOffsets = dofQpOffsets(h);
+  const defaults = dofDefaults(h, steps);
+  const groups = h.groups.map((_, g) => groupInfo(g, h, steps, qpOffsets, defaults, owner, unit));
   const names = dofNames(h);
   names.forEach((name, i) => {
     if (!name || name.includes("\n")) throw fail(`DOF ${i} has an empty name or one with a line feed`, unit, "dof_name");

@@ -25,7 +25,7 @@ def test_decode_a_range_equals_the_same_frames_of_the_full_decode(tmp_path, caps
     assert main(["info", str(stream), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     frames = [p["frame"] for p in info["random_access_points"]]
-    assert frames[:3] == [0, 32, 64] and info["groups"] == ["body (transform, 99 DOFs)"]
+    assert frames[:3] == [0, 30, 60] and info["groups"] == ["body (transform, 99 DOFs)"]
 
 
 def test_a_bad_start_is_a_one_line_error(tmp_path, capsys):

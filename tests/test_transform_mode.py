@@ -170,8 +170,8 @@ def test_seeking_decodes_one_interval_and_matches_the_full_decode():
     result = encode(builtin_motion("walk"), EncoderParams(mode="transform", qp=30, rap_interval=1.0))
     full = decode_stream(result.stream).samples()
     points = access_points(result.stream)
-    assert [p.frame for p in points][:3] == [0, 32, 64]    # 1 s at 30 Hz, rounded to whole 32-frame blocks
-    for start in (0, 1, 30, 31, 45, 100):
+    assert [p.frame for p in points][:3] == [0, 30, 60]    # 1 s at 30 Hz
+    for start in (0, 1, 29, 30, 31, 45, 100):
         first, frames = decode_from(result.stream, start, end_frame=start + 10)
         assert np.array_equal(np.array(frames), full[start:start + 10]), start
 
@@ -201,20 +201,33 @@ def test_rest_sample_and_default_hand_derived():
     assert dof_defaults(h, steps)[0] == (1 << 23) - 1
 
 
-def test_inline_defaults_at_rest_code_no_deltas():
-    # the encoder's rest-pose defaults are RestSample itself: every dof_default_delta is 0, and
-    # each position channel's default is its joint's offset over the step (float arithmetic)
+def test_inline_defaults_are_rest_samples_plus_their_deltas():
+    # each default is RestSample plus its dof_default_delta (7.3.2); a position channel's
+    # RestSample is its joint's offset over the step (float arithmetic here)
     walk = builtin_motion("walk")
     result = encode(walk, EncoderParams(mode="transform", qp=40))
     seq = decode_stream(result.stream).seq
-    assert set(seq.header["dof_default_delta"]) == {0}
+    deltas = seq.header["dof_default_delta"]
     i = 0
     for joint in walk.skeleton.joints:
         for channel in joint.channels:
+            rest = 0
             if channel.endswith("position"):
-                expected = round(joint.offset["XYZ".index(channel[0])] / step_value(seq.dof_steps[i]))
-                assert seq.groups[0].defaults[i] == expected, (joint.name, channel)
+                rest = round(joint.offset["XYZ".index(channel[0])] / step_value(seq.dof_steps[i]))
+            assert seq.groups[0].defaults[i] == rest + deltas[i], (joint.name, channel)
             i += 1
+
+
+def test_se_bits_and_rap_defaults_hand_derived():
+    # se(v) codes 0, 1, -1, 2, 4, 1000 in 1, 3, 3, 5, 7, 21 bits (codeNum 0, 1, 2, 3, 7, 1999)
+    from mbmc.encoder.dof_weights import rap_defaults, se_bits
+    assert list(se_bits([0, 1, -1, 2, 4, 1000])) == [1, 3, 3, 5, 7, 21]
+    # step 1 sample (qstep8 = 8), rest 0, poses 1000, 1004, 996: default 0 costs 1 + 3 x 21 = 64
+    # bits; 1000 costs 21 + 1 + 7 + 7 = 36; 992 (median rounded to 16) 21 + 9 + 9 + 7 = 46
+    x = np.array([[1000], [1004], [996]])
+    assert rap_defaults(x, [0], np.array([8])) == [1000]
+    # one pose: 0 and 1000 both cost 22 bits, and a tie keeps RestSample
+    assert rap_defaults(x[:1], [0], np.array([8])) == [0]
 
 
 def test_names_that_differ_inside_a_utf8_character_round_trip():
@@ -228,3 +241,12 @@ def test_names_that_differ_inside_a_utf8_character_round_trip():
     walk.skeleton = type(walk.skeleton)(joints)
     seq = decode_stream(encode(walk, EncoderParams(mode="transform", qp=40)).stream).seq
     assert [j["joint_name"] for j in seq.skeleton[1:3]] == ["H\u00e9", "H\u00e8"]
+
+
+def test_cheap_offsets_hand_derived():
+    # a DOF that never moves copies the previous offset: [4, 9, 4] with the middle one still
+    # codes deltas 4, 0, 0 (7 + 1 + 1 bits) instead of 4, 5, -5
+    from mbmc.encoder.dof_weights import cheap_offsets
+    assert cheap_offsets([4, 9, 4], np.array([False, True, False])) == [4, 4, 4]
+    # slack 1 around [4, 6]: [5, 5] codes se(5) + se(0) = 7 + 1 bits, the fewest
+    assert cheap_offsets([4, 6], np.array([False, False]), slack=1) == [5, 5]

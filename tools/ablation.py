@@ -55,8 +55,8 @@ def table(results: dict, settings: dict) -> str:
         lines.append(f"| {name} | {what} | {mean:+.1f}% | {mean - full_mean:+.1f} | {worst:+.1f}% ({clip}) |")
     lines += ["", "The rate cost of random access: BD-rate (joint RMS) of each interval between random access "
               "points against none (frame 0 only), the same configuration otherwise; a clip shorter than "
-              "the interval has only frame 0, and the encoder rounds an interval to whole 32-frame blocks "
-              "(at least one), so 0.5 s and 1 s are both 32 frames at 30 Hz.", "",
+              "the interval has only frame 0; the interval is rounded to whole frames, and the block before "
+              "a random access point ends there.", "",
               "| interval | configuration | mean BD-rate against none | worst clip |", "|---|---|---|---|"]
     clips = results["clips"]
     base = RAP_CURVE[0.0]

@@ -331,6 +331,21 @@ def _transform_table():
     return ["N", "k", "TRANSFORM_BASIS[N][k][i], i = 0 .. N - 1"], rows
 
 
+def _context_init_table():
+    from mbmc.decoder.transform_context_init import PREFIX_INIT, SUFFIX_INIT
+    from mbmc.decoder.transform import COUNT_CLASSES, INITIAL_CLASSES, LEVEL_CLASSES, MAGNITUDE_CLASSES
+    names = ([f"count[{c}]" for c in range(COUNT_CLASSES)]
+             + [f"level[{l}][{m}]" for l in range(LEVEL_CLASSES) for m in range(MAGNITUDE_CLASSES)]
+             + [f"initial[{t}]" for t in range(INITIAL_CLASSES)])
+    rows = []
+    for model, name in enumerate(names):
+        prefix = " ".join(f"{k}:{p}/{n}" for m, k, p, n in PREFIX_INIT if m == model)
+        suffix = " ".join(f"{k},{i}:{p}/{n}" for m, k, i, p, n in SUFFIX_INIT if m == model)
+        rows.append([str(model), f"<code>{name}</code>", f'<span class="nums">{prefix or "-"}</span>',
+                     f'<span class="nums">{suffix or "-"}</span>'])
+    return ["Model", "uvlc model of", "prefix[k]: k:p/n", "suffix[k][i]: k,i:p/n"], rows
+
+
 # Named constants of the normative code, with the module that defines them:
 # the constants table of clause 4.9, and the names a {{=EXPR}} may use.
 CONSTANTS = [
@@ -358,6 +373,7 @@ CONSTANTS = [
         ("mbmc.decoder.transform", "QSTEP_BITS"), ("mbmc.decoder.transform", "MAX_QP"),
         ("mbmc.decoder.transform", "MAX_SCALED_COEFF"), ("mbmc.decoder.transform", "COUNT_CLASSES"),
         ("mbmc.decoder.transform", "LEVEL_CLASSES"), ("mbmc.decoder.transform", "MAGNITUDE_CLASSES"),
+        ("mbmc.decoder.transform", "INITIAL_CLASSES"),
 ]
 
 
@@ -419,6 +435,7 @@ GENERATED_TABLES = {
     "rcos": ("RCOS[i], the raised-cosine window in units of 2<sup>-15</sup>, i = 0 .. 256", _rcos_table),
     "dct_basis": ("DCT_BASIS[N][k][i] in units of 2<sup>-14</sup>", _dct_table),
     "transform_basis": ("TRANSFORM_BASIS[N][k][i] in units of 2<sup>-14</sup>", _transform_table),
+    "context_init": ("Trained initial states (p, n) of the transform contexts", _context_init_table),
     "constants": ("Constants of the normative code", _constants_table),
 }
 
@@ -668,7 +685,7 @@ class Builder:
                 caption, fn = GENERATED_TABLES[name]
                 header, rows = fn()
                 self.out.tables_included.append(name)
-                css = "numbers" if name in ("rcos", "dct_basis", "transform_basis") else ""
+                css = "numbers" if name in ("rcos", "dct_basis", "transform_basis", "context_init") else ""
                 return self.release_refs(html_table(t.anchor, f"{t.text} — {caption}", header, rows, css), where)
             if kind == "code":
                 obj = resolve_object(name)

@@ -20,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reference"))
 
 from mbmc.decoder.constant_tables import (BASIS_BITS, DCT_BASIS, RCOS, TRANSFORM_BASIS, WINDOW_BITS,  # noqa: E402
                                           WINDOW_STEPS)
+from mbmc.decoder.transform_context_init import PREFIX_INIT, SUFFIX_INIT  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "web" / "src" / "tables" / "constant_tables.ts"
 
@@ -60,7 +61,17 @@ def render() -> str:
             lines.append("    Int32Array.of(" + ", ".join(str(v) for v in row) + "),")
         lines.append("  ],")
     lines += ["};", ""]
+    lines += _rows("B.4 Trained initial states of the transform contexts: rows (model, k, p, n) of prefix[k]",
+                   "PREFIX_INIT", PREFIX_INIT)
+    lines += _rows("B.4 ... and rows (model, k, i, p, n) of suffix[k][i]", "SUFFIX_INIT", SUFFIX_INIT)
     return "\n".join(lines)
+
+
+def _rows(comment: str, name: str, rows) -> list[str]:
+    # One flat Int32Array of the rows, a row per line
+    out = [f"// {comment}", f"export const {name}: Int32Array = Int32Array.from(["]
+    out += ["  " + ", ".join(str(v) for v in row) + "," for row in rows]
+    return out + ["]);", ""]
 
 
 def main() -> int:

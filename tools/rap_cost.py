@@ -20,17 +20,13 @@ from pathlib import Path
 MOCAP = Path(os.environ.get("MBMC_MOCAP_DIR", Path(__file__).resolve().parents[2] / "shared" / "mocap"))
 
 
-def se_bits(v: int) -> int:
-    k = 2 * v - 1 if v > 0 else -2 * v
-    return 2 * (k + 1).bit_length() - 1
-
-
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--clips", nargs="+", default=["bandai_dance_short_normal", "manipnet_cup1_right_hand"])
     p.add_argument("--qp", nargs="+", type=int, default=[62, 42])
     p.add_argument("--interval", type=float, default=2.0, help="seconds between random access points")
     args = p.parse_args(argv)
+    from mbmc.encoder.dof_weights import se_bits
     from mbmc.encoder.encode import _code_group, encode
     from mbmc.encoder.params import EncoderParams
     from mbmc.io.bvh import read_bvh
@@ -49,7 +45,7 @@ def main(argv=None) -> int:
                 continue
             none = encode(motion, EncoderParams(qp=qp, rap_interval=0))
             extra = 8 * (with_raps.unit_bytes["segments"] - none.unit_bytes["segments"]) / len(later)
-            levels = sum(sum(se_bits(v) for v in lv) for _, lv in later) / len(later)
+            levels = sum(int(se_bits(lv).sum()) for _, lv in later) / len(later)
             print(f"{name} qp {qp}: {len(later)} random access points after frame 0, {extra:.0f} extra bits each; "
                   f"their initial levels as se(v): {levels:.0f} bits ({100 * levels / extra:.0f}% of the extra)")
     return 0

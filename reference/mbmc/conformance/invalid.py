@@ -1279,7 +1279,7 @@ def _transform_stream(levels: tuple, qp: int, initial=(0, 0), lag: int = 3) -> b
     segment of ``lag`` frames whose coefficient levels per DOF are ``levels``."""
     from ..decoder.segments import KIND_TRANSFORM
     from ..decoder.transform import TransformState
-    layout = GroupLayout("g0", 3, [0, 1], 2, 0, [], qp)
+    layout = GroupLayout("g0", 3, [0, 1], 2, 0, [], qp, [0, 0])
     hv = header_values(profile=2, level=1, dof_kinds=[0, 0], dof_steps=[(1, -2)] * 2,
                        groups=[{"name": "g0", "mode": 3, "dofs": [0, 1], "lag_bits": 2, "base_qp": qp}],
                        num_frames=lag + 1)
@@ -1481,7 +1481,7 @@ def _rest_stream(offset: tuple[int, int, int], steps, deltas=(0, 0)) -> bytes:
     hv = header_values(profile=2, level=1, dof_kinds=[1, 0, 1], dof_steps=steps,
                        groups=[{"name": "g0", "mode": 3, "dofs": [0, 1, 2], "lag_bits": 2, "base_qp": 8}],
                        num_frames=2, joints=joints, default_deltas=[deltas[0], 0, deltas[1]])
-    layout = GroupLayout("g0", 3, [0, 1, 2], 2, 0, [], 8)
+    layout = GroupLayout("g0", 3, [0, 1, 2], 2, 0, [], 8, [1, 0, 1])
     seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), (), ()))
     payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0, 0, 0],
                                    transform_state=TransformState(3))

@@ -90,7 +90,7 @@ class _Group:
 
     def layout(self) -> GroupLayout:
         return GroupLayout(f"g{self.index}", self.mode, self.dofs, self.lag_bits, self.blend, self.coeff_steps,
-                           self.base_qp)
+                           self.base_qp, self.kinds)
 
 
 def generate(recipe: dict) -> Generated:

@@ -18,6 +18,8 @@ ABLATIONS = {
     "abl_no_dof_weights": ("qp offsets from the FK Jacobian (every DofQpOffset 0)", {}, False),
     "abl_block16": ("32-frame blocks (16-frame blocks at most)", {"block": 16}, True),
     "abl_rap_2s": ("10 s between random access points (2 s instead)", {"rap_interval": 2.0}, True),
+    "abl_no_context_init": ("trained initial context states (Table B.4 emptied: every context fresh)",
+                            {"fresh_contexts": True}, True),
     "transform": ("the family layout by hash (layout carried in the header)", None, True),
 }
 #: The random-access interval curve (issue 17): interval in seconds -> configuration; 0: frame 0 only.
@@ -26,16 +28,35 @@ EXTRA = {"abl_rap_none": {"rap_interval": 0.0}, "abl_rap_1s": {"rap_interval": 1
          "abl_rap_0_5s": {"rap_interval": 0.5}}
 
 
+def fresh_contexts(fn):
+    """``fn`` with Table B.4 emptied for its duration, in the encoder and in the decoder
+    that encode() runs: every transform context starts fresh. Ablation only: such a stream
+    decodes with no conforming decoder."""
+    def run(clip, qp: int) -> Coded:
+        from ..decoder import transform
+        saved = transform.PREFIX_INIT, transform.SUFFIX_INIT
+        transform.PREFIX_INIT = transform.SUFFIX_INIT = ()
+        try:
+            return fn(clip, qp)
+        finally:
+            transform.PREFIX_INIT, transform.SUFFIX_INIT = saved
+    return run
+
+
 def transform_variant(overrides: dict, *, layout: bool = True, weights: bool = True):
     """``fn(clip, qp) -> Coded``: the transform configuration with EncoderParams
     ``overrides``, the family layout named by hash when ``layout`` (with or without
-    its DOF weights). The ablations use it, and so does ``tools/ctc_variant.py``."""
+    its DOF weights). The ablations use it, and so does ``tools/ctc_variant.py``;
+    the override ``fresh_contexts: True`` runs it with Table B.4 emptied (fresh_contexts)."""
+    overrides = dict(overrides)
+    fresh = overrides.pop("fresh_contexts", False)
+
     def encode_with(clip, qp: int) -> Coded:
         from ..encoder.encode import encode
         from ..encoder.params import EncoderParams
         named = {"layout": family_layout_ref(clip, weights=weights)} if layout else {}
         return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, **named, **overrides)))
-    return encode_with
+    return fresh_contexts(encode_with) if fresh else encode_with
 
 
 for _name, (_what, _overrides, _weights) in ABLATIONS.items():

@@ -7,7 +7,9 @@ of its dequantised coefficients. Each DOF has its own quantiser step, so an
 encoder can spend bits where a DOF moves the figure most (a hip against a
 finger joint). The entropy contexts and each DOF's last coefficients persist
 from segment to segment and from unit to unit of the group, and start again
-at a random access point (8.1.5).
+at a random access point (8.1.5): the contexts in the trained states of
+Table B.4 (so a random access point does not pay for learning them again),
+each DOF with no previous segment, a case with contexts of its own.
 """
 
 from __future__ import annotations
@@ -15,14 +17,17 @@ from __future__ import annotations
 from ..entropy.binarization import SvlcModel, UvlcModel, decode_svlc, decode_uvlc
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .constant_tables import BASIS_BITS, TRANSFORM_BASIS
+from .transform_context_init import PREFIX_INIT, SUFFIX_INIT
 from .conventions import Clip3, Round2
 
 QSTEP_BITS = 3                     # 8.8.1: quantiser steps in units of 2^-3 sample
 MAX_QP = 127
 MAX_SCALED_COEFF = 1 << 33         # 9.9.3: |level x QStep(qp)| shall not exceed 2^33
-COUNT_CLASSES = 5                  # 9.9.1: contexts of coeff_count, by the previous count
+COUNT_CLASSES = 6                  # 9.9.1: contexts of coeff_count, by the previous count (5: none)
 LEVEL_CLASSES = 10                 # 9.9.1: contexts of coeff_level, by coefficient index
-MAGNITUDE_CLASSES = 3              # 9.9.1: ... and by the same coefficient of the previous segment
+MAGNITUDE_CLASSES = 4              # 9.9.1: ... and by the same coefficient of the previous segment (3: none)
+INITIAL_CLASSES = 2                # 9.9.1: contexts of initial_level, by dof_kind (rotation, translation)
+NO_PREVIOUS = None                 # 9.9.1: a DOF's previous segment after a random access point
 
 
 def TransformSize(lag: int) -> int:
@@ -54,6 +59,20 @@ def CountClass(count: int) -> int:
     return 4
 
 
+def CountContext(prev) -> int:
+    # 9.9.1 Context of coeff_count: class 5 after a random access point, else the previous count's class
+    if prev is NO_PREVIOUS:
+        return COUNT_CLASSES - 1
+    return CountClass(len(prev))
+
+
+def MagnitudeClass(prev, k: int) -> int:
+    # 9.9.1 Context of coefficient k by the previous segment: 3 after a random access point, else Min(|level|, 2)
+    if prev is NO_PREVIOUS:
+        return MAGNITUDE_CLASSES - 1
+    return min(abs(prev[k]), 2) if k < len(prev) else 0
+
+
 def LevelClass(k: int) -> int:
     # 9.9.1 Context class of coefficient k: 0..3 alone, then two classes per octave
     if k < 4:
@@ -66,11 +85,26 @@ class TransformState:
     """9.9.1 The contexts of a transform group and each DOF's previous segment."""
 
     def __init__(self, num_dofs: int):
-        # 9.9.1 State at a random access point: fresh contexts, no previous coefficients
+        # 9.9.1 State at a random access point: trained contexts (Table B.4), no previous coefficients
         self.count = [UvlcModel() for _ in range(COUNT_CLASSES)]
         self.level = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
-        self.initial = SvlcModel()
-        self.prev_levels: list[list[int]] = [[] for _ in range(num_dofs)]
+        self.initial = [SvlcModel() for _ in range(INITIAL_CLASSES)]
+        self.prev_levels: list[list[int] | None] = [NO_PREVIOUS] * num_dofs
+        initialise_contexts(transform_models(self))
+
+
+def transform_models(state: TransformState) -> list[UvlcModel]:
+    # 9.9.1 The uvlc models of a transform group, numbered as in Table B.4
+    levels = [model.magnitude for row in state.level for model in row]
+    return [*state.count, *levels, *(model.magnitude for model in state.initial)]
+
+
+def initialise_contexts(models: list[UvlcModel]) -> None:
+    # 9.9.1 Trained initial states: each context Table B.4 lists starts with its p and n
+    for m, k, p, n in PREFIX_INIT:
+        models[m].prefix[k].p, models[m].prefix[k].n = p, n
+    for m, k, i, p, n in SUFFIX_INIT:
+        models[m].suffix[k][i].p, models[m].suffix[k][i].n = p, n
 
 
 def dequantise(dec, level: int, qp: int) -> int:
@@ -85,7 +119,7 @@ def decode_initial_values(dec, state: TransformState, group, trace) -> list[int]
     # 9.9.2 Initial sample of a transform group: each DOF's default plus a quantised offset
     out = []
     for j in range(len(group.dofs)):
-        level = decode_svlc(dec, state.initial)
+        level = decode_svlc(dec, state.initial[group.dof_kinds[j]])
         trace(f"initial_level[{j}]", level)
         offset = Round2(dequantise(dec, level, group.qps[j]), QSTEP_BITS)
         out.append(Clip3(SAMPLE_MIN, SAMPLE_MAX, group.defaults[j] + offset))
@@ -98,14 +132,13 @@ def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int,
     coeffs = []
     for j in range(len(group.dofs)):
         prev = state.prev_levels[j]
-        count = decode_uvlc(dec, state.count[CountClass(len(prev))])
+        count = decode_uvlc(dec, state.count[CountContext(prev)])
         trace(f"segment[{s}].coeff_count[{j}]", count)
         if count > size:
             raise dec.error("range", f"coeff_count {count} exceeds the transform size {size}")
         levels = []
         for k in range(count):
-            magnitude = min(abs(prev[k]), 2) if k < len(prev) else 0
-            level = decode_svlc(dec, state.level[LevelClass(k)][magnitude])
+            level = decode_svlc(dec, state.level[LevelClass(k)][MagnitudeClass(prev, k)])
             trace(f"segment[{s}].coeff_level[{j}][{k}]", level)
             levels.append(level)
         state.prev_levels[j] = levels

@@ -50,6 +50,28 @@ def qp_offsets(weights: np.ndarray) -> list[int]:
     return [int(v) for v in np.clip(offsets, -MAX_OFFSET, MAX_OFFSET)]
 
 
+def cheap_offsets(offsets: list[int], constant: np.ndarray, slack: int = 0) -> list[int]:
+    """qp offsets within ``slack`` of ``offsets`` (one qp step moves the step by 9 %) whose
+    dof_qp_delta codes (se(v) from the previous DOF's offset, 7.3.2) cost fewest bits; a DOF
+    that never moves has no coefficients, so its offset only matters as the next DOF's
+    predictor and it takes the previous one (delta 0, one bit). Dynamic programming over
+    the DOFs, the state being the previous offset. The default slack 0 moves only the DOFs
+    that never move: on bandai_walk_normal at qp 52 the header drops 448 -> 427 bytes and
+    the segments stay 443; slack 1 saves 6 header bytes more but costs 4 segment bytes
+    (71 on cmu_60_04_salsa)."""
+    best = {0: (0, [])}                     # previous offset -> (bits, offsets so far)
+    for ideal, still in zip(offsets, constant):
+        step = {}
+        for prev, (bits, path) in best.items():
+            choices = [prev] if still else range(max(0, ideal - slack), min(MAX_OFFSET, ideal + slack) + 1)
+            for o in choices:
+                total = bits + int(se_bits(np.array([o - prev]))[0])
+                if o not in step or total < step[o][0]:
+                    step[o] = (total, path + [o])
+        best = step
+    return min(best.values(), key=lambda v: v[0])[1]
+
+
 def rest_defaults(skeleton: Skeleton, steps) -> list[int]:
     """DofDefault per DOF at the rest pose: the joint's OFFSET for position channels (which
     BVH exporters often repeat in them), 0 for rotations, in samples - RestSample of 7.3.2,
@@ -63,3 +85,30 @@ def median_defaults(poses: np.ndarray, steps) -> list[int]:
     point codes each DOF's offset from its default, so a typical pose makes it cheap."""
     step = np.array([step_value(s) for s in steps])
     return [int(v) for v in np.rint(np.median(np.asarray(poses, dtype=np.float64), axis=0) / step)]
+
+
+def se_bits(v: np.ndarray) -> np.ndarray:
+    """Bits of se(v) Exp-Golomb codes (the header's code, and a stand-in for the arithmetic
+    cost of initial levels)."""
+    v = np.asarray(v, dtype=np.int64)
+    k = np.where(v > 0, 2 * v - 1, -2 * v)
+    return 2 * np.floor(np.log2(k + 1)).astype(np.int64) + 1
+
+
+def rap_defaults(rap_samples: np.ndarray, rest: list[int], qstep8: np.ndarray) -> list[int]:
+    """DofDefault per DOF for an inline layout: the value that costs least as its
+    dof_default_delta (se(v) from RestSample, once in the header) plus the initial levels of
+    every random access point (frame 0 included) coded from it. Candidates: RestSample, and
+    the median of the random access poses rounded to 2^b samples, which trades header bits
+    against level bits. With one random access point this keeps RestSample unless a DOF sits
+    far from it; with many, a typical pose wins."""
+    x = np.asarray(rap_samples, dtype=np.int64)          # (points, DOFs)
+    out = []
+    for j, r in enumerate(rest):
+        median = int(np.median(x[:, j]))
+        candidates = {r} | {r + ((median - r) >> b << b) for b in range(0, 24)}
+        def cost(d):
+            levels = np.rint((x[:, j] - d) * 8 / qstep8[j]).astype(np.int64)
+            return int(se_bits(np.array([d - r]))[0] + se_bits(levels).sum())
+        out.append(min(candidates, key=lambda d: (cost(d), abs(d - r), d)))
+    return out

@@ -65,7 +65,7 @@ def build_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[in
             name=name, mode=mode, dofs=list(dofs), lag_bits=lag_bits,
             blend_length=params.blend_length if mode in (MODE_GESTURE, MODE_HYBRID) else 0,
             coeff_steps=quality_steps(params.quality, params.coefficients) if mode == MODE_HYBRID else [],
-            base_qp=params.qp))
+            base_qp=params.qp, dof_kinds=[prepared.kinds[d] for d in dofs]))
     profile = min(p for p, (_, allowed) in PROFILES.items() if set(modes) <= allowed)
     m = prepared.motion
     return StreamLayout(
@@ -222,11 +222,11 @@ def _chunks(segments, params, max_segments):
 
 
 def rap_interval_frames(params: EncoderParams, rate: float) -> int:
-    """Frames between random access points, a whole number of blocks (0: none after frame 0)."""
+    """Frames between random access points, the interval rounded to whole frames (0: none
+    after frame 0). The block before a random access point ends there, shorter if need be."""
     if params.rap_interval <= 0:
         return 0
-    blocks = max(1, int(round(params.rap_interval * rate / params.block)))
-    return blocks * params.block
+    return max(1, int(round(params.rap_interval * rate)))
 
 
 def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamLayout, tables: TableSet, g: int):

@@ -74,7 +74,7 @@ def family_layout(prepared_list, level: int = max(LEVELS)) -> StreamLayout:
         frame_rate_den=first.frame_rate.denominator, num_frames=None,
         length_unit=first.motion.length_unit, dof_names=list(first.motion.dof_names),
         dof_kinds=list(first.kinds), dof_steps=list(first.steps),
-        groups=[GroupLayout("body", MODE_TRANSFORM, list(range(n)), 4)],
+        groups=[GroupLayout("body", MODE_TRANSFORM, list(range(n)), 4, dof_kinds=list(first.kinds))],
         skeleton=skeleton, dof_qp_offsets=qp_offsets(weights),
         dof_defaults=median_defaults(poses, first.steps))
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..decoder.conventions import CeilLog2
 from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, KIND_TRANSFORM
-from ..decoder.transform import CountClass, LevelClass, TransformState
+from ..decoder.transform import CountContext, LevelClass, MagnitudeClass, TransformState
 from ..entropy.binarization import SvlcModel, new_tree_contexts
 from ..entropy.binarization_encoder import encode_svlc, encode_tree, encode_uvlc
 from ..entropy.context import Context
@@ -37,6 +37,7 @@ class GroupLayout:
     blend_length: int = 0
     coeff_steps: list[tuple[int, int]] = field(default_factory=list)  # hybrid: (rotation, translation)
     base_qp: int = 0                                                  # transform mode
+    dof_kinds: list[int] = field(default_factory=list)                # transform: each DOF's dof_kind (9.9.2)
 
 
 @dataclass
@@ -222,8 +223,10 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
         if transform_state is None:
             raise ParameterError("a transform unit needs the group's TransformState")
         transform_state.__init__(len(group.dofs))  # 9.9.1: fresh at a random access point
-        for v in initial_values:
-            encode_svlc(enc, transform_state.initial, int(v))
+        if len(group.dof_kinds) != len(group.dofs):
+            raise ParameterError("a transform group's layout needs each DOF's dof_kind (9.9.2)")
+        for v, kind in zip(initial_values, group.dof_kinds, strict=True):
+            encode_svlc(enc, transform_state.initial[kind], int(v))
     elif rap:
         if group.mode == MODE_HYBRID:
             for v in initial_values:
@@ -257,10 +260,9 @@ def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> 
     """9.9.3 mirrored: per DOF the count of levels, then the levels, with the shared state."""
     for j, row in enumerate(levels):
         prev = state.prev_levels[j]
-        encode_uvlc(enc, state.count[CountClass(len(prev))], len(row))
+        encode_uvlc(enc, state.count[CountContext(prev)], len(row))
         for k, q in enumerate(row):
-            magnitude = min(abs(prev[k]), 2) if k < len(prev) else 0
-            encode_svlc(enc, state.level[LevelClass(k)][magnitude], int(q))
+            encode_svlc(enc, state.level[LevelClass(k)][MagnitudeClass(prev, k)], int(q))
         state.prev_levels[j] = list(row)
 
 

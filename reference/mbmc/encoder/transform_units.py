@@ -13,7 +13,7 @@ import numpy as np
 
 from ..decoder.transform import TransformState
 from ..errors import ParameterError
-from .dof_weights import dof_weights, qp_offsets, rest_defaults
+from .dof_weights import cheap_offsets, dof_weights, qp_offsets, rap_defaults, rest_defaults
 from .stream_writer import segment_data_payload
 
 
@@ -26,8 +26,21 @@ def layout_fields(prepared, params) -> dict:
         return {"dof_qp_offsets": list(ref.qp_offsets), "dof_defaults": list(ref.defaults),
                 "layout_hash": ref.digest, "layout_joints": ref.joints}
     skeleton = prepared.motion.skeleton
-    weights = dof_weights(skeleton, prepared.motion.values, prepared.steps)
-    return {"dof_qp_offsets": qp_offsets(weights), "dof_defaults": rest_defaults(skeleton, prepared.steps)}
+    constant = np.all(prepared.samples == prepared.samples[:1], axis=0)
+    offsets = cheap_offsets(qp_offsets(dof_weights(skeleton, prepared.motion.values, prepared.steps)), constant)
+    return {"dof_qp_offsets": offsets, "dof_defaults": inline_defaults(prepared, params, offsets)}
+
+
+def inline_defaults(prepared, params, offsets: list[int]) -> list[int]:
+    """DofDefault per DOF of an inline layout: chosen against the initial levels of the
+    stream's random access points (rap_defaults)."""
+    from .encode import rap_interval_frames
+    from .transform_coder import qstep8_of
+    rest = rest_defaults(prepared.motion.skeleton, prepared.steps)
+    interval = rap_interval_frames(params, float(prepared.frame_rate))
+    frames = list(range(0, prepared.num_frames, interval)) if interval else [0]
+    qstep8 = qstep8_of([min(127, max(0, params.qp + o)) for o in offsets])
+    return rap_defaults(prepared.samples[frames], rest, qstep8)
 
 
 def transform_units(g: int, group, coded, params, level: int) -> list[tuple[int, int, bytes]]:

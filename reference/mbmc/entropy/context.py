@@ -10,10 +10,11 @@ probability is roughly the observed frequency) and then settles into a
 1/ADAPT_LIMIT exponential window that follows slow changes in the statistics.
 
 Analysis (checked exhaustively by ``tests/test_range_coder.py``): from the
-initial state only 52,532 (p, n) pairs are reachable, and every one has
+fresh state (p, n) = (16384, 0) only 52,532 pairs are reachable, and every one has
 63 <= p <= 32705, so the clip to [PROB_MIN, PROB_ONE - PROB_MIN] never changes
 a value. It is kept because it is what guarantees, independently of that
-analysis, that both sub-intervals of clause 9.4 are non-empty.
+analysis, that both sub-intervals of clause 9.4 are non-empty; from the
+trained states of the transform contexts (9.9.1, Table B.4) it can act.
 """
 
 from __future__ import annotations

@@ -61,7 +61,7 @@ export function decodeSegmentPayload(dec: RangeDecoder, group: GroupInfo, numSeg
   const out: SegmentPayload = { initialIndex: null, initialValues: null, segments: [] };
   if (hasInitial) {
     if (group.mode === MODE_TRANSFORM) {
-      out.initialValues = decodeInitialValues(dec, transform!, group.qps, group.defaults);
+      out.initialValues = decodeInitialValues(dec, transform!, group.qps, group.defaults, group.dofKinds);
     } else if (group.mode === MODE_HYBRID) {
       out.initialValues = new Int32Array(group.dofs.length);
       for (let j = 0; j < group.dofs.length; j++) out.initialValues[j] = initialValue(dec, models);

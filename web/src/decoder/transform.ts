@@ -11,16 +11,18 @@
 
 import { Clip3, Round2 } from "../conventions.js";
 import { decodeSvlc, decodeUvlc, UvlcModel } from "../entropy/binarization.js";
+import { newContexts } from "../entropy/context.js";
 import type { RangeDecoder } from "../entropy/range_decoder.js";
 import { SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
-import { BASIS_BITS, TRANSFORM_BASIS } from "../tables/constant_tables.js";
+import { BASIS_BITS, PREFIX_INIT, SUFFIX_INIT, TRANSFORM_BASIS } from "../tables/constant_tables.js";
 
 export const QSTEP_BITS = 3;              // 8.8.1: quantiser steps in units of 2^-3 sample
 export const MAX_QP = 127;
 export const MAX_SCALED_COEFF = 2 ** 33;  // 9.9.3: |level x QStep(qp)| shall not exceed 2^33
-export const COUNT_CLASSES = 5;           // 9.9.1: coeff_count contexts, by the previous count
+export const COUNT_CLASSES = 6;           // 9.9.1: coeff_count contexts, by the previous count (5: none)
 export const LEVEL_CLASSES = 10;          // 9.9.1: coeff_level contexts, by coefficient index
-export const MAGNITUDE_CLASSES = 3;       // 9.9.1: ... and by the same coefficient of the previous segment
+export const MAGNITUDE_CLASSES = 4;       // 9.9.1: ... and by the same coefficient of the previous segment (3: none)
+export const INITIAL_CLASSES = 2;         // 9.9.1: initial_level contexts, by dof_kind (rotation, translation)
 
 export function TransformSize(lag: number): number {
   // 8.8.2 Transform size: the smallest of 4, 8, 16, 32 that holds lag frames
@@ -47,6 +49,17 @@ export function CountClass(count: number): number {
   return 4;
 }
 
+export function CountContext(prev: number[] | null): number {
+  // 9.9.1 Context of coeff_count: class 5 after a random access point, else the previous count's class
+  return prev === null ? COUNT_CLASSES - 1 : CountClass(prev.length);
+}
+
+export function MagnitudeClass(prev: number[] | null, k: number): number {
+  // 9.9.1 Context of coefficient k by the previous segment: 3 after a random access point, else Min(|level|, 2)
+  if (prev === null) return MAGNITUDE_CLASSES - 1;
+  return k < prev.length ? Math.min(Math.abs(prev[k]), 2) : 0;
+}
+
 export function LevelClass(k: number): number {
   // 9.9.1 Context class of coefficient k: 0..3 alone, then two classes per octave
   if (k < 4) return k;
@@ -56,15 +69,37 @@ export function LevelClass(k: number): number {
 
 export class TransformState {
   // 9.9.1 The contexts of a transform group and each DOF's previous levels, in the
-  // state of a random access point: fresh contexts, no previous coefficients
+  // state of a random access point: trained contexts (Table B.4), no previous coefficients
   readonly count: UvlcModel[] = Array.from({ length: COUNT_CLASSES }, () => new UvlcModel());
   readonly level: UvlcModel[][] = Array.from({ length: LEVEL_CLASSES },
     () => Array.from({ length: MAGNITUDE_CLASSES }, () => new UvlcModel()));
-  readonly initial = new UvlcModel();
-  readonly prevLevels: number[][];
+  readonly initial: UvlcModel[] = Array.from({ length: INITIAL_CLASSES }, () => new UvlcModel());
+  readonly prevLevels: (number[] | null)[];
 
   constructor(numDofs: number) {
-    this.prevLevels = Array.from({ length: numDofs }, () => []);
+    this.prevLevels = new Array(numDofs).fill(null);
+    initialiseContexts(transformModels(this));
+  }
+}
+
+function transformModels(state: TransformState): UvlcModel[] {
+  // 9.9.1 The uvlc models of a transform group, numbered as in Table B.4
+  return [...state.count, ...state.level.flat(), ...state.initial];
+}
+
+function initialiseContexts(models: UvlcModel[]): void {
+  // 9.9.1 Trained initial states: each context Table B.4 lists starts with its p and n
+  for (let r = 0; r < PREFIX_INIT.length; r += 4) {
+    const ctx = models[PREFIX_INIT[r]].prefix[PREFIX_INIT[r + 1]];
+    ctx.p = PREFIX_INIT[r + 2];
+    ctx.n = PREFIX_INIT[r + 3];
+  }
+  for (let r = 0; r < SUFFIX_INIT.length; r += 5) {
+    const model = models[SUFFIX_INIT[r]];
+    const k = SUFFIX_INIT[r + 1];
+    const ctx = (model.suffix[k] ??= newContexts(k))[SUFFIX_INIT[r + 2]];
+    ctx.p = SUFFIX_INIT[r + 3];
+    ctx.n = SUFFIX_INIT[r + 4];
   }
 }
 
@@ -77,11 +112,13 @@ function dequantise(dec: RangeDecoder, level: number, qp: number): number {
   return value;
 }
 
-export function decodeInitialValues(dec: RangeDecoder, state: TransformState, qps: number[], defaults: number[]): Int32Array {
-  // 9.9.2 Initial sample of a transform group: each DOF's default plus a quantised offset
+export function decodeInitialValues(dec: RangeDecoder, state: TransformState, qps: number[], defaults: number[],
+                                    kinds: number[]): Int32Array {
+  // 9.9.2 Initial sample of a transform group: each DOF's default plus a quantised offset,
+  // its level coded with the initial model of its dof_kind
   const out = new Int32Array(qps.length);
   for (let j = 0; j < qps.length; j++) {
-    const level = decodeSvlc(dec, state.initial);
+    const level = decodeSvlc(dec, state.initial[kinds[j]]);
     const offset = Round2(dequantise(dec, level, qps[j]), QSTEP_BITS);
     out[j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, defaults[j] + offset);
   }
@@ -95,13 +132,12 @@ export function decodeTransformCoeffs(dec: RangeDecoder, state: TransformState, 
   const out: Float64Array[] = [];
   for (let j = 0; j < qps.length; j++) {
     const prev = state.prevLevels[j];
-    const count = decodeUvlc(dec, state.count[CountClass(prev.length)]);
+    const count = decodeUvlc(dec, state.count[CountContext(prev)]);
     if (count > size) throw dec.error("range", `coeff_count ${count} exceeds the transform size ${size}`);
     const levels: number[] = new Array(count);
     const row = new Float64Array(count);
     for (let k = 0; k < count; k++) {
-      const magnitude = k < prev.length ? Math.min(Math.abs(prev[k]), 2) : 0;
-      levels[k] = decodeSvlc(dec, state.level[LevelClass(k)][magnitude]);
+      levels[k] = decodeSvlc(dec, state.level[LevelClass(k)][MagnitudeClass(prev, k)]);
     }
     state.prevLevels[j] = levels;
     for (let k = 0; k < count; k++) row[k] = dequantise(dec, levels[k], qps[j]);

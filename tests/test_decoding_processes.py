@@ -176,3 +176,23 @@ def test_hybrid_blend_is_continuous_at_the_start(prev, dc, lag, blend):
     rows = hybrid_segment([prev], [[dc * (1 << 14)]], lag, blend)
     residual = inverse_dct([dc * (1 << 14)], lag + 1)[0]
     assert abs(rows[0][0] - prev) <= abs(residual) * (1 - window_weight(1, blend) / WINDOW_ONE) + 1
+
+
+def test_offsets_predicted_from_the_base_joint_hand_derived():
+    # 7.3.4: joint 1 mirrored in x (offset_from_base 2) from joint 0's (100, 7, -3) with coded
+    # (5, 0, 0) is (5 - 100, 0 + 7, 0 - 3) = (-95, 7, -3); its end site (1, 1, 1) from the
+    # base's (10, 20, 30) is (-9, 21, 31); joint 2, the same as joint 1 (offset_from_base 1)
+    # plus (0, 1, 0), is (-95, 8, -3) and has no end site, so its own is kept as coded
+    from mbmc.decoder.sequence import named_joints
+
+    def joint(n, base, pred, offset, end=None):
+        j = {"name_base": base, "joint_name": f"j{n}", "splice_start": 2, "splice_delete": 0, "splice_insert": "",
+             "channel_type": [3], "offset_from_base": pred, "end_site_present": int(end is not None)}
+        j.update({f"offset_{a}": v for a, v in zip("xyz", offset)})
+        j.update({f"end_site_{a}": v for a, v in zip("xyz", end or ())})
+        return j
+    joints = named_joints([joint(0, 0, 0, (100, 7, -3), (10, 20, 30)), joint(1, 1, 2, (5, 0, 0), (1, 1, 1)),
+                           joint(2, 2, 1, (0, 1, 0))], "sequence_header")
+    xyz = [tuple(j[f"offset_{a}"] for a in "xyz") for j in joints]
+    assert xyz == [(100, 7, -3), (-95, 7, -3), (-95, 8, -3)]
+    assert tuple(joints[1][f"end_site_{a}"] for a in "xyz") == (-9, 21, 31)

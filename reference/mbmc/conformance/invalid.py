@@ -1407,15 +1407,16 @@ MUTATIONS.update({fn.__name__: fn for fn in (
 
 # -- 7.3.4 spliced joint names and channels as the previous joint's ----------------------
 
-def _two_joint_header(first: str = "Hand_L", **second) -> bytes:
-    """Header-only stream: joint 0 ``first`` (Xrotation), joint 1 named by a splice of it and
-    with its channels as joint 0's, with ``second``'s fields changed (unchecked)."""
-    joints = [{"name": first, "parent": -1, "offset": [0, 0, 0], "channels": [3]},
+def _two_joint_header(first: str = "Hand_L", base_offset=(0, 0, 0), **second) -> bytes:
+    """Header-only stream: joint 0 ``first`` (Xrotation, offset ``base_offset``), joint 1 named
+    by a splice of it and with its channels as joint 0's, with ``second``'s fields changed
+    (unchecked)."""
+    joints = [{"name": first, "parent": -1, "offset": list(base_offset), "channels": [3]},
               {"name": "", "parent": 0, "offset": [0, 0, 0], "channels": []}]
     hv = header_values(profile=0, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
                        groups=[{"name": "g", "mode": 0, "dofs": [0, 1], "lag_bits": 1}], num_frames=2, joints=joints)
     hv["joints"][1].update({"name_base": 1, "splice_start": 5, "splice_delete": 1, "splice_insert": "R",
-                            "channels_as_previous": 1, **second})
+                            "channels_as_previous": 1, "offset_from_base": 0, **second})
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
 
 
@@ -1460,6 +1461,32 @@ def joint_splice_start_over():
 
 def joint_splice_delete_over():
     return _two_joint_header(splice_delete=65)
+
+
+def _mirrored_header(base_x: int, offset_from_base: int, x: int) -> bytes:
+    """Header-only stream: joint 1 (Hand_R) predicted from joint 0 (Hand_L, offset (base_x,
+    7, -3)) by ``offset_from_base``, with coded offset (x, 0, 0)."""
+    return _two_joint_header(offset_from_base=offset_from_base, offset_x=x, offset_y=0, offset_z=0,
+                             base_offset=(base_x, 7, -3))
+
+
+def joint_offset_from_base_over():
+    # offset_from_base = 5, past the four predictions: [range]
+    return _mirrored_header(100, 5, 0)
+
+
+def joint_offset_from_base_sum_over():
+    # the base's x offset 2^31 - 1 as it is (offset_from_base 1) plus 1: outside offset_x's range [range]
+    return _mirrored_header((1 << 31) - 1, 1, 1)
+
+
+def joint_offset_from_base_mirror_at_min():
+    # mirrored in x (offset_from_base 2): -(2^31 - 1) - 1 = -2^31, the least legal offset; then the stream ends
+    return _mirrored_header((1 << 31) - 1, 2, -1)
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (
+    joint_offset_from_base_over, joint_offset_from_base_sum_over, joint_offset_from_base_mirror_at_min)})
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (

@@ -211,12 +211,16 @@ def skeleton_joints(h: dict, unit) -> list[dict]:
 
 
 MAX_NAME_BYTES = 64   # 4.10.4: the longest string
+# 7.3.4 OffsetFromBase: the sign of each axis of the base joint's offset that predicts
+# a joint's (none, the same, x mirrored, y mirrored, z mirrored)
+BASE_SIGNS = (None, (1, 1, 1), (-1, 1, 1), (1, -1, 1), (1, 1, -1))
 
 
 def named_joints(joints: list[dict], unit) -> list[dict]:
     # 7.3.4 Each joint's name: its own joint_name, or the name of joint name_base - 1 with
-    # splice_delete bytes at splice_start replaced by splice_insert; and its channels: its
-    # own, or the previous joint's when channels_as_previous is 1
+    # splice_delete bytes at splice_start replaced by splice_insert; its channels: its
+    # own, or the previous joint's when channels_as_previous is 1; and its offsets, predicted
+    # from the base joint's when offset_from_base is not 0
     out = []
     for n, joint in enumerate(joints):
         named = dict(joint)
@@ -236,5 +240,22 @@ def named_joints(joints: list[dict], unit) -> list[dict]:
                 raise _fail(f"joint {n}: the spliced name is not valid UTF-8", unit, "splice_insert") from None
         if joint.get("channels_as_previous"):   # present from joint 1 on (6.3.4)
             named["channel_type"] = list(out[n - 1]["channel_type"])
+        if joint.get("offset_from_base"):        # present when name_base != 0 (6.3.4)
+            predict_offsets(named, out[joint["name_base"] - 1], n, unit)
         out.append(named)
     return out
+
+
+def predict_offsets(joint: dict, base: dict, n: int, unit) -> None:
+    # 7.3.4 A predicted joint's offset: the coded values plus the base joint's, each axis
+    # signed by BASE_SIGNS[offset_from_base]; its end site likewise from the base's end
+    # site, when both have one. A sum outside the range of offset_x is an error.
+    signs = BASE_SIGNS[joint["offset_from_base"]]
+    names = ("offset", "end_site") if joint["end_site_present"] and base["end_site_present"] else ("offset",)
+    for name in names:
+        for axis, sign in zip("xyz", signs):
+            value = joint[f"{name}_{axis}"] + sign * base[f"{name}_{axis}"]
+            if not OFFSET_MIN <= value <= OFFSET_MAX:
+                raise _fail(f"joint {n}: {name}_{axis} plus its prediction is {value}, outside "
+                            f"{OFFSET_MIN}..{OFFSET_MAX}", unit, f"{name}_{axis}", "range")
+            joint[f"{name}_{axis}"] = value

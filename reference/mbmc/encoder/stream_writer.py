@@ -323,11 +323,32 @@ def coded_joints(joints: list[dict]) -> list[dict]:
         coded["name_base"] = best[1]
         if best[2] is not None:
             coded["splice_start"], coded["splice_delete"], coded["splice_insert"] = best[2]
+            coded.update(offsets_from_base(joint, joints[best[1] - 1]))
         if n > 0:
             same = joint["channels"] == joints[n - 1]["channels"]
             coded["channels_as_previous"] = int(same)
         out.append(coded)
     return out
+
+
+def offsets_from_base(joint: dict, base: dict) -> dict:
+    """offset_from_base and the coded offsets (7.3.4) of a joint whose name is spliced from
+    ``base``'s: the prediction (none, the base's offset, or it mirrored in x, y or z) whose
+    codes cost fewest bits. On cmu_60_04_salsa the offsets drop from 3703 to about 2040 bits."""
+    from ..decoder.sequence import BASE_SIGNS
+    names = ("offset", "end_site") if joint["end_site_present"] and base["end_site_present"] else ("offset",)
+    best = None
+    for p, signs in enumerate(BASE_SIGNS):
+        values = {f"{name}_{a}": joint[f"{name}_{a}"] - (s * base[f"{name}_{a}"] if signs else 0)
+                  for name in names for a, s in zip("xyz", signs or (0, 0, 0))}
+        bits = _ue_bits(p) + sum(_se_bits(v) for v in values.values())
+        if best is None or bits < best[0]:
+            best = (bits, {"offset_from_base": p, **values})
+    return best[1]
+
+
+def _se_bits(v: int) -> int:
+    return _ue_bits(2 * v - 1 if v > 0 else -2 * v)
 
 
 def rest_samples_of(skeleton, steps) -> list[int]:

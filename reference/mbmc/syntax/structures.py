@@ -88,6 +88,10 @@ _LAYOUT = (
                 Field("splice_insert", STRING),
             )),
             Field("joint_parent_plus1", UE, (0, "n")),
+            If("name_base != 0", (
+                # 7.3.4 offsets predicted from the base joint's (a mirrored limb's, most often)
+                Field("offset_from_base", UE, (0, 4)),
+            )),
             *_xyz("offset"),
             If("n > 0", (
                 Field("channels_as_previous", U(1)),

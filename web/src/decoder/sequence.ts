@@ -201,9 +201,32 @@ function namedJoints(joints: JointSyntax[], unit: Unit): JointSyntax[] {
       }
     }
     const channel_type = j.channels_as_previous ? [...out[n - 1].channel_type] : j.channel_type;  // from joint 1 on
-    out.push({ ...j, joint_name, channel_type });
+    const named = { ...j, joint_name, channel_type };
+    if (j.offset_from_base) predictOffsets(named, out[j.name_base - 1], n, unit);
+    out.push(named);
   });
   return out;
+}
+
+// 7.3.4 OffsetFromBase: the sign of each axis of the base joint's offset that predicts a
+// joint's (none, the same, x mirrored, y mirrored, z mirrored)
+const BASE_SIGNS: readonly (readonly number[])[] = [[], [1, 1, 1], [-1, 1, 1], [1, -1, 1], [1, 1, -1]];
+
+function predictOffsets(joint: JointSyntax, base: JointSyntax, n: number, unit: Unit): void {
+  // 7.3.4 A predicted joint's offset: the coded values plus the base joint's, each axis signed
+  // by BASE_SIGNS[offset_from_base]; its end site likewise when both have one; the sums in range
+  const signs = BASE_SIGNS[joint.offset_from_base];
+  const predict = (value: [number, number, number], from: [number, number, number], name: string) =>
+    value.map((v, a) => {
+      const sum = v + signs[a] * from[a];
+      if (sum < OFFSET_MIN || sum > OFFSET_MAX) {
+        throw fail(`joint ${n}: ${name}_${"xyz"[a]} plus its prediction is ${sum}, outside ${OFFSET_MIN}..${OFFSET_MAX}`,
+                   unit, `${name}_${"xyz"[a]}`, "range");
+      }
+      return sum;
+    }) as [number, number, number];
+  joint.offset = predict(joint.offset, base.offset, "offset");
+  if (joint.end_site && base.end_site) joint.end_site = predict(joint.end_site, base.end_site, "end_site");
 }
 
 export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo {

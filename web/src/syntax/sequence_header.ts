@@ -16,7 +16,8 @@ export interface JointSyntax {
   splice_delete: number;
   splice_insert: string;
   joint_parent_plus1: number;
-  offset: [number, number, number];       // units of 10^-4 length_unit
+  offset_from_base: number;               // 0: offsets as coded; else predicted from the base (7.3.4)
+  offset: [number, number, number];       // units of 10^-4 length_unit; after sequenceInfo, predicted
   channels_as_previous: number;
   channel_type: number[];                 // after sequenceInfo: the joint's channels (7.3.4)
   end_site: [number, number, number] | null;
@@ -95,6 +96,7 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
       const splice_delete = name_base !== 0 ? ue(r, "splice_delete", 0, 64) : 0;
       const splice_insert = name_base !== 0 ? r.string("splice_insert") : "";
       const joint_parent_plus1 = ue(r, "joint_parent_plus1", 0, n);
+      const offset_from_base = name_base !== 0 ? ue(r, "offset_from_base", 0, 4) : 0;
       const offset = xyz(r, "offset");
       const channels_as_previous = n > 0 ? u(r, 1, "channels_as_previous") : 0;
       const channel_type: number[] = [];
@@ -103,8 +105,8 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
         for (let c = 0; c < num_channels; c++) channel_type.push(u(r, 3, "channel_type", 0, 5));
       }
       const end_site = u(r, 1, "end_site_present") ? xyz(r, "end_site") : null;
-      joints.push({ name_base, joint_name, splice_start, splice_delete, splice_insert, joint_parent_plus1, offset,
-                    channels_as_previous, channel_type, end_site });
+      joints.push({ name_base, joint_name, splice_start, splice_delete, splice_insert, joint_parent_plus1,
+                    offset_from_base, offset, channels_as_previous, channel_type, end_site });
     }
   }
   const num_dofs = ue(r, "num_dofs", 1, L.MaxDofs, "level");

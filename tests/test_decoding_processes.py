@@ -196,3 +196,13 @@ def test_offsets_predicted_from_the_base_joint_hand_derived():
     xyz = [tuple(j[f"offset_{a}"] for a in "xyz") for j in joints]
     assert xyz == [(100, 7, -3), (-95, 7, -3), (-95, 8, -3)]
     assert tuple(joints[1][f"end_site_{a}"] for a in "xyz") == (-9, 21, 31)
+
+
+def test_offsets_from_base_reach_the_samples_through_rest_sample():
+    # the conformance stream st_offsets_from_base_rest: position channels in steps of 10^-4 cm
+    # make each RestSample (7.3.2) the predicted offset itself, and with levels 0 the decoded
+    # samples are those; values derived by hand in the builder's comment
+    from mbmc.conformance.invalid import offsets_from_base_rest
+    from mbmc.decoder.decoder import decode_stream
+    want = [100, 200, 300, 101, 202, 303, -99, 202, 303, 101, -198, 303, 101, 202, -297]
+    assert decode_stream(offsets_from_base_rest()).samples().tolist() == [want, want]

@@ -84,13 +84,14 @@ def main(argv=None) -> int:
         return 0
     try:
         started = time.perf_counter()
+        measured = commit(REPO)   # the code the run measures: a later edit does not change it
         configs = [FULL, *ABLATIONS, *EXTRA]
         results = results_with_bd(run_paths(clip_paths(args.clips, source), configs, jobs=args.jobs))
     except MbmcError as exc:
         print(f"ablation: error: {exc}", file=sys.stderr)
         return 2
     shown = " ".join(argv if argv is not None else sys.argv[1:])
-    settings = {"command": f"python tools/ablation.py {shown}".strip(), "commit": commit(REPO), "machine": machine(),
+    settings = {"command": f"python tools/ablation.py {shown}".strip(), "commit": measured, "machine": machine(),
                 "elapsed_s": time.perf_counter() - started}
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

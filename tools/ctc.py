@@ -56,10 +56,11 @@ def _run(args, argv) -> int:
     paths = clip_paths(names, source)
     configs = [c.name for c in select(args.configs)]
     started = time.perf_counter()
+    measured = commit(REPO)   # the code the run measures: a later edit does not change it
     results = results_with_bd(run_paths(paths, configs, quick=args.quick, jobs=args.jobs))
     full = not args.quick and not args.clips
     shown = " ".join(argv if argv is not None else sys.argv[1:])
-    settings = {"command": f"python tools/ctc.py {shown}".strip(), "commit": commit(REPO), "machine": machine(),
+    settings = {"command": f"python tools/ctc.py {shown}".strip(), "commit": measured, "machine": machine(),
                 "jobs": args.jobs, "configs": configs, "quick": args.quick,
                 "knobs": {c: [str(k) for k in (REGISTRY[c].quick_knobs() if args.quick else REGISTRY[c].knobs)]
                           for c in configs},

@@ -413,7 +413,9 @@ for _mutation, _what in (
                                  "from zero, with the offset scaled up for a fine step"),
         ("rest_sample_clipped", "RestSample far outside the sample range: DofDefault clipped to SampleMax and "
                                 "SampleMin"),
-        ("default_delta_to_max", "RestSample + dof_default_delta exactly SampleMax, and SampleMin - 1 (clipped)")):
+        ("default_delta_to_max", "RestSample + dof_default_delta exactly SampleMax, and SampleMin - 1 (clipped)"),
+        ("offsets_from_base_rest", "offsets predicted from the base joint (7.3.4), each of offset_from_base 1 .. 4, "
+                                   "seen through RestSample (7.3.2) of position channels")):
     STRESS_CASES.append(Case(f"st_{_mutation}", "stress", (_what,), {"generator": "invalid", "mutation": _mutation}))
 
 # Cases whose required behaviour the reference decoder does not show yet; kept

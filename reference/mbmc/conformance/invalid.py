@@ -1485,8 +1485,32 @@ def joint_offset_from_base_mirror_at_min():
     return _mirrored_header((1 << 31) - 1, 2, -1)
 
 
+def offsets_from_base_rest():
+    # valid: joint 0 Hand_L at (100, 200, 300) x 10^-4 cm with channels X/Y/Zposition in steps of
+    # 10^-4 cm (RestSample = offset), and Hand_1 .. Hand_4 spliced from it with offset_from_base
+    # 1 .. 4 and coded offsets (1, 2, 3): predicted (101, 202, 303), (-99, 202, 303),
+    # (101, -198, 303), (101, 202, -297); the decoded samples are those RestSamples (levels 0)
+    from ..decoder.segments import KIND_TRANSFORM
+    from ..decoder.transform import TransformState
+    joints = [{"name": "Hand_L", "parent": -1, "offset": [100, 200, 300], "channels": [0, 1, 2]}]
+    joints += [{"name": "", "parent": 0, "offset": [1, 2, 3], "channels": [0, 1, 2]} for _ in range(4)]
+    hv = header_values(profile=2, level=1, dof_kinds=[1] * 15, dof_steps=[(1, -4)] * 15,
+                       groups=[{"name": "g0", "mode": 3, "dofs": list(range(15)), "lag_bits": 2, "base_qp": 8}],
+                       num_frames=2, joints=joints)
+    for p, joint in enumerate(hv["joints"][1:], 1):
+        joint.update({"name_base": 1, "splice_start": 5, "splice_delete": 1, "splice_insert": str(p),
+                      "channels_as_previous": 1, "offset_from_base": p})
+    layout = GroupLayout("g0", 3, list(range(15)), 2, 0, [], 8, [1] * 15)
+    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((),) * 15)
+    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0] * 15,
+                                   transform_state=TransformState(15))
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
+                 (UNIT_END_OF_STREAM, b"")])
+
+
 MUTATIONS.update({fn.__name__: fn for fn in (
-    joint_offset_from_base_over, joint_offset_from_base_sum_over, joint_offset_from_base_mirror_at_min)})
+    joint_offset_from_base_over, joint_offset_from_base_sum_over, joint_offset_from_base_mirror_at_min,
+    offsets_from_base_rest)})
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (

@@ -379,6 +379,8 @@ INVALID_CASES += _edge_cases() + [
     _inv("joint_splice_start_over", "range", "splice_start = 65"),
     _inv("joint_offset_from_base_over", "range", "offset_from_base = 5"),
     _inv("joint_offset_from_base_sum_over", "range", "joint 1's x offset predicted as joint 0's 2^31 - 1, plus 1"),
+    _inv("joint_offset_from_base_sum_at_max", "truncated",
+         "joint 1's x offset predicted as joint 0's 2^31 - 2, plus 1: 2^31 - 1, legal; then the stream ends"),
     _inv("joint_offset_from_base_mirror_at_min", "truncated",
          "joint 1's x offset mirrored from joint 0's 2^31 - 1, minus 1: -2^31, legal; then the stream ends"),
     _inv("joint_splice_delete_over", "range", "splice_delete = 65"),

@@ -1480,6 +1480,11 @@ def joint_offset_from_base_sum_over():
     return _mirrored_header((1 << 31) - 1, 1, 1)
 
 
+def joint_offset_from_base_sum_at_max():
+    # the base's x offset 2^31 - 2 as it is plus 1: exactly 2^31 - 1, legal; then the stream ends
+    return _mirrored_header((1 << 31) - 2, 1, 1)
+
+
 def joint_offset_from_base_mirror_at_min():
     # mirrored in x (offset_from_base 2): -(2^31 - 1) - 1 = -2^31, the least legal offset; then the stream ends
     return _mirrored_header((1 << 31) - 1, 2, -1)
@@ -1489,11 +1494,13 @@ def offsets_from_base_rest():
     # valid: joint 0 Hand_L at (100, 200, 300) x 10^-4 cm with channels X/Y/Zposition in steps of
     # 10^-4 cm (RestSample = offset), and Hand_1 .. Hand_4 spliced from it with offset_from_base
     # 1 .. 4 and coded offsets (1, 2, 3): predicted (101, 202, 303), (-99, 202, 303),
-    # (101, -198, 303), (101, 202, -297); the decoded samples are those RestSamples (levels 0)
+    # (101, -198, 303), (101, 202, -297); the decoded samples are those RestSamples (levels 0).
+    # Hand_4 has an end site and Hand_L none, so Hand_4's end site is as coded (not predicted)
     from ..decoder.segments import KIND_TRANSFORM
     from ..decoder.transform import TransformState
     joints = [{"name": "Hand_L", "parent": -1, "offset": [100, 200, 300], "channels": [0, 1, 2]}]
     joints += [{"name": "", "parent": 0, "offset": [1, 2, 3], "channels": [0, 1, 2]} for _ in range(4)]
+    joints[4]["end_site"] = [10, 20, 30]
     hv = header_values(profile=2, level=1, dof_kinds=[1] * 15, dof_steps=[(1, -4)] * 15,
                        groups=[{"name": "g0", "mode": 3, "dofs": list(range(15)), "lag_bits": 2, "base_qp": 8}],
                        num_frames=2, joints=joints)
@@ -1509,8 +1516,8 @@ def offsets_from_base_rest():
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (
-    joint_offset_from_base_over, joint_offset_from_base_sum_over, joint_offset_from_base_mirror_at_min,
-    offsets_from_base_rest)})
+    joint_offset_from_base_over, joint_offset_from_base_sum_over, joint_offset_from_base_sum_at_max,
+    joint_offset_from_base_mirror_at_min, offsets_from_base_rest)})
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (

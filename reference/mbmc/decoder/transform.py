@@ -17,8 +17,8 @@ from __future__ import annotations
 from ..entropy.binarization import SvlcModel, UvlcModel, decode_svlc, decode_uvlc
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .constant_tables import BASIS_BITS, TRANSFORM_BASIS
-from .transform_context_init import PREFIX_INIT, SUFFIX_INIT
 from .conventions import Clip3, Round2
+from .transform_context_init import PREFIX_INIT, SUFFIX_INIT
 
 QSTEP_BITS = 3                     # 8.8.1: quantiser steps in units of 2^-3 sample
 MAX_QP = 127

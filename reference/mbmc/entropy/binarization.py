@@ -34,12 +34,14 @@ def new_tree_contexts(nbits: int) -> list[Context]:
 
 
 class UvlcModel:
-    """Contexts of one uvlc element: ``prefix[k]`` and ``suffix[k][i]``."""
+    """Contexts of one uvlc element: ``prefix[k]`` and ``suffix[k][i]``, i < k (a prefix of
+    k one bits is followed by k suffix bits), so a random access point that makes a
+    transform group's 48 models afresh allocates 300 contexts per model, not 600."""
 
     def __init__(self) -> None:
-        # 9.7 Binarization: uvlc contexts in their initial state
+        # 9.7 Binarization: uvlc contexts in their initial state, suffix[k] with k contexts
         self.prefix = new_contexts(UVLC_MAX_PREFIX)
-        self.suffix = [new_contexts(UVLC_MAX_PREFIX) for _ in range(UVLC_MAX_PREFIX)]
+        self.suffix = [new_contexts(k) for k in range(UVLC_MAX_PREFIX)]
 
 
 class SvlcModel:

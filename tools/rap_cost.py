@@ -26,8 +26,8 @@ def main(argv=None) -> int:
     p.add_argument("--qp", nargs="+", type=int, default=[62, 42])
     p.add_argument("--interval", type=float, default=2.0, help="seconds between random access points")
     args = p.parse_args(argv)
-    from mbmc.encoder.dof_weights import se_bits
-    from mbmc.encoder.encode import _code_group, encode
+    from mbmc.encoder.code_lengths import se_bits
+    from mbmc.encoder.encode import encode
     from mbmc.encoder.params import EncoderParams
     from mbmc.io.bvh import read_bvh
     for name in args.clips:
@@ -39,7 +39,7 @@ def main(argv=None) -> int:
         for qp in args.qp:
             params = EncoderParams(qp=qp, rap_interval=args.interval)
             with_raps = encode(motion, params)
-            later = _code_group(with_raps.prepared, params, with_raps.layout, None, 0).initial[1:]
+            later = with_raps.coded[0].initial[1:]
             if not later:
                 print(f"{name} qp {qp}: no random access point after frame 0")
                 continue

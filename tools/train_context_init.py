@@ -89,7 +89,7 @@ def record_clip(path: str, seconds: float) -> list[dict]:
     """The bits of every restart epoch of one clip at every CTC qp."""
     from mbmc.ctc.configs import TRANSFORM_QP
     from mbmc.decoder.transform import TransformState
-    from mbmc.encoder.encode import _code_group, encode
+    from mbmc.encoder.encode import encode
     from mbmc.encoder.params import EncoderParams
     from mbmc.encoder.stream_writer import write_transform_levels
     from mbmc.entropy.binarization_encoder import encode_svlc
@@ -102,7 +102,7 @@ def record_clip(path: str, seconds: float) -> list[dict]:
     for qp in TRANSFORM_QP:
         params = EncoderParams(mode="transform", qp=qp, rap_interval=RAP_SECONDS, layout=None)
         result = encode(motion, params)
-        coded = _code_group(result.prepared, params, result.layout, None, 0)
+        coded = result.coded[0]
         raps = dict(coded.initial)
         rec, frame = Recorder(), 0
         state = TransformState(len(result.layout.groups[0].dofs))

@@ -17,6 +17,7 @@ import numpy as np
 from ..motion.fk import forward_kinematics
 from ..motion.skeleton import Skeleton
 from ..syntax.steps import step_value
+from .code_lengths import se_bits  # noqa: F401 - also the module tests and tools/rap_cost.py use
 
 POSES = 32            # poses the Jacobian is averaged over
 WEIGHT_FLOOR = 1e-12  # a DOF that moves nothing (an end joint's twist) still gets a finite step
@@ -65,7 +66,7 @@ def cheap_offsets(offsets: list[int], constant: np.ndarray, slack: int = 0) -> l
         for prev, (bits, path) in best.items():
             choices = [prev] if still else range(max(0, ideal - slack), min(MAX_OFFSET, ideal + slack) + 1)
             for o in choices:
-                total = bits + int(se_bits(np.array([o - prev]))[0])
+                total = bits + int(se_bits(o - prev))
                 if o not in step or total < step[o][0]:
                     step[o] = (total, path + [o])
         best = step
@@ -87,14 +88,6 @@ def median_defaults(poses: np.ndarray, steps) -> list[int]:
     return [int(v) for v in np.rint(np.median(np.asarray(poses, dtype=np.float64), axis=0) / step)]
 
 
-def se_bits(v: np.ndarray) -> np.ndarray:
-    """Bits of se(v) Exp-Golomb codes (the header's code, and a stand-in for the arithmetic
-    cost of initial levels)."""
-    v = np.asarray(v, dtype=np.int64)
-    k = np.where(v > 0, 2 * v - 1, -2 * v)
-    return 2 * np.floor(np.log2(k + 1)).astype(np.int64) + 1
-
-
 def rap_defaults(rap_samples: np.ndarray, rest: list[int], qstep8: np.ndarray) -> list[int]:
     """DofDefault per DOF for an inline layout: the value that costs least as its
     dof_default_delta (se(v) from RestSample, once in the header) plus the initial levels of
@@ -109,6 +102,6 @@ def rap_defaults(rap_samples: np.ndarray, rest: list[int], qstep8: np.ndarray) -
         candidates = {r} | {r + ((median - r) >> b << b) for b in range(0, 24)}
         def cost(d):
             levels = np.rint((x[:, j] - d) * 8 / qstep8[j]).astype(np.int64)
-            return int(se_bits(np.array([d - r]))[0] + se_bits(levels).sum())
+            return int(se_bits(d - r) + se_bits(levels).sum())
         out.append(min(candidates, key=lambda d: (cost(d), abs(d - r), d)))
     return out

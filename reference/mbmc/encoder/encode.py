@@ -11,6 +11,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..decoder.decoder import TableLibrary, decode_stream
+from ..decoder.transform import dof_qp
 from ..errors import ParameterError
 from ..io.decoded import skeleton_of
 from ..motion.motion import Motion
@@ -44,6 +45,7 @@ class EncodeResult:
     library: TableLibrary           # tables referenced by hash (empty when embedded)
     encoder_reconstruction: np.ndarray | None = None  # the encoder's own closed loop (transform groups)
     decoded_skeleton: Skeleton | None = None  # the skeleton the stream decodes to, when it has one
+    coded: list | None = None       # each group's coding decisions (initial levels, segments), in group order
 
     @property
     def duration(self) -> float:
@@ -145,7 +147,7 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         unit_bytes[kind] = unit_bytes.get(kind, 0) + len(b)
     return EncodeResult(stream, decoded.samples(), prepared, layout, unit_bytes, library,
                         _encoder_reconstruction(prepared, layout, coded),
-                        skeleton_of(decoded.seq) if decoded.seq.skeleton is not None else None)
+                        skeleton_of(decoded.seq) if decoded.seq.skeleton is not None else None, coded)
 
 
 def _encoder_reconstruction(prepared, layout, coded) -> np.ndarray | None:
@@ -240,7 +242,7 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
         max_lag = min(max_lag, params.unit_frames)
     rate = float(prepared.frame_rate)
     if group.mode == MODE_TRANSFORM:
-        qps = [min(127, max(0, group.base_qp + layout.dof_qp_offsets[d])) for d in dofs]
+        qps = [dof_qp(group.base_qp, layout.dof_qp_offsets[d]) for d in dofs]
         defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
         interval = rap_interval_frames(params, rate)
         raps = tuple(range(interval, prepared.num_frames, interval)) if interval else ()

@@ -26,6 +26,7 @@ from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSF
 from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, LAYOUT, MBMC_VERSION,
                                  OFFSET_DECIMALS, POSTURE_TABLE, SEGMENT_DATA_HEADER, SEQUENCE_HEADER,
                                  TABLE_REF, level_limits)
+from .code_lengths import se_bits, ue_bits
 
 
 @dataclass
@@ -225,7 +226,7 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
         transform_state.__init__(len(group.dofs))  # 9.9.1: fresh at a random access point
         if len(group.dof_kinds) != len(group.dofs):
             raise ParameterError("a transform group's layout needs each DOF's dof_kind (9.9.2)")
-        for v, kind in zip(initial_values, group.dof_kinds, strict=True):
+        for v, kind in zip(initial_values, group.dof_kinds):
             encode_svlc(enc, transform_state.initial[kind], int(v))
     elif rap:
         if group.mode == MODE_HYBRID:
@@ -296,11 +297,7 @@ def _splice_bits(base: bytes, name: bytes) -> tuple[int, int, int, bytes]:
         suffix += 1
     insert = name[prefix:len(name) - suffix]
     delete = len(base) - prefix - suffix
-    return _ue_bits(prefix) + _ue_bits(delete) + _ue_bits(len(insert)) + 8 * len(insert), prefix, delete, insert
-
-
-def _ue_bits(v: int) -> int:
-    return 2 * (v + 1).bit_length() - 1
+    return ue_bits(prefix) + ue_bits(delete) + ue_bits(len(insert)) + 8 * len(insert), prefix, delete, insert
 
 
 def coded_joints(joints: list[dict]) -> list[dict]:
@@ -310,10 +307,10 @@ def coded_joints(joints: list[dict]) -> list[dict]:
     for n, joint in enumerate(joints):
         coded = dict(joint)
         name = joint["joint_name"].encode("utf-8")
-        best = (_ue_bits(0) + _ue_bits(len(name)) + 8 * len(name), 0, None)
+        best = (ue_bits(0) + ue_bits(len(name)) + 8 * len(name), 0, None)
         for k in range(n):
             bits, start, delete, insert = _splice_bits(joints[k]["joint_name"].encode("utf-8"), name)
-            bits += _ue_bits(k + 1)
+            bits += ue_bits(k + 1)
             try:   # splice_insert is a string: a splice that cuts a UTF-8 character is not one
                 text = insert.decode("utf-8")
             except UnicodeDecodeError:
@@ -341,14 +338,10 @@ def offsets_from_base(joint: dict, base: dict) -> dict:
     for p, signs in enumerate(BASE_SIGNS):
         values = {f"{name}_{a}": joint[f"{name}_{a}"] - (s * base[f"{name}_{a}"] if signs else 0)
                   for name in names for a, s in zip("xyz", signs or (0, 0, 0))}
-        bits = _ue_bits(p) + sum(_se_bits(v) for v in values.values())
+        bits = ue_bits(p) + int(se_bits(list(values.values())).sum())
         if best is None or bits < best[0]:
             best = (bits, {"offset_from_base": p, **values})
     return best[1]
-
-
-def _se_bits(v: int) -> int:
-    return _ue_bits(2 * v - 1 if v > 0 else -2 * v)
 
 
 def rest_samples_of(skeleton, steps) -> list[int]:

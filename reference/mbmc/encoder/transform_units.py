@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..decoder.transform import TransformState
+from ..decoder.transform import TransformState, dof_qp
 from ..errors import ParameterError
 from .dof_weights import cheap_offsets, dof_weights, qp_offsets, rap_defaults, rest_defaults
 from .stream_writer import segment_data_payload
@@ -39,7 +39,7 @@ def inline_defaults(prepared, params, offsets: list[int]) -> list[int]:
     rest = rest_defaults(prepared.motion.skeleton, prepared.steps)
     interval = rap_interval_frames(params, float(prepared.frame_rate))
     frames = list(range(0, prepared.num_frames, interval)) if interval else [0]
-    qstep8 = qstep8_of([min(127, max(0, params.qp + o)) for o in offsets])
+    qstep8 = qstep8_of([dof_qp(params.qp, o) for o in offsets])
     return rap_defaults(prepared.samples[frames], rest, qstep8)
 
 

@@ -187,7 +187,8 @@ def test_offsets_predicted_from_the_base_joint_hand_derived():
 
     def joint(n, base, pred, offset, end=None):
         j = {"name_base": base, "joint_name": f"j{n}", "splice_start": 2, "splice_delete": 0, "splice_insert": "",
-             "channel_type": [3], "offset_from_base": pred, "end_site_present": int(end is not None)}
+             "channel_type": [3], "offset_from_base": pred, "end_site_present": int(end is not None),
+             "joint_parent_up": 0}
         j.update({f"offset_{a}": v for a, v in zip("xyz", offset)})
         j.update({f"end_site_{a}": v for a, v in zip("xyz", end or ())})
         return j
@@ -196,6 +197,29 @@ def test_offsets_predicted_from_the_base_joint_hand_derived():
     xyz = [tuple(j[f"offset_{a}"] for a in "xyz") for j in joints]
     assert xyz == [(100, 7, -3), (-95, 7, -3), (-95, 8, -3)]
     assert tuple(joints[1][f"end_site_{a}"] for a in "xyz") == (-9, 21, 31)
+
+
+def test_joint_parents_from_steps_up_hand_derived():
+    # 7.3.4: a BVH hierarchy Hips { Spine { Head }, LeftLeg { LeftFoot }, RightLeg }, a
+    # second root Prop. In file order the parents are -1, 0, 1, 0, 3, 0, -1. Joint 3
+    # (LeftLeg) follows Head (chain Head, Spine, Hips): up 2 -> Hips. Joint 5 (RightLeg)
+    # follows LeftFoot (chain LeftFoot, LeftLeg, Hips): up 2 -> Hips. Joint 6 (Prop)
+    # follows RightLeg (chain RightLeg, Hips, 2 joints): up 2 -> no parent.
+    from mbmc.decoder.sequence import joint_parent
+    ups = [0, 0, 0, 2, 0, 2, 2]
+    out = []
+    for n, up in enumerate(ups):
+        out.append({"joint_parent": joint_parent(out, n, up, None)})
+    assert [j["joint_parent"] for j in out] == [-1, 0, 1, 0, 3, 0, -1]
+    # and the writer's inverse gives the same steps
+    from mbmc.encoder.stream_writer import parent_up
+    assert [parent_up(out, n) for n in range(len(out))] == ups
+    # one more step than the chain holds is an error [range]
+    import pytest
+    from mbmc.errors import BitstreamError
+    with pytest.raises(BitstreamError) as err:
+        joint_parent(out, 7, 3, None)   # chain of joint 6 (a root) is 1 joint
+    assert err.value.error_class == "range"
 
 
 def test_offsets_from_base_reach_the_samples_through_rest_sample():

@@ -155,6 +155,8 @@ def _walk(body, w: BitWriter, frames: list[dict], limits: dict, stop: str | None
                 w.ue(len(raw))
                 for b in raw:
                     w.u(8, b)
+            elif desc is dsl.NAME:
+                dsl._write_name(w, value)          # the name code of 4.10.4, spelled in pieces
             elif desc is dsl.UE:
                 w.ue(value)
             elif desc is dsl.SE:

@@ -84,7 +84,11 @@ def sequence_headers(draw):
             g["coeff_steps"] = [{"rotation_coeff_step": draw(st.integers(1, 1 << 20)),
                                  "translation_coeff_step": draw(st.integers(1, 1 << 20))} for _ in range(k)]
         groups.append(g)
-    h = {"mbmc_version": 1, "profile": 2, "level": level,
+    defaults_present = draw(st.integers(0, 1))
+    if not defaults_present:   # the deltas are then not coded (7.3.2: all 0)
+        for d in dofs:
+            del d["dof_default_delta"]
+    h = {"mbmc_version": 1, "profile": 2, "level": level, "dof_defaults_present": defaults_present,
          "frame_rate_num": draw(st.integers(1, 1 << 20)), "frame_rate_den": draw(st.integers(1, 1 << 20)),
          "frame_count_present": draw(st.integers(0, 1)), "length_unit": draw(names),
          "layout_ref_present": 0, "dof_steps_uniform": 0,

@@ -346,12 +346,23 @@ def _context_init_table():
     return ["Model", "uvlc model of", "prefix[k]: k:p/n", "suffix[k][i]: k,i:p/n"], rows
 
 
+def _name_words_table():
+    from mbmc.syntax.name_words import NAME_WORDS
+    rows = []
+    for base in range(0, len(NAME_WORDS), 8):
+        rows.append([str(base)] + [f"<code>{w}</code>" if w != " " else "(space)"
+                                   for w in NAME_WORDS[base:base + 8]])
+        rows[-1] += [""] * (9 - len(rows[-1]))
+    return ["w"] + [f"+{k}" for k in range(8)], rows
+
+
 # Named constants of the normative code, with the module that defines them:
 # the constants table of clause 4.9, and the names a {{=EXPR}} may use.
 CONSTANTS = [
         ("mbmc.syntax.levels", "SAMPLE_BITS"), ("mbmc.syntax.levels", "SAMPLE_MIN"),
         ("mbmc.syntax.levels", "SAMPLE_MAX"), ("mbmc.syntax.levels", "MAX_TRANSFORM_SIZE"),
         ("mbmc.syntax.structures", "OFFSET_DECIMALS"), ("mbmc.syntax.dsl", "MAX_STRING_BYTES"),
+        ("mbmc.syntax.name_words", "LITERAL_PIECE"),
         ("mbmc.syntax.bits", "UE_MAX_LEADING_ZEROS"), ("mbmc.syntax.units", "MAX_SIZE_CODE_BYTES"),
         ("mbmc.syntax.units", "ABSOLUTE_MAX_UNIT_SIZE"),
         ("mbmc.entropy.context", "PROB_BITS"), ("mbmc.entropy.context", "PROB_ONE"),
@@ -436,6 +447,7 @@ GENERATED_TABLES = {
     "dct_basis": ("DCT_BASIS[N][k][i] in units of 2<sup>-14</sup>", _dct_table),
     "transform_basis": ("TRANSFORM_BASIS[N][k][i] in units of 2<sup>-14</sup>", _transform_table),
     "context_init": ("Trained initial states (p, n) of the transform contexts", _context_init_table),
+    "name_words": ("NAME_WORDS[w], the words of a name (4.10.4)", _name_words_table),
     "constants": ("Constants of the normative code", _constants_table),
 }
 

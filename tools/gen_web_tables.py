@@ -13,6 +13,7 @@ last bit. tests/test_web_decoder.py runs --check.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -21,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "reference"))
 from mbmc.decoder.constant_tables import (BASIS_BITS, DCT_BASIS, RCOS, TRANSFORM_BASIS, WINDOW_BITS,  # noqa: E402
                                           WINDOW_STEPS)
 from mbmc.decoder.transform_context_init import PREFIX_INIT, SUFFIX_INIT  # noqa: E402
+from mbmc.syntax.name_words import LITERAL_PIECE, NAME_WORDS  # noqa: E402
 
 OUT = Path(__file__).resolve().parents[1] / "web" / "src" / "tables" / "constant_tables.ts"
 
@@ -64,6 +66,12 @@ def render() -> str:
     lines += _rows("B.4 Trained initial states of the transform contexts: rows (model, k, p, n) of prefix[k]",
                    "PREFIX_INIT", PREFIX_INIT)
     lines += _rows("B.4 ... and rows (model, k, i, p, n) of suffix[k][i]", "SUFFIX_INIT", SUFFIX_INIT)
+    lines += ["", "// B.5 The name words (4.10.4): piece w < LITERAL_PIECE spells NAME_WORDS[w]",
+              f"export const LITERAL_PIECE = {LITERAL_PIECE};",
+              "export const NAME_WORDS: readonly string[] = ["]
+    for i in range(0, len(NAME_WORDS), 10):
+        lines.append("  " + " ".join(json.dumps(w) + "," for w in NAME_WORDS[i:i + 10]))
+    lines += ["];", ""]
     return "\n".join(lines)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import dataclasses
 from functools import lru_cache
 
-from ..encoder.stream_writer import qp_deltas
+from ..encoder.stream_writer import parent_up, qp_deltas
 from ..syntax import dsl
 from ..syntax.dsl import Field, If, Loop, Syntax
 from ..syntax.structures import (CONSTANT_LIMITS, MBMC_VERSION, SEQUENCE_HEADER, STREAM_SIGNATURE,
@@ -60,7 +60,7 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
     """The value dict of a sequence_header (the shape dsl.parse returns).
 
     ``groups``: dicts with name, mode, dofs, lag_bits, blend_length, coeff_steps.
-    ``joints``: dicts of the skeleton syntax (joint_name, joint_parent_plus1,
+    ``joints``: dicts of the skeleton syntax (joint_name, joint_parent,
     offset_x.., channels as channel_type numbers, end_site or None).
     """
     names = dof_names or [f"dof{i}" for i in range(len(dof_kinds))]
@@ -98,11 +98,14 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
     if joints is not None:
         values["num_joints"] = len(joints)
         values["joints"] = [_joint(j) for j in joints]
+        for n, joint in enumerate(values["joints"]):
+            joint["joint_parent_up"] = parent_up(values["joints"], n)
+    values["dof_defaults_present"] = int(any(d["dof_default_delta"] for d in values["dofs"]))
     return values
 
 
 def _joint(j: dict) -> dict:
-    out = {"name_base": 0, "channels_as_previous": 0, "joint_name": j["name"], "joint_parent_plus1": j["parent"] + 1,
+    out = {"name_base": 0, "channels_as_previous": 0, "joint_name": j["name"], "joint_parent": j["parent"],
            "num_channels": len(j["channels"]), "channels": [{"channel_type": c} for c in j["channels"]],
            "end_site_present": int(j.get("end_site") is not None)}
     for axis, v in zip("xyz", j["offset"]):

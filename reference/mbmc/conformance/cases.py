@@ -241,8 +241,8 @@ INVALID_CASES = [
     _inv("level_num_coeffs", "level", "num_coeffs = MaxCoeffs + 1"),
     _inv("level_num_frames", "level", "num_frames = MaxFrames + 1"),
     _inv("level_num_joints", "level", "num_joints = MaxJoints + 1"),
-    _inv("skeleton_channel_mismatch", "syntax", "skeleton channels do not match the DOF kinds"),
-    _inv("joint_parent_forward", "range", "a joint whose parent does not precede it"),
+    _inv("skeleton_channel_mismatch", "syntax", "a skeleton with one channel for two DOFs"),
+    _inv("joint_parent_forward", "range", "joint 0 with joint_parent_up = 1 (no joint precedes it)"),
     _inv("dof_in_two_groups", "range", "a DOF in two groups"),
     _inv("dof_in_no_group", "range", "a DOF in no group (a complete stream otherwise valid)"),
     _inv("group_without_dofs", "range", "group_num_dofs 0"),
@@ -384,6 +384,18 @@ INVALID_CASES += _edge_cases() + [
     _inv("joint_offset_from_base_mirror_at_min", "truncated",
          "joint 1's x offset mirrored from joint 0's 2^31 - 1, minus 1: -2^31, legal; then the stream ends"),
     _inv("joint_splice_delete_over", "range", "splice_delete = 65"),
+    _inv("name_pieces_over", "range", "a joint_name of 65 pieces (4.10.4)"),
+    _inv("name_64_bytes", "truncated", "a joint_name of 16 words Hips, exactly 64 bytes; then the stream ends"),
+    _inv("name_too_long", "range", "a joint_name of 16 words Hips and a literal x: 65 bytes"),
+    _inv("name_literal_and_words", "truncated", "a joint_name spelled Hips, literal Xyz, _ and L; "
+                                                "then the stream ends"),
+    _inv("name_utf8_across_pieces", "truncated", "a joint_name of literal pieces 0xC3 and 0xA9, one UTF-8 "
+                                                 "character once joined; then the stream ends"),
+    _inv("name_not_utf8", "syntax", "a joint_name of literal 0xC3 then the word Hips: not UTF-8"),
+    _inv("name_literal_over", "range", "a joint_name whose literal piece has a string count of 65"),
+    _inv("joint_parent_past_root", "range", "joint_parent_up = 2 for joint 2 after a root joint 1 (7.3.4)"),
+    _inv("joint_parent_up_root", "truncated", "joint_parent_up = 1 one step past a root: joint 2 is a root; "
+                                              "then the stream ends"),
     _inv("table_file_same_payload_other_type", "missing_table",
          "the table file holds the referenced posture table, then a gesture_table unit with the same payload: "
          "the later unit wins, so the posture table_ref finds no posture table"),

@@ -22,6 +22,7 @@ from ..entropy.binarization import SvlcModel
 from ..entropy.range_encoder import RangeEncoder
 from ..syntax.bits import BitWriter
 from ..syntax.levels import LEVELS, SAMPLE_MAX, SAMPLE_MIN
+from ..syntax.name_words import NAME_WORDS
 from ..syntax.structures import (GESTURE_TABLE, POSTURE_TABLE, SEGMENT_DATA_HEADER, STREAM_SIGNATURE,
                                  UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEGMENT_DATA,
                                  UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
@@ -271,7 +272,8 @@ def level_num_joints():
 
 
 def skeleton_channel_mismatch():
-    joints = [{"name": "j0", "parent": -1, "offset": [0, 0, 0], "channels": [0, 3]}]   # position, rotation
+    # 7.3.4 one channel for two DOFs (the channels give the DOFs' kinds, so only the count can differ)
+    joints = [{"name": "j0", "parent": -1, "offset": [0, 0, 0], "channels": [3]}]
     hv = header_values(profile=0, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
                        groups=[{"name": "g", "mode": 0, "dofs": [0, 1], "lag_bits": 1}], num_frames=2,
                        joints=joints)
@@ -279,11 +281,33 @@ def skeleton_channel_mismatch():
 
 
 def joint_parent_forward():
-    joints = [{"name": "j0", "parent": 0, "offset": [0, 0, 0], "channels": [3, 4]}]
+    # joint 0's joint_parent_up must be 0 (no parent): 1 is outside 0..n [range]
+    joints = [{"name": "j0", "parent": -1, "offset": [0, 0, 0], "channels": [3, 4]}]
     hv = header_values(profile=0, level=1, dof_kinds=[0, 0], dof_steps=[(1, 0)] * 2,
                        groups=[{"name": "g", "mode": 0, "dofs": [0, 1], "lag_bits": 1}], num_frames=2,
                        joints=joints)
+    hv["joints"][0]["joint_parent_up"] = 1
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
+def _three_roots_header(up: int) -> bytes:
+    # joints 0 and 1 are roots, so joint 1's chain is itself alone; joint 2 has joint_parent_up = up
+    joints = [{"name": f"j{i}", "parent": -1, "offset": [0, 0, 0], "channels": [3]} for i in range(3)]
+    hv = header_values(profile=0, level=1, dof_kinds=[0] * 3, dof_steps=[(1, 0)] * 3,
+                       groups=[{"name": "g", "mode": 0, "dofs": [0, 1, 2], "lag_bits": 1}], num_frames=2,
+                       joints=joints)
+    hv["joints"][2]["joint_parent_up"] = up
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
+def joint_parent_past_root():
+    # 7.3.4 joint_parent_up = 2 is within 0..n but two steps past joint 1, a root [range]
+    return _three_roots_header(2)
+
+
+def joint_parent_up_root():
+    # 7.3.4 joint_parent_up = 1, one step past joint 1's chain: joint 2 is a root too (valid, then ends)
+    return _three_roots_header(1)
 
 
 def dof_in_two_groups():
@@ -872,8 +896,10 @@ HEADER_EDGES = [
     ("num_groups_0", {"num_groups": 0, "groups": []}, "level"),
     ("dof_qp_delta_under", {"dof_dof_qp_delta": -65}, "range"),
     ("dof_qp_delta_over", {"dof_dof_qp_delta": 65}, "range"),
-    ("dof_default_delta_over", {"dof_dof_default_delta": SAMPLE_MAX - SAMPLE_MIN + 1}, "range"),
-    ("dof_default_delta_under", {"dof_dof_default_delta": SAMPLE_MIN - SAMPLE_MAX - 1}, "range"),
+    ("dof_default_delta_over", {"dof_defaults_present": 1, "dof_dof_default_delta": SAMPLE_MAX - SAMPLE_MIN + 1},
+     "range"),
+    ("dof_default_delta_under", {"dof_defaults_present": 1, "dof_dof_default_delta": SAMPLE_MIN - SAMPLE_MAX - 1},
+     "range"),
     ("rotation_step_mantissa_0", {"dof_steps_uniform": 1, "rotation_step_mantissa": 0, "rotation_step_exponent": 0,
                                   "translation_step_mantissa": 1, "translation_step_exponent": 0}, "range"),
     ("rotation_step_exponent_over", {"dof_steps_uniform": 1, "rotation_step_mantissa": 1, "rotation_step_exponent": 7,
@@ -1461,6 +1487,61 @@ def joint_splice_start_over():
 
 def joint_splice_delete_over():
     return _two_joint_header(splice_delete=65)
+
+
+# -- 4.10.4 names spelled in pieces (words of Table B.5 and literal strings) ---------------
+
+def _named_joint_header(pieces: tuple) -> bytes:
+    """Header-only stream: one joint, one rotation channel, its joint_name spelled ``pieces``
+    (int: a word index, bytes: a literal piece); the stream then ends."""
+    joints = [{"name": pieces, "parent": -1, "offset": [0, 0, 0], "channels": [3]}]
+    hv = header_values(profile=0, level=1, dof_kinds=[0], dof_steps=[(1, 0)],
+                       groups=[{"name": "g", "mode": 0, "dofs": [0], "lag_bits": 1}], num_frames=2,
+                       joints=joints)
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
+_HIPS = NAME_WORDS.index("Hips")
+
+
+def name_pieces_over():
+    # 65 pieces (the count is checked before any piece): [range]
+    return _named_joint_header((0,) * 65)
+
+
+def name_64_bytes():
+    # valid: 16 words "Hips", exactly 64 bytes; then the stream ends
+    return _named_joint_header((_HIPS,) * 16)
+
+
+def name_too_long():
+    # 16 words "Hips" and a literal "x": 65 bytes [range]
+    return _named_joint_header((_HIPS,) * 16 + (b"x",))
+
+
+def name_literal_and_words():
+    # valid: "Hips", the literal "Xyz", "_", "L": the name "HipsXyz_L"; then the stream ends
+    return _named_joint_header((_HIPS, b"Xyz", NAME_WORDS.index("_"), NAME_WORDS.index("L")))
+
+
+def name_utf8_across_pieces():
+    # valid: literal pieces 0xC3 and 0xA9 are one UTF-8 character (U+00E9) once joined; then ends
+    return _named_joint_header((b"\xc3", b"\xa9"))
+
+
+def name_not_utf8():
+    # literal 0xC3, then the word "Hips": 0xC3 0x48 is not UTF-8 [syntax]
+    return _named_joint_header((b"\xc3", _HIPS))
+
+
+def name_literal_over():
+    # a literal piece whose string count is 65: [range] (4.10.4, as for any string)
+    return _named_joint_header((b"x" * 65,))
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (
+    name_pieces_over, name_64_bytes, name_too_long, name_literal_and_words, name_utf8_across_pieces,
+    name_not_utf8, name_literal_over, joint_parent_past_root, joint_parent_up_root)})
 
 
 def _mirrored_header(base_x: int, offset_from_base: int, x: int) -> bytes:

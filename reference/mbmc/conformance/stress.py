@@ -167,7 +167,9 @@ class _Generator:
             big = style == "all_channels" and len(joints) < 2
             off = [(-(1 << 31), (1 << 31) - 1, 0)[a] if big else rng.randint(-10 ** 6, 10 ** 6) for a in range(3)]
             end = [rng.randint(-(1 << 31), (1 << 31) - 1) for _ in range(3)] if rng.random() < 0.4 else None
-            joints.append({"name": f"j{len(joints)}", "parent": rng.randint(-1, len(joints) - 1),
+            # BVH (depth-first) order: the parent is the previous joint, one of its ancestors, or none (7.3.4)
+            chain = _ancestry(joints, len(joints) - 1)
+            joints.append({"name": f"j{len(joints)}", "parent": rng.choice(chain + [-1]),
                            "offset": off, "channels": chans, "end_site": end})
         if len(kinds) != n:
             raise ParameterError(f"a skeleton of at most {L.MaxJoints} joints cannot carry {n} DOFs")
@@ -478,3 +480,12 @@ def random_recipe(profile: int, level: int, seed: int) -> dict:
 
 __all__ = ["Generated", "generate", "random_recipe", "KIND_GESTURE", "KIND_FALLBACK", "KIND_HYBRID",
            "MODE_GESTURE"]
+
+
+def _ancestry(joints: list[dict], j: int) -> list[int]:
+    """Joint j, its parent, that joint's parent, ... (empty for j = -1)."""
+    chain = []
+    while j >= 0:
+        chain.append(j)
+        j = joints[j]["parent"]
+    return chain

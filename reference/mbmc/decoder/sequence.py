@@ -57,8 +57,7 @@ def _fail(message: str, unit, element: str, error_class: str = "syntax") -> Bits
 
 def sequence_info(h: dict, unit) -> SequenceInfo:
     # 7.3 Sequence header semantics: the constraints the syntax table cannot express
-    if h["skeleton_present"]:
-        h = {**h, "joints": named_joints(h["joints"], unit)}
+    h = layout_semantics(h, unit)
     level = LEVELS[h["level"]]
     allowed_modes = PROFILES[h["profile"]][1]
     owner = [-1] * h["num_dofs"]
@@ -72,8 +71,6 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
     if -1 in owner:
         raise _fail(f"DOF {owner.index(-1)} is in no group", unit, "group_dof", "range")
     skeleton = skeleton_joints(h, unit) if h["skeleton_present"] else None
-    if skeleton is not None:
-        _check_skeleton(h, unit)
     return SequenceInfo(
         profile=h["profile"], level=level,
         frame_rate_num=h["frame_rate_num"], frame_rate_den=h["frame_rate_den"],
@@ -82,6 +79,17 @@ def sequence_info(h: dict, unit) -> SequenceInfo:
         dof_names=tuple(_dof_names(h)), dof_kinds=tuple(h["dof_kind"]),
         dof_steps=tuple(steps),
         groups=tuple(groups), skeleton=skeleton, header=h)
+
+
+def layout_semantics(h: dict, unit) -> dict:
+    # 7.3.2 What the layout implies: the joints' names, parents, channels and offsets, and
+    # with a skeleton each DOF's kind (7.3.4); without dof_defaults_present, deltas of 0
+    if h["skeleton_present"]:
+        h = {**h, "joints": named_joints(h["joints"], unit)}
+        h = {**h, "dof_kind": skeleton_dof_kinds(h, unit)}
+    if not h["dof_defaults_present"]:
+        h = {**h, "dof_default_delta": [0] * h["num_dofs"]}
+    return h
 
 
 def turn_samples(kind: int, mantissa: int, exponent: int) -> int:
@@ -178,14 +186,14 @@ def _dof_names(h: dict) -> list[str]:
     return [f"{joint['joint_name']}.{CHANNEL_TYPES[c]}" for joint in h["joints"] for c in joint["channel_type"]]
 
 
-def _check_skeleton(h: dict, unit) -> None:
-    # 7.3.4 The skeleton's channels, in joint order, are the DOFs in order
-    kinds = []
-    for joint in h["joints"]:
-        for c in joint["channel_type"]:
-            kinds.append(0 if CHANNEL_TYPES[c].endswith("rotation") else 1)
-    if len(kinds) != h["num_dofs"] or kinds != list(h["dof_kind"]):
-        raise _fail("the skeleton's channels do not match the DOF list", unit, "channel_type")
+def skeleton_dof_kinds(h: dict, unit) -> list[int]:
+    # 7.3.4 With a skeleton, the channels in joint order are the DOFs in order, and each
+    # DOF's dof_kind is its channel's (Table 5): the channel count must be num_dofs
+    kinds = [0 if CHANNEL_TYPES[c].endswith("rotation") else 1
+             for joint in h["joints"] for c in joint["channel_type"]]
+    if len(kinds) != h["num_dofs"]:
+        raise _fail(f"the skeleton has {len(kinds)} channels for {h['num_dofs']} DOFs", unit, "num_dofs")
+    return kinds
 
 
 OFFSET_MIN, OFFSET_MAX = -(1 << 31), (1 << 31) - 1   # 6.3.4: the legal range of offset_x
@@ -238,12 +246,28 @@ def named_joints(joints: list[dict], unit) -> list[dict]:
                 named["joint_name"] = name.decode("utf-8")
             except UnicodeDecodeError:
                 raise _fail(f"joint {n}: the spliced name is not valid UTF-8", unit, "splice_insert") from None
+        named["joint_parent"] = joint_parent(out, n, joint["joint_parent_up"], unit)
         if joint.get("channels_as_previous"):   # present from joint 1 on (6.3.4)
             named["channel_type"] = list(out[n - 1]["channel_type"])
         if joint.get("offset_from_base"):        # present when name_base != 0 (6.3.4)
             predict_offsets(named, out[joint["name_base"] - 1], n, unit)
         out.append(named)
     return out
+
+
+def joint_parent(out: list[dict], n: int, up: int, unit) -> int:
+    # 7.3.4 JointParent[n]: the joint joint_parent_up steps up the chain from joint n - 1
+    # through its ancestors (0: joint n - 1 itself); one step past the chain's root, -1 (no
+    # parent). In BVH order a joint's parent is the previous joint, or after an end site one
+    # of its ancestors, so the value is mostly 0 or small.
+    chain, j = [], n - 1
+    while j >= 0:
+        chain.append(j)
+        j = out[j]["joint_parent"]
+    if up > len(chain):
+        raise _fail(f"joint {n}: joint_parent_up = {up} goes past the root of joint {n - 1}'s chain "
+                    f"({len(chain)} ancestors with itself)", unit, "joint_parent_up", "range")
+    return chain[up] if up < len(chain) else -1
 
 
 def predict_offsets(joint: dict, base: dict, n: int, unit) -> None:

@@ -93,9 +93,8 @@ def read_layout(paths) -> LayoutRef:
         raise MbmcError(f"expected one layout unit in {', '.join(map(str, paths))}, found {len(found)}")
     payload = found[0]
     values = dsl.parse(LAYOUT, BitReader(payload, unit="layout"), limits=level_limits(max(LEVELS)))
-    from ..decoder.sequence import _dof_names, dof_defaults, dof_qp_offsets, dof_steps, named_joints
-    if values["skeleton_present"]:
-        values["joints"] = named_joints(values["joints"], None)
+    from ..decoder.sequence import _dof_names, dof_defaults, dof_qp_offsets, dof_steps, layout_semantics
+    values = layout_semantics(values, None)
     steps = dof_steps(values)
     return LayoutRef(payload, tuple(_dof_names(values)), tuple(steps), tuple(dof_qp_offsets(values)),
                      tuple(dof_defaults(values, steps)), tuple(values.get("joints", ())))
@@ -115,4 +114,4 @@ def structure_of(joint: dict) -> tuple:
     # parsed joints carry channel_type (7.3.4, derived even when channels_as_previous); the
     # encoder's joint_values carry channels
     channels = joint["channel_type"] if "channel_type" in joint else [c["channel_type"] for c in joint["channels"]]
-    return joint["joint_name"], joint["joint_parent_plus1"], tuple(channels), joint["end_site_present"]
+    return joint["joint_name"], joint["joint_parent"], tuple(channels), joint["end_site_present"]

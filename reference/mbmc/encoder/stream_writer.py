@@ -21,6 +21,7 @@ from ..entropy.context import Context
 from ..entropy.range_encoder import RangeEncoder
 from ..motion.skeleton import Skeleton
 from ..syntax import dsl
+from ..syntax.name_spelling import name_bits, spell
 from ..errors import ParameterError
 from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX
 from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, LAYOUT, MBMC_VERSION,
@@ -109,9 +110,10 @@ def layout_values(layout: StreamLayout) -> dict:
                   "dof_qp_delta": q, "dof_default_delta": dv - r}
                  for name, k, (m, e), q, dv, r in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
                                                       qp_deltas(offsets), defaults, rest)],
-        # With a skeleton the DOF names are those of its channels (7.3.4) and are not coded.
+        # With a skeleton the DOF names and kinds are those of its channels (7.3.4) and are not coded.
         "skeleton_present": int(layout.skeleton is not None),
     }
+    values["dof_defaults_present"] = int(any(d["dof_default_delta"] for d in values["dofs"]))
     if uniform:
         for kind, prefix in ((0, "rotation"), (1, "translation")):
             m, e = next(iter(by_kind.get(kind, {(1, 0)})))
@@ -151,7 +153,7 @@ def _fixed(v: float) -> int:
 
 def joint_values(joint) -> dict:
     """A skeleton joint as its syntax fields (6.3.4), offsets in 10^-4 length_unit."""
-    values = {"joint_name": joint.name, "joint_parent_plus1": joint.parent + 1,
+    values = {"joint_name": joint.name, "joint_parent": joint.parent,
               "num_channels": len(joint.channels),
               "channels": [{"channel_type": CHANNEL_TYPES.index(c)} for c in joint.channels],
               "end_site_present": int(joint.end_site is not None)}
@@ -287,45 +289,70 @@ def qp_deltas(offsets) -> list[int]:
     return [b - a for a, b in zip([0, *offsets[:-1]], offsets)]
 
 
-def _splice_bits(base: bytes, name: bytes) -> tuple[int, int, int, bytes]:
-    """(model bits, splice_start, splice_delete, splice_insert) of ``name`` from ``base``."""
+def _splice(base: bytes, name: bytes) -> tuple[int, int, bytes]:
+    """(splice_start, splice_delete, splice_insert) of ``name`` from ``base``: keep their
+    common prefix and suffix, replace what lies between."""
     prefix = 0
     while prefix < min(len(base), len(name)) and base[prefix] == name[prefix]:
         prefix += 1
     suffix = 0
     while suffix < min(len(base), len(name)) - prefix and base[-1 - suffix] == name[-1 - suffix]:
         suffix += 1
-    insert = name[prefix:len(name) - suffix]
-    delete = len(base) - prefix - suffix
-    return ue_bits(prefix) + ue_bits(delete) + ue_bits(len(insert)) + 8 * len(insert), prefix, delete, insert
+    return prefix, len(base) - prefix - suffix, name[prefix:len(name) - suffix]
+
+
+def _name_cost(text: str) -> int:
+    return name_bits(spell(text))
 
 
 def coded_joints(joints: list[dict]) -> list[dict]:
     """The joints' syntax (6.3.4) with the compact codings of 7.3.4: each name spliced from
-    the earlier name that makes it cheapest (or its own), channels as the previous joint's."""
+    the earlier name that makes it cheapest (or its own), the parent as steps up the
+    previous joint's ancestry, channels as the previous joint's."""
     out = []
     for n, joint in enumerate(joints):
         coded = dict(joint)
         name = joint["joint_name"].encode("utf-8")
-        best = (ue_bits(0) + ue_bits(len(name)) + 8 * len(name), 0, None)
+        # the base joint predicts the name and the offsets: choose it for both
+        best = (ue_bits(0) + _name_cost(joint["joint_name"]) + _offset_bits(joint), {"name_base": 0})
         for k in range(n):
-            bits, start, delete, insert = _splice_bits(joints[k]["joint_name"].encode("utf-8"), name)
-            bits += ue_bits(k + 1)
-            try:   # splice_insert is a string: a splice that cuts a UTF-8 character is not one
+            start, delete, insert = _splice(joints[k]["joint_name"].encode("utf-8"), name)
+            try:   # splice_insert is a name: a splice that cuts a UTF-8 character is not one
                 text = insert.decode("utf-8")
             except UnicodeDecodeError:
                 continue
+            offsets = offsets_from_base(joint, joints[k])
+            bits = (ue_bits(k + 1) + ue_bits(start) + ue_bits(delete) + _name_cost(text)
+                    + ue_bits(offsets["offset_from_base"]) + _offset_bits({**joint, **offsets}))
             if bits < best[0]:
-                best = (bits, k + 1, (start, delete, text))
-        coded["name_base"] = best[1]
-        if best[2] is not None:
-            coded["splice_start"], coded["splice_delete"], coded["splice_insert"] = best[2]
-            coded.update(offsets_from_base(joint, joints[best[1] - 1]))
+                best = (bits, {"name_base": k + 1, "splice_start": start, "splice_delete": delete,
+                               "splice_insert": text, **offsets})
+        coded.update(best[1])
+        coded["joint_parent_up"] = parent_up(joints, n)
         if n > 0:
             same = joint["channels"] == joints[n - 1]["channels"]
             coded["channels_as_previous"] = int(same)
         out.append(coded)
     return out
+
+
+def parent_up(joints: list[dict], n: int) -> int:
+    """joint_parent_up (7.3.4): the steps from joint n - 1 up its ancestry to joint n's parent."""
+    chain, j = [], n - 1
+    while j >= 0:
+        chain.append(j)
+        j = joints[j]["joint_parent"]
+    parent = joints[n]["joint_parent"]
+    if parent >= 0 and parent not in chain:
+        raise ParameterError(f"joint {n}'s parent {parent} is not an ancestor of joint {n - 1}: "
+                             "the skeleton is not in BVH (depth-first) order")
+    return chain.index(parent) if parent >= 0 else len(chain)
+
+
+def _offset_bits(joint: dict) -> int:
+    """The se(v) bits of a joint's coded offset and end site."""
+    names = ("offset", "end_site") if joint["end_site_present"] else ("offset",)
+    return int(se_bits([joint[f"{name}_{a}"] for name in names for a in "xyz"]).sum())
 
 
 def offsets_from_base(joint: dict, base: dict) -> dict:

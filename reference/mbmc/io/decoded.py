@@ -35,7 +35,7 @@ def skeleton_of(seq) -> Skeleton:
     for j in seq.skeleton:
         end = (j["end_site_x"] * scale, j["end_site_y"] * scale, j["end_site_z"] * scale) \
             if j["end_site_present"] else None
-        joints.append(Joint(j["joint_name"], j["joint_parent_plus1"] - 1,
+        joints.append(Joint(j["joint_name"], j["joint_parent"],
                             (j["offset_x"] * scale, j["offset_y"] * scale, j["offset_z"] * scale),
                             [CHANNEL_TYPES[c] for c in j["channel_type"]], end))
     return Skeleton(joints)

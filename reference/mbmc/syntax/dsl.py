@@ -20,6 +20,8 @@ from typing import Callable, Union
 from ..errors import BitstreamError
 from .arith import CeilLog2
 from .bits import BitReader, BitWriter
+from .name_spelling import piece_bytes, spell
+from .name_words import LITERAL_PIECE, NAME_WORDS
 
 Expr = Union[int, str]
 
@@ -87,6 +89,7 @@ class _Named:
 UE = _Named("ue(v)")
 SE = _Named("se(v)")
 STRING = _Named("string")
+NAME = _Named("name")
 
 
 @dataclass(frozen=True)
@@ -213,17 +216,42 @@ def _read_descriptor(desc, reader: BitReader, scope: Scope, name: str):
     if desc is SE:
         return reader.se(name)
     if desc is STRING:
-        length = reader.ue(name)
-        if length > MAX_STRING_BYTES:
-            raise reader.error(f"string length {length} exceeds {MAX_STRING_BYTES}", name, "range")
-        raw = bytes(reader.u(8, name) for _ in range(length))
-        try:
-            return raw.decode("utf-8")
-        except UnicodeDecodeError:
-            raise reader.error("string is not valid UTF-8", name) from None
+        return _utf8(_read_string_bytes(reader, name), reader, name, "string")
+    if desc is NAME:
+        return _read_name(reader, name)
     if isinstance(desc, BYTES):
         return bytes(reader.u(8, name) for _ in range(desc.count))
     raise TypeError(desc)  # pragma: no cover
+
+
+def _read_string_bytes(reader: BitReader, name: str) -> bytes:
+    # 4.10.4 string: a ue(v) byte count, checked before any byte is read, then the bytes
+    length = reader.ue(name)
+    if length > MAX_STRING_BYTES:
+        raise reader.error(f"string length {length} exceeds {MAX_STRING_BYTES}", name, "range")
+    return bytes(reader.u(8, name) for _ in range(length))
+
+
+def _read_name(reader: BitReader, name: str) -> str:
+    # 4.10.4 name: a ue(v) piece count, then per piece u(7), a word of Table B.5 or
+    # (LITERAL_PIECE) a string; the count and the spelled length are checked as they grow
+    count = reader.ue(name)
+    if count > MAX_STRING_BYTES:
+        raise reader.error(f"name has {count} pieces, more than {MAX_STRING_BYTES}", name, "range")
+    raw = b""
+    for _ in range(count):
+        piece = reader.u(7, name)
+        raw += _read_string_bytes(reader, name) if piece == LITERAL_PIECE else NAME_WORDS[piece].encode("utf-8")
+        if len(raw) > MAX_STRING_BYTES:
+            raise reader.error(f"name is longer than {MAX_STRING_BYTES} bytes", name, "range")
+    return _utf8(raw, reader, name, "name")
+
+
+def _utf8(raw: bytes, reader: BitReader, name: str, what: str) -> str:
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise reader.error(f"{what} is not valid UTF-8", name) from None
 
 
 def _parse_field(f: Field, reader: BitReader, frames: list[dict], scope: Scope, ctx: _Ctx) -> None:
@@ -292,12 +320,9 @@ def _write_descriptor(desc, writer: BitWriter, scope: Scope, value) -> None:
     elif desc is SE:
         writer.se(value)
     elif desc is STRING:
-        raw = value.encode("utf-8")
-        if len(raw) > MAX_STRING_BYTES:
-            raise ValueError(f"string {value!r} longer than {MAX_STRING_BYTES} bytes")
-        writer.ue(len(raw))
-        for b in raw:
-            writer.u(8, b)
+        _write_string_bytes(writer, value.encode("utf-8"))
+    elif desc is NAME:
+        _write_name(writer, value)
     elif isinstance(desc, BYTES):
         if len(value) != desc.count:
             raise ValueError(f"expected {desc.count} bytes")
@@ -305,6 +330,32 @@ def _write_descriptor(desc, writer: BitWriter, scope: Scope, value) -> None:
             writer.u(8, b)
     else:  # pragma: no cover
         raise TypeError(desc)
+
+
+def _write_string_bytes(writer: BitWriter, raw: bytes) -> None:
+    if len(raw) > MAX_STRING_BYTES:
+        raise ValueError(f"string {raw!r} longer than {MAX_STRING_BYTES} bytes")
+    writer.ue(len(raw))
+    for b in raw:
+        writer.u(8, b)
+
+
+def _write_name(writer: BitWriter, value) -> None:
+    """A str is spelled by name_spelling.spell and must fit; a tuple gives the pieces as they
+    are (int: a word index, bytes: a literal), unchecked, so a test can write any name."""
+    if isinstance(value, str):
+        pieces = spell(value)
+        if len(b"".join(piece_bytes(p) for p in pieces)) > MAX_STRING_BYTES:
+            raise ValueError(f"name {value!r} longer than {MAX_STRING_BYTES} bytes")
+    else:
+        pieces = tuple(value)
+    writer.ue(len(pieces))
+    for piece in pieces:
+        writer.u(7, LITERAL_PIECE if isinstance(piece, bytes) else piece)
+        if isinstance(piece, bytes):
+            writer.ue(len(piece))
+            for b in piece:
+                writer.u(8, b)
 
 
 # Spec rendering ------------------------------------------------------------

@@ -7,7 +7,7 @@ and of both the decoder's parser and the encoder's writer.
 
 from __future__ import annotations
 
-from .dsl import BYTES, SE, STRING, UE, U, Field, If, Loop, Syntax
+from .dsl import BYTES, NAME, SE, STRING, UE, U, Field, If, Loop, Syntax
 from .levels import LEVELS, SAMPLE_MAX, SAMPLE_MIN
 
 STREAM_SIGNATURE = b"MBMC"
@@ -80,14 +80,15 @@ _LAYOUT = (
             # 7.3.4 a name of its own, or an earlier joint's name with one splice
             Field("name_base", UE, (0, "n")),
             If("name_base == 0", (
-                Field("joint_name", STRING),
+                Field("joint_name", NAME),
             )),
             If("name_base != 0", (
                 Field("splice_start", UE, (0, 64)),
                 Field("splice_delete", UE, (0, 64)),
-                Field("splice_insert", STRING),
+                Field("splice_insert", NAME),
             )),
-            Field("joint_parent_plus1", UE, (0, "n")),
+            # 7.3.4 the parent, as steps up the ancestry of the previous joint (0: that joint)
+            Field("joint_parent_up", UE, (0, "n")),
             If("name_base != 0", (
                 # 7.3.4 offsets predicted from the base joint's (a mirrored limb's, most often)
                 Field("offset_from_base", UE, (0, 4)),
@@ -114,17 +115,22 @@ _LAYOUT = (
         Field("translation_step_mantissa", UE, (1, 1 << 20)),
         Field("translation_step_exponent", SE, (-12, 6)),
     )),
+    Field("dof_defaults_present", U(1)),
     Loop("dofs", "num_dofs", "i", (
         If("skeleton_present == 0", (
-            Field("dof_name", STRING),
+            Field("dof_name", NAME),
         )),
-        Field("dof_kind", U(1)),
+        If("skeleton_present == 0", (
+            Field("dof_kind", U(1)),   # with a skeleton, the kind of the DOF's channel (7.3.4)
+        )),
         If("dof_steps_uniform == 0", (
             Field("dof_step_mantissa", UE, (1, 1 << 20)),
             Field("dof_step_exponent", SE, (-12, 6)),
         )),
         Field("dof_qp_delta", SE, (-64, 64)),   # from the previous DOF's qp offset (7.3.2)
-        Field("dof_default_delta", SE, ("SampleMin - SampleMax", "SampleMax - SampleMin")),   # from RestSample (7.3.2)
+        If("dof_defaults_present", (
+            Field("dof_default_delta", SE, ("SampleMin - SampleMax", "SampleMax - SampleMin")),   # from RestSample (7.3.2)
+        )),
     )),
 )
 
@@ -146,7 +152,7 @@ _OFFSET_DELTAS = (
 _GROUPS = _OFFSET_DELTAS + (
     Field("num_groups", UE, (1, "MaxGroups"), error_class="level"),
     Loop("groups", "num_groups", "g", (
-        Field("group_name", STRING),
+        Field("group_name", NAME),
         Field("group_mode", U(2)),   # every value 0..3 is a mode; the profile says which are allowed (7.3.3)
         Field("group_dofs_contiguous", U(1)),
         If("group_dofs_contiguous", (

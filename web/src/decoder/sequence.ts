@@ -164,12 +164,26 @@ function skeletonJoints(h: SequenceHeaderSyntax, unit: Unit): JointSyntax[] {
   }));
 }
 
-function checkSkeleton(h: SequenceHeaderSyntax, unit: Unit): void {
-  // 7.3.4 The skeleton's channels, in joint order, are the DOFs in order (same dof_kind)
+function skeletonDofKinds(h: SequenceHeaderSyntax, unit: Unit): number[] {
+  // 7.3.4 With a skeleton, the channels in joint order are the DOFs in order, and each
+  // DOF's dof_kind is its channel's (Table 5): the channel count must be num_dofs
   const kinds = h.joints!.flatMap((j) => j.channel_type.map((c) => (CHANNEL_TYPES[c].endsWith("rotation") ? 0 : 1)));
-  if (kinds.length !== h.dof_kind.length || kinds.some((k, i) => k !== h.dof_kind[i])) {
-    throw fail("the skeleton's channels do not match the DOF list", unit, "channel_type");
+  if (kinds.length !== h.num_dofs) {
+    throw fail(`the skeleton has ${kinds.length} channels for ${h.num_dofs} DOFs`, unit, "num_dofs");
   }
+  return kinds;
+}
+
+function jointParent(out: JointSyntax[], n: number, up: number, unit: Unit): number {
+  // 7.3.4 JointParent[n]: the joint joint_parent_up steps up the chain from joint n - 1
+  // through its ancestors (0: joint n - 1 itself); one step past the chain's root, -1
+  const chain: number[] = [];
+  for (let j = n - 1; j >= 0; j = out[j].joint_parent) chain.push(j);
+  if (up > chain.length) {
+    throw fail(`joint ${n}: joint_parent_up = ${up} goes past the root of joint ${n - 1}'s chain ` +
+               `(${chain.length} ancestors with itself)`, unit, "joint_parent_up", "range");
+  }
+  return up < chain.length ? chain[up] : -1;
 }
 
 const MAX_NAME_BYTES = 64;   // 4.10.4: the longest string
@@ -201,7 +215,8 @@ function namedJoints(joints: JointSyntax[], unit: Unit): JointSyntax[] {
       }
     }
     const channel_type = j.channels_as_previous ? [...out[n - 1].channel_type] : j.channel_type;  // from joint 1 on
-    const named = { ...j, joint_name, channel_type };
+    const joint_parent = jointParent(out, n, j.joint_parent_up, unit);
+    const named = { ...j, joint_name, joint_parent, channel_type };
     if (j.offset_from_base) predictOffsets(named, out[j.name_base - 1], n, unit);
     out.push(named);
   });
@@ -233,7 +248,8 @@ export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo 
   // 7.3 Sequence header semantics, checked in the order of 7.3.3: groups, DOF names,
   // a DOF in no group, then the skeleton
   if (h.joints) h = { ...h, joints: namedJoints(h.joints, unit) };
-  const owner = new Array<number>(h.dof_kind.length).fill(-1);
+  if (h.joints) h = { ...h, dof_kind: skeletonDofKinds(h, unit) };
+  const owner = new Array<number>(h.num_dofs).fill(-1);
   const steps = dofSteps(h);
   // the per-DOF values of 7.3.2, derived once for every group
   const qpOffsets = dofQpOffsets(h);
@@ -246,7 +262,6 @@ export function sequenceInfo(h: SequenceHeaderSyntax, unit: Unit): SequenceInfo 
   const orphan = owner.indexOf(-1);
   if (orphan !== -1) throw fail(`DOF ${orphan} is in no group`, unit, "group_dof", "range");
   if (h.joints) h = { ...h, joints: skeletonJoints(h, unit) };
-  if (h.joints) checkSkeleton(h, unit);
   return {
     profile: h.profile, level: LEVELS[h.level], frameRateNum: h.frame_rate_num, frameRateDen: h.frame_rate_den,
     numFrames: h.num_frames, lengthUnit: h.length_unit, dofNames: names, dofKinds: h.dof_kind,

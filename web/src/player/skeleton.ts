@@ -19,7 +19,7 @@ export function streamSkeleton(seq: SequenceInfo): SkeletonJoint[] | null {
   if (!joints) return null;
   const scale = (v: [number, number, number]): [number, number, number] => [v[0] / 1e4, v[1] / 1e4, v[2] / 1e4];
   return joints.map((j) => ({
-    name: j.joint_name, parent: j.joint_parent_plus1 - 1, offset: scale(j.offset),
+    name: j.joint_name, parent: j.joint_parent, offset: scale(j.offset),
     channels: j.channel_type.map((c) => CHANNEL_TYPES[c]), endSite: j.end_site ? scale(j.end_site) : null,
   }));
 }

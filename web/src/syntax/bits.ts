@@ -2,11 +2,13 @@
 // significant bit first, bit position 0 at the payload's first bit.
 
 import { BitstreamError, ErrorClass } from "../errors.js";
+import { LITERAL_PIECE, NAME_WORDS } from "../tables/constant_tables.js";
 
 export const UE_MAX_LEADING_ZEROS = 32;
 export const MAX_STRING_BYTES = 64;
 
 const UTF8 = new TextDecoder("utf-8", { fatal: true });
+const NAME_WORD_BYTES: Uint8Array[] = NAME_WORDS.map((w) => new TextEncoder().encode(w));
 
 export class BitReader {
   pos = 0; // bit position within data
@@ -67,14 +69,36 @@ export class BitReader {
 
   string(element?: string): string {
     // 4.10.4 string: a ue(v) byte count (at most 64), then the bytes of its UTF-8 encoding
+    return this.utf8(this.stringBytes(element), element, "string");
+  }
+
+  name(element?: string): string {
+    // 4.10.4 name: a ue(v) piece count (at most 64), then per piece u(7), a word of Table B.5
+    // or (LITERAL_PIECE) a string; the spelled length is checked as it grows
+    const count = this.ue(element);
+    if (count > MAX_STRING_BYTES) throw this.error(`name has ${count} pieces, more than ${MAX_STRING_BYTES}`, element, "range");
+    const raw: number[] = [];
+    for (let i = 0; i < count; i++) {
+      const piece = this.u(7, element);
+      raw.push(...(piece === LITERAL_PIECE ? this.stringBytes(element) : NAME_WORD_BYTES[piece]));
+      if (raw.length > MAX_STRING_BYTES) throw this.error(`name is longer than ${MAX_STRING_BYTES} bytes`, element, "range");
+    }
+    return this.utf8(Uint8Array.from(raw), element, "name");
+  }
+
+  private stringBytes(element?: string): Uint8Array {
     const length = this.ue(element);
     if (length > MAX_STRING_BYTES) throw this.error(`string length ${length} exceeds ${MAX_STRING_BYTES}`, element, "range");
     const raw = new Uint8Array(length);
     for (let i = 0; i < length; i++) raw[i] = this.u(8, element);
+    return raw;
+  }
+
+  private utf8(raw: Uint8Array, element: string | undefined, what: string): string {
     try {
       return UTF8.decode(raw);
     } catch {
-      throw this.error("string is not valid UTF-8", element, "syntax");
+      throw this.error(`${what} is not valid UTF-8`, element, "syntax");
     }
   }
 

@@ -15,7 +15,8 @@ export interface JointSyntax {
   splice_start: number;
   splice_delete: number;
   splice_insert: string;
-  joint_parent_plus1: number;
+  joint_parent_up: number;                // steps up the previous joint's ancestry (7.3.4)
+  joint_parent: number;                   // after sequenceInfo: the parent's index, -1 for none
   offset_from_base: number;               // 0: offsets as coded; else predicted from the base (7.3.4)
   offset: [number, number, number];       // units of 10^-4 length_unit; after sequenceInfo, predicted
   channels_as_previous: number;
@@ -41,14 +42,15 @@ export interface LayoutSyntax {
   length_unit: string;
   joints: JointSyntax[] | null; // null: skeleton_present is 0
   dof_name: string[] | null;   // present only without a skeleton
-  dof_kind: number[];
+  num_dofs: number;
+  dof_kind: number[];          // coded only without a skeleton; after sequenceInfo, every DOF's
   dof_steps_uniform: number;
   rotation_step: [number, number] | null;     // (mantissa, exponent) when dof_steps_uniform
   translation_step: [number, number] | null;
   dof_step_mantissa: number[]; // per DOF when dof_steps_uniform is 0, else empty
   dof_step_exponent: number[];
   dof_qp_delta: number[];
-  dof_default_delta: number[];
+  dof_default_delta: number[]; // 0 for every DOF when dof_defaults_present is 0
 }
 
 export interface SequenceHeaderSyntax extends LayoutSyntax {
@@ -91,11 +93,11 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
     joints = [];
     for (let n = 0; n < num_joints; n++) {
       const name_base = ue(r, "name_base", 0, n);
-      const joint_name = name_base === 0 ? r.string("joint_name") : "";
+      const joint_name = name_base === 0 ? r.name("joint_name") : "";
       const splice_start = name_base !== 0 ? ue(r, "splice_start", 0, 64) : 0;
       const splice_delete = name_base !== 0 ? ue(r, "splice_delete", 0, 64) : 0;
-      const splice_insert = name_base !== 0 ? r.string("splice_insert") : "";
-      const joint_parent_plus1 = ue(r, "joint_parent_plus1", 0, n);
+      const splice_insert = name_base !== 0 ? r.name("splice_insert") : "";
+      const joint_parent_up = ue(r, "joint_parent_up", 0, n);
       const offset_from_base = name_base !== 0 ? ue(r, "offset_from_base", 0, 4) : 0;
       const offset = xyz(r, "offset");
       const channels_as_previous = n > 0 ? u(r, 1, "channels_as_previous") : 0;
@@ -105,7 +107,8 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
         for (let c = 0; c < num_channels; c++) channel_type.push(u(r, 3, "channel_type", 0, 5));
       }
       const end_site = u(r, 1, "end_site_present") ? xyz(r, "end_site") : null;
-      joints.push({ name_base, joint_name, splice_start, splice_delete, splice_insert, joint_parent_plus1,
+      joints.push({ name_base, joint_name, splice_start, splice_delete, splice_insert, joint_parent_up,
+                    joint_parent: -1,
                     offset_from_base, offset, channels_as_previous, channel_type, end_site });
     }
   }
@@ -113,6 +116,7 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
   const dof_steps_uniform = u(r, 1, "dof_steps_uniform");
   const rotation_step = dof_steps_uniform ? step(r, "rotation_step") : null;
   const translation_step = dof_steps_uniform ? step(r, "translation_step") : null;
+  const dof_defaults_present = u(r, 1, "dof_defaults_present");
   const dof_name: string[] | null = skeleton_present ? null : [];
   const dof_kind: number[] = [];
   const dof_step_mantissa: number[] = [];
@@ -120,16 +124,16 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
   const dof_qp_delta: number[] = [];
   const dof_default_delta: number[] = [];
   for (let i = 0; i < num_dofs; i++) {
-    if (dof_name) dof_name.push(r.string("dof_name"));
-    dof_kind.push(u(r, 1, "dof_kind"));
+    if (dof_name) dof_name.push(r.name("dof_name"));
+    if (!skeleton_present) dof_kind.push(u(r, 1, "dof_kind"));
     if (!dof_steps_uniform) {
       dof_step_mantissa.push(ue(r, "dof_step_mantissa", 1, 2 ** 20));
       dof_step_exponent.push(se(r, "dof_step_exponent", -12, 6));
     }
     dof_qp_delta.push(se(r, "dof_qp_delta", -64, 64));
-    dof_default_delta.push(se(r, "dof_default_delta", SAMPLE_MIN - SAMPLE_MAX, SAMPLE_MAX - SAMPLE_MIN));
+    dof_default_delta.push(dof_defaults_present ? se(r, "dof_default_delta", SAMPLE_MIN - SAMPLE_MAX, SAMPLE_MAX - SAMPLE_MIN) : 0);
   }
-  return { length_unit, joints, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
+  return { length_unit, joints, num_dofs, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
            dof_step_mantissa, dof_step_exponent, dof_qp_delta, dof_default_delta };
 }
 
@@ -154,11 +158,11 @@ export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver)
       offset: xyz(r, "offset_delta"), end_site: j.end_site ? xyz(r, "end_site_delta") : null,
     }));
   }
-  const num_dofs = layout.dof_kind.length;
+  const num_dofs = layout.num_dofs;
   const num_groups = ue(r, "num_groups", 1, L.MaxGroups, "level");
   const groups: GroupSyntax[] = [];
   for (let g = 0; g < num_groups; g++) {
-    const group_name = r.string("group_name");
+    const group_name = r.name("group_name");
     const group_mode = u(r, 2, "group_mode", 0, 3, "profile");
     const group_dofs_contiguous = u(r, 1, "group_dofs_contiguous");
     const group_dof: number[] = [];

@@ -235,8 +235,8 @@ def _hostile_header(changes: dict, stop: str, group_changes: dict | None = None)
     ({"num_frames": (1 << 24) + 1}, "num_frames", "level"),
     ({"length_unit": 1 << 31}, "length_unit", "range"),
     ({"num_groups": 33}, "num_groups", "level"),
-    ({"skeleton_present": 1, "num_joints": 257}, "num_joints", "level"),
-    ({"skeleton_present": 1, "num_joints": 1 << 31}, "num_joints", "level"),
+    ({"skeleton_present": 1, "offset_exponent": -4, "num_joints": 257}, "num_joints", "level"),
+    ({"skeleton_present": 1, "offset_exponent": -4, "num_joints": 1 << 31}, "num_joints", "level"),
 ])
 def test_sequence_header_sizes_are_checked_before_use(changes, stop, error_class):
     assert_refused(_hostile_header(changes, stop), error_class, stop)

@@ -192,13 +192,18 @@ def test_rest_sample_and_default_hand_derived():
     # from zero); -12350 x 10^-4 cm in steps of 3 x 10^-6 cm is -411666.7 -> -411667; with
     # dof_default_delta 5 and -5 the defaults are 129 and -411672
     from mbmc.decoder.sequence import dof_defaults, rest_samples
-    h = {"num_dofs": 3, "skeleton_present": 1, "dof_default_delta": [5, -5, 7],
+    h = {"num_dofs": 3, "skeleton_present": 1, "dof_default_delta": [5, -5, 7], "offset_exponent": -4,
          "joints": [{"channel_type": [0, 1, 5], "offset_x": 12350, "offset_y": -12350, "offset_z": 99}]}
     steps = [(1, -2), (3, -6), (1, -2)]
     assert rest_samples(h, steps) == [124, -411667, 0]          # a rotation's rest sample is 0
     assert dof_defaults(h, steps) == [129, -411672, 7]
     h["dof_default_delta"] = [(1 << 23) - 1, 0, 0]                 # clipped to SampleMax = 2^23 - 1
     assert dof_defaults(h, steps)[0] == (1 << 23) - 1
+    # offset_exponent -1 (7.3.4): 1235 x 10^-1 cm = 123.5 cm is 123500 steps of 10^-3 cm, and
+    # -123.5 cm in steps of 7 cm is -17.64 -> -18 (the conformance case st_rest_sample_offset_exponent)
+    h = {"num_dofs": 2, "skeleton_present": 1, "offset_exponent": -1,
+         "joints": [{"channel_type": [0, 1], "offset_x": 1235, "offset_y": -1235, "offset_z": 0}]}
+    assert rest_samples(h, [(1, -3), (7, 0)]) == [123500, -18]
 
 
 def test_inline_defaults_are_rest_samples_plus_their_deltas():

@@ -361,7 +361,7 @@ def _name_words_table():
 CONSTANTS = [
         ("mbmc.syntax.levels", "SAMPLE_BITS"), ("mbmc.syntax.levels", "SAMPLE_MIN"),
         ("mbmc.syntax.levels", "SAMPLE_MAX"), ("mbmc.syntax.levels", "MAX_TRANSFORM_SIZE"),
-        ("mbmc.syntax.structures", "OFFSET_DECIMALS"), ("mbmc.syntax.dsl", "MAX_STRING_BYTES"),
+        ("mbmc.syntax.dsl", "MAX_STRING_BYTES"),
         ("mbmc.syntax.name_words", "LITERAL_PIECE"),
         ("mbmc.syntax.bits", "UE_MAX_LEADING_ZEROS"), ("mbmc.syntax.units", "MAX_SIZE_CODE_BYTES"),
         ("mbmc.syntax.units", "ABSOLUTE_MAX_UNIT_SIZE"),

@@ -56,7 +56,8 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
                   groups: list[dict], num_frames: int | None, frame_rate: tuple[int, int] = (30, 1),
                   dof_names: list[str] | None = None, length_unit: str = "cm",
                   joints: list[dict] | None = None, version: int = MBMC_VERSION,
-                  qp_offsets: list[int] | None = None, default_deltas: list[int] | None = None) -> dict:
+                  qp_offsets: list[int] | None = None, default_deltas: list[int] | None = None,
+                  offset_exponent: int = -4) -> dict:
     """The value dict of a sequence_header (the shape dsl.parse returns).
 
     ``groups``: dicts with name, mode, dofs, lag_bits, blend_length, coeff_steps.
@@ -96,6 +97,7 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
     if num_frames is not None:
         values["num_frames"] = num_frames
     if joints is not None:
+        values["offset_exponent"] = offset_exponent
         values["num_joints"] = len(joints)
         values["joints"] = [_joint(j) for j in joints]
         for n, joint in enumerate(values["joints"]):

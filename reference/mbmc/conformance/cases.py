@@ -428,6 +428,8 @@ for _mutation, _what in (
         ("rest_sample_clipped", "RestSample far outside the sample range: DofDefault clipped to SampleMax and "
                                 "SampleMin"),
         ("default_delta_to_max", "RestSample + dof_default_delta exactly SampleMax, and SampleMin - 1 (clipped)"),
+        ("rest_sample_offset_exponent", "RestSample (7.3.2) with offset_exponent -1 (7.3.4): the offset scaled up "
+                                        "for a fine step, divided for a coarse one"),
         ("offsets_from_base_rest", "offsets predicted from the base joint (7.3.4), each of offset_from_base 1 .. 4, "
                                    "seen through RestSample (7.3.2) of position channels")):
     STRESS_CASES.append(Case(f"st_{_mutation}", "stress", (_what,), {"generator": "invalid", "mutation": _mutation}))

@@ -918,6 +918,10 @@ HEADER_EDGES = [
 ]
 SKELETON_EDGES = [
     ("num_joints_0", {"num_joints": 0, "joints": []}, "level"),
+    ("offset_exponent_min", {"offset_exponent": -9}, "truncated"),
+    ("offset_exponent_under", {"offset_exponent": -10}, "range"),
+    ("offset_exponent_max", {"offset_exponent": 3}, "truncated"),
+    ("offset_exponent_over", {"offset_exponent": 4}, "range"),
     ("offset_min", {"joint_offset_x": -(1 << 31), "joint_offset_z": -(1 << 31)}, "truncated"),
     ("offset_under", {"joint_offset_x": -(1 << 31) - 1}, "range"),
     ("offset_max", {"joint_offset_y": (1 << 31) - 1}, "truncated"),
@@ -1609,8 +1613,8 @@ MUTATIONS.update({fn.__name__: fn for fn in (
 
 # -- 7.3.2 RestSample and DofDefault -----------------------------------------------------
 
-def _rest_stream(offset: tuple[int, int, int], steps, deltas=(0, 0)) -> bytes:
-    """Valid: one joint with channels Xposition, Xrotation, Yposition and ``offset`` (10^-4 cm),
+def _rest_stream(offset: tuple[int, int, int], steps, deltas=(0, 0), exponent: int = -4) -> bytes:
+    """Valid: one joint with channels Xposition, Xrotation, Yposition and ``offset`` (10^exponent cm),
     one transform group whose initial sample is its DofDefaults (levels 0), 2 frames; the
     rotation between the positions makes DOF order and channel order both matter."""
     from ..decoder.segments import KIND_TRANSFORM
@@ -1619,7 +1623,8 @@ def _rest_stream(offset: tuple[int, int, int], steps, deltas=(0, 0)) -> bytes:
     steps = [steps[0], (1, -2), steps[1]]
     hv = header_values(profile=2, level=1, dof_kinds=[1, 0, 1], dof_steps=steps,
                        groups=[{"name": "g0", "mode": 3, "dofs": [0, 1, 2], "lag_bits": 2, "base_qp": 8}],
-                       num_frames=2, joints=joints, default_deltas=[deltas[0], 0, deltas[1]])
+                       num_frames=2, joints=joints, default_deltas=[deltas[0], 0, deltas[1]],
+                       offset_exponent=exponent)
     layout = GroupLayout("g0", 3, [0, 1, 2], 2, 0, [], 8, [1, 0, 1])
     seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), (), ()))
     payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0, 0, 0],
@@ -1640,12 +1645,20 @@ def rest_sample_clipped():
     return _rest_stream(((1 << 31) - 1, -(1 << 31) + 1, 0), [(1, -12), (1, -12)])
 
 
+def rest_sample_offset_exponent():
+    # offset_exponent -1 (7.3.4): offsets 1235 and -1235 x 10^-1 cm; in steps of 10^-3 cm the
+    # first is 1235 x 10^(-1 + 3) = 123500; in steps of 7 cm the second is RoundDiv(-1235, 7 x 10^1)
+    # = -17.64 -> -18
+    return _rest_stream((1235, -1235, 0), [(1, -3), (7, 0)], exponent=-1)
+
+
 def default_delta_to_max():
     # RestSample 124 plus a delta reaching exactly SampleMax, and -124 plus one reaching SampleMin - 1
     return _rest_stream((12350, -12350, 0), [(1, -2), (1, -2)], (SAMPLE_MAX - 124, SAMPLE_MIN + 124 - 1))
 
 
-MUTATIONS.update({fn.__name__: fn for fn in (rest_sample_rounding, rest_sample_clipped, default_delta_to_max)})
+MUTATIONS.update({fn.__name__: fn for fn in (rest_sample_rounding, rest_sample_clipped, default_delta_to_max,
+                                             rest_sample_offset_exponent)})
 
 
 def joint_channels_past_dofs():

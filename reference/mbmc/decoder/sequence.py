@@ -125,17 +125,18 @@ def dof_qp_offsets(h: dict) -> list[int]:
 def rest_samples(h: dict, steps) -> list[int]:
     # 7.3.2 RestSample[i]: for DOF i that is the Xposition, Yposition or Zposition channel
     # of a joint, that joint's offset along the axis in the DOF's steps, rounded to nearest
-    # (offsets are in 10^-4 length_unit, a step is mantissa x 10^exponent); 0 otherwise
+    # (offsets are in 10^offset_exponent length_unit, a step is mantissa x 10^exponent); 0 otherwise
     rest = [0] * h["num_dofs"]
     if not h["skeleton_present"]:
         return rest
-    i = 0
+    i, e_offset = 0, h["offset_exponent"]
     for joint in h["joints"]:
         for channel in joint["channel_type"]:
             if i < len(rest) and channel < 3:   # the position channels (6.3.4)
                 mantissa, exponent = steps[i]
                 offset = joint["offset_" + "xyz"[channel]]
-                rest[i] = RoundDiv(offset * 10 ** max(0, -4 - exponent), mantissa * 10 ** max(0, exponent + 4))
+                rest[i] = RoundDiv(offset * 10 ** max(0, e_offset - exponent),
+                                   mantissa * 10 ** max(0, exponent - e_offset))
             i += 1
     return rest
 

@@ -21,14 +21,15 @@ from ..errors import ParameterError
 from ..motion.motion import Motion
 from ..motion.signal import resampled_frame_count
 from ..syntax.levels import LEVELS
-from ..syntax.structures import OFFSET_DECIMALS
+from .stream_writer import FINEST_OFFSET_EXPONENT
 
 HIGHEST = LEVELS[max(LEVELS)]
 # frame_rate_num / frame_rate_den with den <= 1001 (prepare.frame_rate_fraction)
 # and num <= 2^20 (the field's range): rates outside cannot be written.
 MIN_FRAME_RATE, MAX_FRAME_RATE = 1e-3, float(1 << 20)
-# OFFSETs are coded as se(v) integers of 10^-OFFSET_DECIMALS length units.
-MAX_OFFSET = ((1 << 31) - 1) / 10 ** OFFSET_DECIMALS
+# OFFSETs are coded as se(v) integers of 10^offset_exponent length units, at finest
+# 10^FINEST_OFFSET_EXPONENT (stream_writer.offset_exponent_of).
+MAX_OFFSET = ((1 << 31) - 1) * 10.0 ** FINEST_OFFSET_EXPONENT
 # Degrees or length units. No 24-bit sample holds more than about 1e5 at the
 # encoder's steps, so nothing larger can be coded; larger values (up to
 # 1e308) would also overflow the float arithmetic of preparation.

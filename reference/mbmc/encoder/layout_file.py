@@ -31,7 +31,8 @@ from ..syntax.levels import LEVELS, MODE_TRANSFORM
 from ..syntax.structures import LAYOUT, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, level_limits
 from ..syntax.units import build_unit
 from .dof_weights import dof_weights, median_defaults, qp_offsets
-from .stream_writer import GroupLayout, StreamLayout, joint_values, layout_payload, sequence_header_payload
+from .stream_writer import (GroupLayout, StreamLayout, joint_values, layout_payload, offset_exponent_of,
+                            sequence_header_payload)
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,7 @@ class LayoutRef:
             raise ParameterError("the layout's DOF steps differ from the encoder's")
         skeleton = prepared.motion.skeleton
         if self.joints and [structure_of(j) for j in self.joints] != \
-                [structure_of(joint_values(j)) for j in skeleton.joints]:
+                [structure_of(joint_values(j, 0)) for j in skeleton.joints]:
             raise ParameterError("the layout's skeleton differs from the clip's in its joints, parents, "
                                  "channels or end sites (only offsets may differ)")
 
@@ -104,7 +105,8 @@ def layout_payload_ref(layout: StreamLayout) -> LayoutRef:
     """The LayoutRef of a layout built here (what read_layout returns for its file)."""
     payload = layout_payload(layout)
     names = tuple(layout.skeleton.dof_names) if layout.skeleton is not None else tuple(layout.dof_names)
-    joints = tuple(joint_values(j) for j in layout.skeleton.joints) if layout.skeleton is not None else ()
+    joints = tuple(joint_values(j, offset_exponent_of(layout.skeleton, layout.dof_steps))
+                   for j in layout.skeleton.joints) if layout.skeleton is not None else ()
     return LayoutRef(payload, names, tuple(layout.dof_steps), tuple(layout.dof_qp_offsets),
                      tuple(layout.dof_defaults), joints)
 

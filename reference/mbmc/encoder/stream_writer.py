@@ -25,7 +25,7 @@ from ..syntax.name_spelling import name_bits, spell
 from ..errors import ParameterError
 from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX
 from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, LAYOUT, MBMC_VERSION,
-                                 OFFSET_DECIMALS, POSTURE_TABLE, SEGMENT_DATA_HEADER, SEQUENCE_HEADER,
+                                 POSTURE_TABLE, SEGMENT_DATA_HEADER, SEQUENCE_HEADER,
                                  TABLE_REF, level_limits)
 from .code_lengths import se_bits, ue_bits
 
@@ -119,8 +119,10 @@ def layout_values(layout: StreamLayout) -> dict:
             m, e = next(iter(by_kind.get(kind, {(1, 0)})))
             values[f"{prefix}_step_mantissa"], values[f"{prefix}_step_exponent"] = m, e
     if layout.skeleton is not None:
+        exponent = offset_exponent_of(layout.skeleton, layout.dof_steps)
+        values["offset_exponent"] = exponent
         values["num_joints"] = layout.skeleton.num_joints
-        values["joints"] = coded_joints([joint_values(j) for j in layout.skeleton.joints])
+        values["joints"] = coded_joints([joint_values(j, exponent) for j in layout.skeleton.joints])
     return values
 
 
@@ -147,12 +149,24 @@ def sequence_header_payload(layout: StreamLayout) -> bytes:
     return _build(SEQUENCE_HEADER, values, None)
 
 
-def _fixed(v: float) -> int:
-    return int(round(v * 10 ** OFFSET_DECIMALS))
+FINEST_OFFSET_EXPONENT, COARSEST_OFFSET_EXPONENT = -4, -3
 
 
-def joint_values(joint) -> dict:
-    """A skeleton joint as its syntax fields (6.3.4), offsets in 10^-4 length_unit."""
+def offset_exponent_of(skeleton, steps) -> int:
+    """offset_exponent (7.3.4): 10^-3 length_unit, or 10^-4 when a position channel's step
+    is finer than 10^-3. The samples of position channels then repeat the offsets exactly,
+    and the bone lengths are as fine as the root's path; 10^-3 instead of 10^-4 saves 6.6
+    bits per offset coordinate (cmu_60_04_salsa: 834 header bits)."""
+    channels = [c for joint in skeleton.joints for c in joint.channels]
+    finest = min([e for c, (_, e) in zip(channels, steps) if c.endswith("position")], default=0)
+    return FINEST_OFFSET_EXPONENT if finest < COARSEST_OFFSET_EXPONENT else COARSEST_OFFSET_EXPONENT
+
+
+def joint_values(joint, exponent: int) -> dict:
+    """A skeleton joint as its syntax fields (6.3.4), offsets in 10^exponent length_unit."""
+    def _fixed(v: float) -> int:
+        return int(round(v / 10.0 ** exponent))
+
     values = {"joint_name": joint.name, "joint_parent": joint.parent,
               "num_channels": len(joint.channels),
               "channels": [{"channel_type": CHANNEL_TYPES.index(c)} for c in joint.channels],
@@ -274,7 +288,8 @@ def offset_delta_values(layout: StreamLayout) -> dict:
     if not layout.layout_joints or layout.skeleton is None:
         return {}
     deltas, moved = [], False
-    for ref, joint in zip(layout.layout_joints, (joint_values(j) for j in layout.skeleton.joints)):
+    exponent = offset_exponent_of(layout.skeleton, layout.dof_steps)   # the layout's: same steps
+    for ref, joint in zip(layout.layout_joints, (joint_values(j, exponent) for j in layout.skeleton.joints)):
         names = ("offset", "end_site") if ref["end_site_present"] else ("offset",)
         delta = {f"{n}_delta_{a}": joint[f"{n}_{a}"] - ref[f"{n}_{a}"] for n in names for a in "xyz"}
         moved = moved or any(delta.values())
@@ -374,6 +389,8 @@ def offsets_from_base(joint: dict, base: dict) -> dict:
 def rest_samples_of(skeleton, steps) -> list[int]:
     """RestSample per DOF (7.3.2) of a skeleton, by the decoder's own rule."""
     from ..decoder.sequence import rest_samples
+    exponent = offset_exponent_of(skeleton, steps)
     joints = [{**j, "channel_type": [c["channel_type"] for c in j["channels"]]}
-              for j in (joint_values(j) for j in skeleton.joints)]
-    return rest_samples({"num_dofs": len(steps), "skeleton_present": 1, "joints": joints}, list(steps))
+              for j in (joint_values(j, exponent) for j in skeleton.joints)]
+    return rest_samples({"num_dofs": len(steps), "skeleton_present": 1, "joints": joints,
+                         "offset_exponent": exponent}, list(steps))

@@ -10,7 +10,7 @@ from ..errors import ParameterError
 from ..motion.motion import Motion
 from ..motion.skeleton import Joint, Skeleton
 from ..syntax.steps import step_value
-from ..syntax.structures import CHANNEL_TYPES, OFFSET_DECIMALS
+from ..syntax.structures import CHANNEL_TYPES
 from .bvh import write_bvh
 from .exr import write_samples_exr
 from .raw import write_raw
@@ -30,7 +30,7 @@ def skeleton_of(seq) -> Skeleton:
     if seq.skeleton is None:
         raise ParameterError("the stream carries no skeleton, so it cannot be written as BVH; "
                              "write .exr or .raw instead")
-    scale = 10.0 ** -OFFSET_DECIMALS
+    scale = 10.0 ** seq.header["offset_exponent"]
     joints = []
     for j in seq.skeleton:
         end = (j["end_site_x"] * scale, j["end_site_y"] * scale, j["end_site_z"] * scale) \

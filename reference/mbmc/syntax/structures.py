@@ -34,8 +34,6 @@ UNIT_NAMES = {
 # 6.3.4 channel_type values (BVH channel names)
 CHANNEL_TYPES = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
 
-# Offsets in the skeleton are coded in units of 10^-OFFSET_DECIMALS length units.
-OFFSET_DECIMALS = 4
 
 CONSTANT_LIMITS = {"SampleMin": SAMPLE_MIN, "SampleMax": SAMPLE_MAX}
 
@@ -75,6 +73,8 @@ _LAYOUT = (
     Field("length_unit", STRING),
     Field("skeleton_present", U(1)),
     If("skeleton_present", (
+        # 7.3.4 the offsets are in units of 10^offset_exponent length_unit
+        Field("offset_exponent", SE, (-9, 3)),
         Field("num_joints", UE, (1, "MaxJoints"), error_class="level"),
         Loop("joints", "num_joints", "n", (
             # 7.3.4 a name of its own, or an earlier joint's name with one splice

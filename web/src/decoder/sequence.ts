@@ -76,7 +76,7 @@ function roundDivBig(a: bigint, b: bigint): bigint {
 export function restSamples(h: SequenceHeaderSyntax, steps: [number, number][]): number[] {
   // 7.3.2 RestSample[i]: for DOF i that is the Xposition, Yposition or Zposition channel
   // of a joint, that joint's offset along the axis in the DOF's steps, rounded to nearest
-  // (offsets are in 10^-4 length_unit, a step is mantissa x 10^exponent); 0 otherwise
+  // (offsets are in 10^offset_exponent length_unit, a step is mantissa x 10^exponent); 0 otherwise
   const rest = new Array<number>(h.dof_kind.length).fill(0);
   if (!h.joints) return rest;
   let i = 0;
@@ -84,8 +84,8 @@ export function restSamples(h: SequenceHeaderSyntax, steps: [number, number][]):
     for (const channel of joint.channel_type) {
       if (i < rest.length && channel < 3) {
         const [mantissa, exponent] = steps[i];
-        const num = BigInt(joint.offset[channel]) * 10n ** BigInt(Math.max(0, -4 - exponent));
-        const den = BigInt(mantissa) * 10n ** BigInt(Math.max(0, exponent + 4));
+        const num = BigInt(joint.offset[channel]) * 10n ** BigInt(Math.max(0, h.offset_exponent - exponent));
+        const den = BigInt(mantissa) * 10n ** BigInt(Math.max(0, exponent - h.offset_exponent));
         const r = roundDivBig(num, den);
         // a rest sample past the sample range is clipped with the sum below: keep it exact enough
         rest[i] = Number(r > 2n ** 40n ? 2n ** 40n : r < -(2n ** 40n) ? -(2n ** 40n) : r);

@@ -13,11 +13,12 @@ export interface SkeletonJoint {
   endSite: [number, number, number] | null;
 }
 
-/** The skeleton of a stream's sequence header (offsets are coded in 10^-4 length units). */
+/** The skeleton of a stream's sequence header (offsets are coded in 10^offset_exponent length units). */
 export function streamSkeleton(seq: SequenceInfo): SkeletonJoint[] | null {
   const joints = seq.header.joints;
   if (!joints) return null;
-  const scale = (v: [number, number, number]): [number, number, number] => [v[0] / 1e4, v[1] / 1e4, v[2] / 1e4];
+  const unit = 10 ** seq.header.offset_exponent;
+  const scale = (v: [number, number, number]): [number, number, number] => [v[0] * unit, v[1] * unit, v[2] * unit];
   return joints.map((j) => ({
     name: j.joint_name, parent: j.joint_parent, offset: scale(j.offset),
     channels: j.channel_type.map((c) => CHANNEL_TYPES[c]), endSite: j.end_site ? scale(j.end_site) : null,

@@ -18,7 +18,7 @@ export interface JointSyntax {
   joint_parent_up: number;                // steps up the previous joint's ancestry (7.3.4)
   joint_parent: number;                   // after sequenceInfo: the parent's index, -1 for none
   offset_from_base: number;               // 0: offsets as coded; else predicted from the base (7.3.4)
-  offset: [number, number, number];       // units of 10^-4 length_unit; after sequenceInfo, predicted
+  offset: [number, number, number];       // units of 10^offset_exponent length_unit; after sequenceInfo, predicted
   channels_as_previous: number;
   channel_type: number[];                 // after sequenceInfo: the joint's channels (7.3.4)
   end_site: [number, number, number] | null;
@@ -40,6 +40,7 @@ export interface GroupSyntax {
 /** 6.3.1 The layout: inline in the sequence header, or a layout unit named by hash. */
 export interface LayoutSyntax {
   length_unit: string;
+  offset_exponent: number;     // 0 when skeleton_present is 0 (no offsets)
   joints: JointSyntax[] | null; // null: skeleton_present is 0
   dof_name: string[] | null;   // present only without a skeleton
   num_dofs: number;
@@ -88,7 +89,9 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
   const length_unit = r.string("length_unit");
   const skeleton_present = u(r, 1, "skeleton_present");
   let joints: JointSyntax[] | null = null;
+  let offset_exponent = 0;
   if (skeleton_present) {
+    offset_exponent = se(r, "offset_exponent", -9, 3);
     const num_joints = ue(r, "num_joints", 1, L.MaxJoints, "level");
     joints = [];
     for (let n = 0; n < num_joints; n++) {
@@ -133,7 +136,7 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
     dof_qp_delta.push(se(r, "dof_qp_delta", -64, 64));
     dof_default_delta.push(dof_defaults_present ? se(r, "dof_default_delta", SAMPLE_MIN - SAMPLE_MAX, SAMPLE_MAX - SAMPLE_MIN) : 0);
   }
-  return { length_unit, joints, num_dofs, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
+  return { length_unit, offset_exponent, joints, num_dofs, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
            dof_step_mantissa, dof_step_exponent, dof_qp_delta, dof_default_delta };
 }
 

@@ -69,7 +69,13 @@ def test_waveform_round_trip_any_length(values, q, block):
     assert np.array_equal(decoded, coded.reconstruction)
     steps = params.steps(rotation)
     rms = np.sqrt(np.mean((decoded - values) ** 2, axis=0))
-    assert np.all(rms <= steps / 2 + 1e-9)
+    # The DCT is orthonormal, so the error energy of a padded block equals that of its
+    # coefficients, at most N (q/2)^2; the frames inside the clip see at most all of it. Over
+    # whole blocks that is RMS <= q/2; a short last block can put its padding's share on
+    # fewer frames (values [6, 0], q 7.5, block 5: the block [6, 0, 0, 0, 0] has every
+    # coefficient below q/2 in magnitude, all round to 0, and the RMS is 4.24 > 3.75).
+    padded = -(-values.shape[0] // block) * block
+    assert np.all(rms <= steps / 2 * np.sqrt(padded / values.shape[0]) + 1e-9)
 
 
 def test_still_motion_costs_almost_nothing():

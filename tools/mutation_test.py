@@ -85,7 +85,7 @@ DEFAULT_MODULES = [
 SKIP_FUNCTIONS = {
     "error", "_error", "_fail", "_table_error", "_trace", "_trace_fn", "__repr__", "line",
     "position", "bytes_consumed", "overread", "spec", "range_text",
-    "build", "_build_body", "_write_descriptor", "render_rows", "_render_body", "build_unit", "join_units",
+    "build", "_build_body", "_write_descriptor", "_write_string_bytes", "_write_name", "render_rows", "_render_body", "build_unit", "join_units",
     "unit_name", "_header_fields", "_header_bytes",
 }
 SKIP_CLASSES = {"BitWriter", "Row", "TraceEntry"}

@@ -151,6 +151,9 @@ STRESS_CASES = [
                             "DOF steps at their extremes (TurnSamples 0 and not 0)"],
         profile=0, level=1, num_dofs=4, num_groups=2, values="extreme", lag_bits=4, frames=200,
         dof_steps="extreme", seed=7),  # seed 7: a rotation DOF with a step of 10 degrees (exponent 1)
+    _st("st_turn_degree_posture", ["DOF steps of 1 degree (exponent 0): TurnSamples 360 (7.3.2)",
+                                   "posture table values moved by whole turns (8.4.1)"],
+        profile=0, level=1, num_dofs=3, num_groups=1, lag_bits=3, frames=120, dof_steps="degree"),
     _st("st_clip_gesture", ["gesture blend offsets clipped at SampleMin/SampleMax"],
         profile=1, level=1, num_dofs=4, num_groups=1, modes=[1], values="extreme", blend="max", frames=200),
     _st("st_constant_tables", ["column_bits 0 (constant columns)"],
@@ -237,6 +240,7 @@ INVALID_CASES = [
     _inv("level_num_groups", "level", "num_groups = MaxGroups + 1"),
     _inv("level_lag_bits", "level", "lag_bits = MaxLagBits + 1"),
     _inv("hybrid_lag_bits_over_6", "level", "hybrid group with lag_bits 7 (transform size over 65)"),
+    _inv("transform_lag_bits_6", "level", "transform group with lag_bits 6 (lags over 32, the largest of B.3)"),
     _inv("level_blend_length", "level", "blend_length = MaxBlendLength + 1"),
     _inv("level_num_coeffs", "level", "num_coeffs = MaxCoeffs + 1"),
     _inv("level_num_frames", "level", "num_frames = MaxFrames + 1"),
@@ -385,6 +389,7 @@ INVALID_CASES += _edge_cases() + [
          "joint 1's x offset mirrored from joint 0's 2^31 - 1, minus 1: -2^31, legal; then the stream ends"),
     _inv("joint_splice_delete_over", "range", "splice_delete = 65"),
     _inv("name_pieces_over", "range", "a joint_name of 65 pieces (4.10.4)"),
+    _inv("name_64_pieces", "truncated", "a joint_name of 64 pieces, the most a name may have; then the stream ends"),
     _inv("name_64_bytes", "truncated", "a joint_name of 16 words Hips, exactly 64 bytes; then the stream ends"),
     _inv("name_too_long", "range", "a joint_name of 16 words Hips and a literal x: 65 bytes"),
     _inv("name_literal_and_words", "truncated", "a joint_name spelled Hips, literal Xyz, _ and L; "

@@ -248,6 +248,12 @@ def hybrid_lag_bits_over_6():
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
 
 
+def transform_lag_bits_6():
+    # a transform group with lag_bits 6 (lags up to 64, past the largest transform of B.3): [level]
+    hv = _header(level=2, mode=3, lag_bits=6)
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))])
+
+
 def level_blend_length():
     return _group_change(1, blend_length=LEVELS[1].MaxBlendLength + 1)
 
@@ -1518,6 +1524,11 @@ def name_64_bytes():
     return _named_joint_header((_HIPS,) * 16)
 
 
+def name_64_pieces():
+    # valid: 64 pieces, the most a name may have (each the word "_"); then the stream ends
+    return _named_joint_header((0,) * 64)
+
+
 def name_too_long():
     # 16 words "Hips" and a literal "x": 65 bytes [range]
     return _named_joint_header((_HIPS,) * 16 + (b"x",))
@@ -1544,7 +1555,7 @@ def name_literal_over():
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (
-    name_pieces_over, name_64_bytes, name_too_long, name_literal_and_words, name_utf8_across_pieces,
+    name_pieces_over, name_64_pieces, name_64_bytes, name_too_long, name_literal_and_words, name_utf8_across_pieces,
     name_not_utf8, name_literal_over, joint_parent_past_root, joint_parent_up_root)})
 
 
@@ -1662,8 +1673,8 @@ MUTATIONS.update({fn.__name__: fn for fn in (rest_sample_rounding, rest_sample_c
 
 
 def joint_channels_past_dofs():
-    # the skeleton has a position channel more than the DOF list has DOFs: [syntax] (7.3.4);
-    # RestSample (7.3.2) is computed before that check and must not read past the DOFs
+    # the skeleton has a position channel more than the DOF list has DOFs: [syntax] (7.3.4),
+    # found before RestSample (7.3.2) reads the DOFs' steps
     joints = [{"name": "root", "parent": -1, "offset": [10000, 0, 0], "channels": [3, 0]}]
     hv = header_values(profile=0, level=1, dof_kinds=[0], dof_steps=[(1, -2)],
                        groups=[{"name": "g", "mode": 0, "dofs": [0], "lag_bits": 1}], num_frames=2, joints=joints)

@@ -32,7 +32,7 @@ reference_tables    true: tables by hash (table_ref), shipped in a table file
 table_for_hybrid    true: hybrid groups get (unused) posture tables too
 skeleton            none | random | all_channels
 header              plain | extreme (frame rate, steps, names, offsets at their edges)
-dof_steps           random | extreme
+dof_steps           random | extreme | degree (every step 1 degree or length unit)
 interleave          random | group (all units of group 0, then group 1, ...)
 =================== ==========================================================
 """
@@ -228,6 +228,8 @@ class _Generator:
         extreme = self.opt("header") == "extreme"
         if self.opt("dof_steps") == "extreme":
             steps = [rng.choice([(1, -12), (1 << 20, 6), (1, 0), (1 << 20, -12), (1, 1)]) for _ in range(num_dofs)]
+        elif self.opt("dof_steps") == "degree":
+            steps = [(1, 0)] * num_dofs   # 1 degree: TurnSamples 360, with exponent 0 (7.3.2)
         else:
             steps = [(rng.randint(1, 1000), rng.randint(-4, 0)) for _ in range(num_dofs)]
         if extreme:

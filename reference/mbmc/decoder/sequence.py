@@ -132,7 +132,7 @@ def rest_samples(h: dict, steps) -> list[int]:
     i, e_offset = 0, h["offset_exponent"]
     for joint in h["joints"]:
         for channel in joint["channel_type"]:
-            if i < len(rest) and channel < 3:   # the position channels (6.3.4)
+            if channel < 3:   # the position channels (6.3.4); their count is num_dofs (7.3.4)
                 mantissa, exponent = steps[i]
                 offset = joint["offset_" + "xyz"[channel]]
                 rest[i] = RoundDiv(offset * 10 ** max(0, e_offset - exponent),

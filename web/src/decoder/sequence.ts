@@ -82,7 +82,7 @@ export function restSamples(h: SequenceHeaderSyntax, steps: [number, number][]):
   let i = 0;
   for (const joint of h.joints) {
     for (const channel of joint.channel_type) {
-      if (i < rest.length && channel < 3) {
+      if (channel < 3) {   // the position channels; their count is num_dofs (7.3.4)
         const [mantissa, exponent] = steps[i];
         const num = BigInt(joint.offset[channel]) * 10n ** BigInt(Math.max(0, h.offset_exponent - exponent));
         const den = BigInt(mantissa) * 10n ** BigInt(Math.max(0, exponent - h.offset_exponent));

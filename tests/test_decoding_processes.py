@@ -222,6 +222,15 @@ def test_joint_parents_from_steps_up_hand_derived():
     assert err.value.error_class == "range"
 
 
+def test_qp_offset_predicted_from_the_base_joint_hand_derived():
+    # 7.3.2 with 8.8.1 and 9.9.2: deltas 8, 8, 0 give DofQpOffset 8, 16, 8 (Hand_R's from
+    # Hand_L's, not from Arm's 16); qps 16, 24, 16 at base_qp 8; QStep(16) = (8 + 0) << 2 = 32,
+    # QStep(24) = 8 << 3 = 64; initial level 1 -> Round2(32, 3) = 4 and Round2(64, 3) = 8
+    from mbmc.conformance.invalid import qp_offset_from_base
+    from mbmc.decoder.decoder import decode_stream
+    assert decode_stream(qp_offset_from_base()).samples().tolist() == [[4, 8, 4], [4, 8, 4]]
+
+
 def test_offsets_from_base_reach_the_samples_through_rest_sample():
     # the conformance stream st_offsets_from_base_rest: position channels in steps of 10^-4 cm
     # make each RestSample (7.3.2) the predicted offset itself, and with levels 0 the decoded

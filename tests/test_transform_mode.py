@@ -253,5 +253,5 @@ def test_cheap_offsets_hand_derived():
     # codes deltas 4, 0, 0 (7 + 1 + 1 bits) instead of 4, 5, -5
     from mbmc.encoder.dof_weights import cheap_offsets
     assert cheap_offsets([4, 9, 4], np.array([False, True, False])) == [4, 4, 4]
-    # slack 1 around [4, 6]: [5, 5] codes se(5) + se(0) = 7 + 1 bits, the fewest
-    assert cheap_offsets([4, 6], np.array([False, False]), slack=1) == [5, 5]
+    # with a predictor (7.3.2 QpPredictor), a still DOF takes its predictor's offset
+    assert cheap_offsets([4, 7, 9, 5], np.array([False, False, True, True]), [-1, -1, 0, -1]) == [4, 7, 4, 4]

@@ -436,7 +436,9 @@ for _mutation, _what in (
         ("rest_sample_offset_exponent", "RestSample (7.3.2) with offset_exponent -1 (7.3.4): the offset scaled up "
                                         "for a fine step, divided for a coarse one"),
         ("offsets_from_base_rest", "offsets predicted from the base joint (7.3.4), each of offset_from_base 1 .. 4, "
-                                   "seen through RestSample (7.3.2) of position channels")):
+                                   "seen through RestSample (7.3.2) of position channels"),
+        ("qp_offset_from_base", "a spliced joint's DOF qp offset predicted from its base joint's (7.3.2), "
+                                "seen through the initial samples of a transform group")):
     STRESS_CASES.append(Case(f"st_{_mutation}", "stress", (_what,), {"generator": "invalid", "mutation": _mutation}))
 
 # Cases whose required behaviour the reference decoder does not show yet; kept

@@ -1611,8 +1611,34 @@ def offsets_from_base_rest():
                  (UNIT_END_OF_STREAM, b"")])
 
 
+def qp_offset_from_base():
+    # valid: Hand_L, Arm and Hand_R (spliced from Hand_L), one Xrotation channel each, in a
+    # transform group of base_qp 8. dof_qp_delta 8, 8, 0: DofQpOffset 8, 16 and, predicted
+    # from Hand_L's channel 0 (7.3.2), 8 (16 if predicted from the previous DOF). qps 16, 24,
+    # 16; initial levels 1: Round2(1 x QStep, 3) with QStep(16) = 8 << 2 = 32 and QStep(24) =
+    # 8 << 3 = 64 gives samples 4, 8, 4 on both frames (levels 0)
+    from ..decoder.segments import KIND_TRANSFORM
+    from ..decoder.transform import TransformState
+    joints = [{"name": "Hand_L", "parent": -1, "offset": [0, 0, 0], "channels": [3]},
+              {"name": "Arm", "parent": 0, "offset": [0, 0, 0], "channels": [3]},
+              {"name": "", "parent": 1, "offset": [0, 0, 0], "channels": [3]}]
+    hv = header_values(profile=2, level=1, dof_kinds=[0] * 3, dof_steps=[(1, -2)] * 3,
+                       groups=[{"name": "g0", "mode": 3, "dofs": [0, 1, 2], "lag_bits": 2, "base_qp": 8}],
+                       num_frames=2, joints=joints)
+    hv["joints"][2].update({"name_base": 1, "splice_start": 5, "splice_delete": 1, "splice_insert": "R",
+                            "channels_as_previous": 1, "offset_from_base": 0})
+    for dof, delta in zip(hv["dofs"], (8, 8, 0)):
+        dof["dof_qp_delta"] = delta
+    layout = GroupLayout("g0", 3, [0, 1, 2], 2, 0, [], 8, [0, 0, 0])
+    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), (), ()))
+    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[1, 1, 1],
+                                   transform_state=TransformState(3))
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
+                 (UNIT_END_OF_STREAM, b"")])
+
+
 MUTATIONS.update({fn.__name__: fn for fn in (
-    joint_offset_from_base_over, joint_offset_from_base_sum_over, joint_offset_from_base_sum_at_max,
+    qp_offset_from_base, joint_offset_from_base_over, joint_offset_from_base_sum_over, joint_offset_from_base_sum_at_max,
     joint_offset_from_base_mirror_at_min, offsets_from_base_rest)})
 
 

@@ -112,13 +112,32 @@ def dof_steps(h: dict) -> list[tuple[int, int]]:
     return [by_kind[kind] for kind in h["dof_kind"]]
 
 
+def qp_predictors(h: dict) -> list[int]:
+    # 7.3.2 QpPredictor[i]: DOF i that is channel c of a joint spliced from a base joint
+    # (name_base != 0) with more than c channels is predicted by the base's channel c;
+    # every other DOF by the previous DOF (-1). Mirrored limbs share their qp offsets.
+    predictors = [-1] * h["num_dofs"]
+    if not h["skeleton_present"]:
+        return predictors
+    first, i = [], 0
+    for joint in h["joints"]:
+        first.append(i)
+        i += len(joint["channel_type"])
+    for n, joint in enumerate(h["joints"]):
+        if joint["name_base"]:
+            base = joint["name_base"] - 1
+            for c in range(min(len(joint["channel_type"]), len(h["joints"][base]["channel_type"]))):
+                predictors[first[n] + c] = first[base] + c
+    return predictors
+
+
 def dof_qp_offsets(h: dict) -> list[int]:
-    # 7.3.2 DofQpOffset[i] = DofQpOffset[i - 1] + dof_qp_delta[i], from DofQpOffset[-1] = 0:
-    # neighbouring DOFs (a joint's three rotations) mostly share their offset
-    offsets, offset = [], 0
-    for delta in h["dof_qp_delta"]:
-        offset += delta
-        offsets.append(offset)
+    # 7.3.2 DofQpOffset[i] = its predictor + dof_qp_delta[i]: DofQpOffset[QpPredictor[i]], or
+    # the previous DOF's (0 before DOF 0); a joint's three rotations mostly share an offset
+    offsets = []
+    for delta, p in zip(h["dof_qp_delta"], qp_predictors(h)):
+        predicted = offsets[p] if p >= 0 else (offsets[-1] if offsets else 0)
+        offsets.append(predicted + delta)
     return offsets
 
 

@@ -51,26 +51,20 @@ def qp_offsets(weights: np.ndarray) -> list[int]:
     return [int(v) for v in np.clip(offsets, -MAX_OFFSET, MAX_OFFSET)]
 
 
-def cheap_offsets(offsets: list[int], constant: np.ndarray, slack: int = 0) -> list[int]:
-    """qp offsets within ``slack`` of ``offsets`` (one qp step moves the step by 9 %) whose
-    dof_qp_delta codes (se(v) from the previous DOF's offset, 7.3.2) cost fewest bits; a DOF
-    that never moves has no coefficients, so its offset only matters as the next DOF's
-    predictor and it takes the previous one (delta 0, one bit). Dynamic programming over
-    the DOFs, the state being the previous offset. The default slack 0 moves only the DOFs
-    that never move: on bandai_walk_normal at qp 52 the header drops 448 -> 427 bytes and
-    the segments stay 443; slack 1 saves 6 header bytes more but costs 4 segment bytes
-    (71 on cmu_60_04_salsa)."""
-    best = {0: (0, [])}                     # previous offset -> (bits, offsets so far)
-    for ideal, still in zip(offsets, constant):
-        step = {}
-        for prev, (bits, path) in best.items():
-            choices = [prev] if still else range(max(0, ideal - slack), min(MAX_OFFSET, ideal + slack) + 1)
-            for o in choices:
-                total = bits + int(se_bits(o - prev))
-                if o not in step or total < step[o][0]:
-                    step[o] = (total, path + [o])
-        best = step
-    return min(best.values(), key=lambda v: v[0])[1]
+def cheap_offsets(offsets: list[int], constant: np.ndarray, predictors: list[int] | None = None) -> list[int]:
+    """``offsets`` with each DOF that never moves given its predictor's offset (7.3.2:
+    DofQpOffset[QpPredictor[i]], or the previous DOF's when the predictor is -1), so its
+    dof_qp_delta is 0 and costs one bit: such a DOF has no coefficients, and its offset only
+    matters as a predictor. On bandai_walk_normal at qp 52 the header dropped 448 -> 427
+    bytes with the previous-DOF predictor, the segments staying 443 bytes. Moving a moving
+    DOF's offset by 1 to save header bits did not pay (6 header bytes saved, 4 to 71 segment
+    bytes lost)."""
+    predictors = predictors or [-1] * len(offsets)
+    out: list[int] = []
+    for ideal, still, p in zip(offsets, constant, predictors):
+        predicted = out[p] if p >= 0 else (out[-1] if out else 0)
+        out.append(predicted if still else ideal)
+    return out
 
 
 def rest_defaults(skeleton: Skeleton, steps) -> list[int]:

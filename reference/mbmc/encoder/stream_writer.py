@@ -104,12 +104,13 @@ def layout_values(layout: StreamLayout) -> dict:
         by_kind.setdefault(kind, set()).add(step)
     uniform = all(len(v) == 1 for v in by_kind.values())
     rest = rest_samples_of(layout.skeleton, layout.dof_steps) if layout.skeleton is not None else [0] * n
+    predictors = qp_predictors_of(layout.skeleton, layout.dof_steps) if layout.skeleton is not None else None
     values = {
         "length_unit": layout.length_unit, "num_dofs": n, "dof_steps_uniform": int(uniform),
         "dofs": [{"dof_name": name, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
                   "dof_qp_delta": q, "dof_default_delta": dv - r}
                  for name, k, (m, e), q, dv, r in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
-                                                      qp_deltas(offsets), defaults, rest)],
+                                                      qp_deltas(offsets, predictors), defaults, rest)],
         # With a skeleton the DOF names and kinds are those of its channels (7.3.4) and are not coded.
         "skeleton_present": int(layout.skeleton is not None),
     }
@@ -299,9 +300,22 @@ def offset_delta_values(layout: StreamLayout) -> dict:
             "end_site_present": [ref["end_site_present"] for ref in layout.layout_joints]}
 
 
-def qp_deltas(offsets) -> list[int]:
-    """dof_qp_delta per DOF (7.3.2): each qp offset from the previous DOF's."""
-    return [b - a for a, b in zip([0, *offsets[:-1]], offsets)]
+def qp_deltas(offsets, predictors: list[int] | None = None) -> list[int]:
+    """dof_qp_delta per DOF (7.3.2): each qp offset from its predictor's (QpPredictor, -1:
+    the previous DOF's, 0 before DOF 0)."""
+    predictors = predictors or [-1] * len(offsets)
+    return [o - (offsets[p] if p >= 0 else (offsets[i - 1] if i else 0))
+            for i, (o, p) in enumerate(zip(offsets, predictors))]
+
+
+def qp_predictors_of(skeleton, steps) -> list[int]:
+    """QpPredictor per DOF (7.3.2) of the skeleton as layout_values codes it (its joints'
+    name_base), by the decoder's own rule."""
+    from ..decoder.sequence import qp_predictors
+    exponent = offset_exponent_of(skeleton, steps)
+    joints = coded_joints([joint_values(j, exponent) for j in skeleton.joints])
+    joints = [{**j, "channel_type": [c["channel_type"] for c in j["channels"]]} for j in joints]
+    return qp_predictors({"num_dofs": len(steps), "skeleton_present": 1, "joints": joints})
 
 
 def _splice(base: bytes, name: bytes) -> tuple[int, int, bytes]:

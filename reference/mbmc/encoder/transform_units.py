@@ -14,7 +14,7 @@ import numpy as np
 from ..decoder.transform import TransformState, dof_qp
 from ..errors import ParameterError
 from .dof_weights import cheap_offsets, dof_weights, qp_offsets, rap_defaults, rest_defaults
-from .stream_writer import segment_data_payload
+from .stream_writer import qp_predictors_of, segment_data_payload
 
 
 def layout_fields(prepared, params) -> dict:
@@ -27,7 +27,8 @@ def layout_fields(prepared, params) -> dict:
                 "layout_hash": ref.digest, "layout_joints": ref.joints}
     skeleton = prepared.motion.skeleton
     constant = np.all(prepared.samples == prepared.samples[:1], axis=0)
-    offsets = cheap_offsets(qp_offsets(dof_weights(skeleton, prepared.motion.values, prepared.steps)), constant)
+    ideal = qp_offsets(dof_weights(skeleton, prepared.motion.values, prepared.steps))
+    offsets = cheap_offsets(ideal, constant, qp_predictors_of(skeleton, prepared.steps))
     return {"dof_qp_offsets": offsets, "dof_defaults": inline_defaults(prepared, params, offsets)}
 
 

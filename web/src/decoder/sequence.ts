@@ -102,10 +102,36 @@ export function dofDefaults(h: SequenceHeaderSyntax, steps: [number, number][]):
   return h.dof_default_delta.map((d, i) => Clip3(SAMPLE_MIN, SAMPLE_MAX, rest[i] + d));
 }
 
+export function qpPredictors(h: SequenceHeaderSyntax): number[] {
+  // 7.3.2 QpPredictor[i]: channel c of a joint spliced from a base joint with more than c
+  // channels is predicted by the base's channel c; every other DOF by the previous DOF (-1)
+  const predictors = new Array<number>(h.num_dofs).fill(-1);
+  if (!h.joints) return predictors;
+  const first: number[] = [];
+  let i = 0;
+  for (const joint of h.joints) {
+    first.push(i);
+    i += joint.channel_type.length;
+  }
+  h.joints.forEach((joint, n) => {
+    if (!joint.name_base) return;
+    const base = joint.name_base - 1;
+    const count = Math.min(joint.channel_type.length, h.joints![base].channel_type.length);
+    for (let c = 0; c < count; c++) predictors[first[n] + c] = first[base] + c;
+  });
+  return predictors;
+}
+
 export function dofQpOffsets(h: SequenceHeaderSyntax): number[] {
-  // 7.3.2 DofQpOffset[i] = DofQpOffset[i - 1] + dof_qp_delta[i], from DofQpOffset[-1] = 0
-  let offset = 0;
-  return h.dof_qp_delta.map((delta) => (offset += delta));
+  // 7.3.2 DofQpOffset[i] = its predictor + dof_qp_delta[i]: DofQpOffset[QpPredictor[i]], or
+  // the previous DOF's (0 before DOF 0)
+  const predictors = qpPredictors(h);
+  const offsets: number[] = [];
+  h.dof_qp_delta.forEach((delta, i) => {
+    const p = predictors[i];
+    offsets.push((p >= 0 ? offsets[p] : i > 0 ? offsets[i - 1] : 0) + delta);
+  });
+  return offsets;
 }
 
 function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][], qpOffsets: number[],

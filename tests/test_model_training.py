@@ -347,7 +347,11 @@ def test_batch_codes_a_library_and_reports_a_bad_clip(tmp_path, capsys):
     code, out, err = run_cli(["batch", str(lib), "--tables", str(model), "--mode", "posture",
                               "-o", str(tmp_path / "out"), "--json"], capsys)
     assert code == 1
-    assert err.strip().splitlines() == [err.strip()] and err.startswith(f"mbmc: error: {odd}: ")
+    # one error line, the last; before it only the progress lines a slow (loaded) machine
+    # prints after 5 s (cli/progress.py)
+    lines = err.strip().splitlines()
+    assert lines[-1].startswith(f"mbmc: error: {odd}: ")
+    assert all(line.startswith("encoding clips: ") for line in lines[:-1]), lines
     rows = json.loads(out)
     assert [r["clip"] for r in rows] == [good, odd] and "error" in rows[1]
     stream = (tmp_path / "out" / "a_walk.mbmc").read_bytes()

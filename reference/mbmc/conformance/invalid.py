@@ -1586,14 +1586,27 @@ def joint_offset_from_base_mirror_at_min():
     return _mirrored_header((1 << 31) - 1, 2, -1)
 
 
+def _still_transform_stream(hv: dict, kinds: list[int], initial_levels: list[int]) -> bytes:
+    """The header ``hv``, then one segment_data unit of its transform group g0 (every DOF,
+    lag_bits 2, base_qp 8): the initial levels and one segment of lag 1 with no
+    coefficients (2 frames, both the initial sample); then end_of_stream."""
+    from ..decoder.segments import KIND_TRANSFORM
+    from ..decoder.transform import TransformState
+    n = len(kinds)
+    layout = GroupLayout("g0", 3, list(range(n)), 2, 0, [], 8, kinds)
+    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((),) * n)
+    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=initial_levels,
+                                   transform_state=TransformState(n))
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
+                 (UNIT_END_OF_STREAM, b"")])
+
+
 def offsets_from_base_rest():
     # valid: joint 0 Hand_L at (100, 200, 300) x 10^-4 cm with channels X/Y/Zposition in steps of
     # 10^-4 cm (RestSample = offset), and Hand_1 .. Hand_4 spliced from it with offset_from_base
     # 1 .. 4 and coded offsets (1, 2, 3): predicted (101, 202, 303), (-99, 202, 303),
     # (101, -198, 303), (101, 202, -297); the decoded samples are those RestSamples (levels 0).
     # Hand_4 has an end site and Hand_L none, so Hand_4's end site is as coded (not predicted)
-    from ..decoder.segments import KIND_TRANSFORM
-    from ..decoder.transform import TransformState
     joints = [{"name": "Hand_L", "parent": -1, "offset": [100, 200, 300], "channels": [0, 1, 2]}]
     joints += [{"name": "", "parent": 0, "offset": [1, 2, 3], "channels": [0, 1, 2]} for _ in range(4)]
     joints[4]["end_site"] = [10, 20, 30]
@@ -1603,12 +1616,7 @@ def offsets_from_base_rest():
     for p, joint in enumerate(hv["joints"][1:], 1):
         joint.update({"name_base": 1, "splice_start": 5, "splice_delete": 1, "splice_insert": str(p),
                       "channels_as_previous": 1, "offset_from_base": p})
-    layout = GroupLayout("g0", 3, list(range(15)), 2, 0, [], 8, [1] * 15)
-    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((),) * 15)
-    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0] * 15,
-                                   transform_state=TransformState(15))
-    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
-                 (UNIT_END_OF_STREAM, b"")])
+    return _still_transform_stream(hv, [1] * 15, [0] * 15)
 
 
 def qp_offset_from_base():
@@ -1617,8 +1625,6 @@ def qp_offset_from_base():
     # from Hand_L's channel 0 (7.3.2), 8 (16 if predicted from the previous DOF). qps 16, 24,
     # 16; initial levels 1: Round2(1 x QStep, 3) with QStep(16) = 8 << 2 = 32 and QStep(24) =
     # 8 << 3 = 64 gives samples 4, 8, 4 on both frames (levels 0)
-    from ..decoder.segments import KIND_TRANSFORM
-    from ..decoder.transform import TransformState
     joints = [{"name": "Hand_L", "parent": -1, "offset": [0, 0, 0], "channels": [3]},
               {"name": "Arm", "parent": 0, "offset": [0, 0, 0], "channels": [3]},
               {"name": "", "parent": 1, "offset": [0, 0, 0], "channels": [3]}]
@@ -1629,12 +1635,7 @@ def qp_offset_from_base():
                             "channels_as_previous": 1, "offset_from_base": 0})
     for dof, delta in zip(hv["dofs"], (8, 8, 0)):
         dof["dof_qp_delta"] = delta
-    layout = GroupLayout("g0", 3, [0, 1, 2], 2, 0, [], 8, [0, 0, 0])
-    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), (), ()))
-    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[1, 1, 1],
-                                   transform_state=TransformState(3))
-    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
-                 (UNIT_END_OF_STREAM, b"")])
+    return _still_transform_stream(hv, [0, 0, 0], [1, 1, 1])
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (
@@ -1654,20 +1655,13 @@ def _rest_stream(offset: tuple[int, int, int], steps, deltas=(0, 0), exponent: i
     """Valid: one joint with channels Xposition, Xrotation, Yposition and ``offset`` (10^exponent cm),
     one transform group whose initial sample is its DofDefaults (levels 0), 2 frames; the
     rotation between the positions makes DOF order and channel order both matter."""
-    from ..decoder.segments import KIND_TRANSFORM
-    from ..decoder.transform import TransformState
     joints = [{"name": "root", "parent": -1, "offset": list(offset), "channels": [0, 3, 1]}]
     steps = [steps[0], (1, -2), steps[1]]
     hv = header_values(profile=2, level=1, dof_kinds=[1, 0, 1], dof_steps=steps,
                        groups=[{"name": "g0", "mode": 3, "dofs": [0, 1, 2], "lag_bits": 2, "base_qp": 8}],
                        num_frames=2, joints=joints, default_deltas=[deltas[0], 0, deltas[1]],
                        offset_exponent=exponent)
-    layout = GroupLayout("g0", 3, [0, 1, 2], 2, 0, [], 8, [1, 0, 1])
-    seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((), (), ()))
-    payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=[0, 0, 0],
-                                   transform_state=TransformState(3))
-    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
-                 (UNIT_END_OF_STREAM, b"")])
+    return _still_transform_stream(hv, [1, 0, 1], [0, 0, 0])
 
 
 def rest_sample_rounding():

@@ -12,6 +12,11 @@ def ue_bits(v: int) -> int:
     return 2 * (v + 1).bit_length() - 1
 
 
+def se_bit(v: int) -> int:
+    """Bits of one se(v) code (4.10.3), without numpy: for the header's few values at a time."""
+    return ue_bits(2 * v - 1 if v > 0 else -2 * v)
+
+
 def se_bits(v) -> np.ndarray:
     """Bits of se(v) (4.10.3), elementwise: the ue(v) of codeNum 2v - 1 (v > 0) or -2v."""
     v = np.asarray(v, dtype=np.int64)

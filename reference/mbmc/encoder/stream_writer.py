@@ -27,7 +27,7 @@ from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSF
 from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, LAYOUT, MBMC_VERSION,
                                  POSTURE_TABLE, SEGMENT_DATA_HEADER, SEQUENCE_HEADER,
                                  TABLE_REF, level_limits)
-from .code_lengths import se_bits, ue_bits
+from .code_lengths import se_bit, ue_bits
 
 
 @dataclass
@@ -381,7 +381,7 @@ def parent_up(joints: list[dict], n: int) -> int:
 def _offset_bits(joint: dict) -> int:
     """The se(v) bits of a joint's coded offset and end site."""
     names = ("offset", "end_site") if joint["end_site_present"] else ("offset",)
-    return int(se_bits([joint[f"{name}_{a}"] for name in names for a in "xyz"]).sum())
+    return sum(se_bit(joint[f"{name}_{a}"]) for name in names for a in "xyz")
 
 
 def offsets_from_base(joint: dict, base: dict) -> dict:
@@ -394,7 +394,7 @@ def offsets_from_base(joint: dict, base: dict) -> dict:
     for p, signs in enumerate(BASE_SIGNS):
         values = {f"{name}_{a}": joint[f"{name}_{a}"] - (s * base[f"{name}_{a}"] if signs else 0)
                   for name in names for a, s in zip("xyz", signs or (0, 0, 0))}
-        bits = ue_bits(p) + int(se_bits(list(values.values())).sum())
+        bits = ue_bits(p) + sum(se_bit(v) for v in values.values())
         if best is None or bits < best[0]:
             best = (bits, {"offset_from_base": p, **values})
     return best[1]

@@ -280,14 +280,20 @@ def joint_parent(out: list[dict], n: int, up: int, unit) -> int:
     # through its ancestors (0: joint n - 1 itself); one step past the chain's root, -1 (no
     # parent). In BVH order a joint's parent is the previous joint, or after an end site one
     # of its ancestors, so the value is mostly 0 or small.
-    chain, j = [], n - 1
-    while j >= 0:
-        chain.append(j)
-        j = out[j]["joint_parent"]
+    chain = ancestry(out, n - 1)
     if up > len(chain):
         raise _fail(f"joint {n}: joint_parent_up = {up} goes past the root of joint {n - 1}'s chain "
                     f"({len(chain)} ancestors with itself)", unit, "joint_parent_up", "range")
     return chain[up] if up < len(chain) else -1
+
+
+def ancestry(joints: list[dict], j: int) -> list[int]:
+    # 7.3.4 The chain of joint j: j, its parent, that joint's parent, ... (empty for j = -1)
+    chain = []
+    while j >= 0:
+        chain.append(j)
+        j = joints[j]["joint_parent"]
+    return chain
 
 
 def predict_offsets(joint: dict, base: dict, n: int, unit) -> None:

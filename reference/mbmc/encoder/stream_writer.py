@@ -104,13 +104,12 @@ def layout_values(layout: StreamLayout) -> dict:
         by_kind.setdefault(kind, set()).add(step)
     uniform = all(len(v) == 1 for v in by_kind.values())
     rest = rest_samples_of(layout.skeleton, layout.dof_steps) if layout.skeleton is not None else [0] * n
-    predictors = qp_predictors_of(layout.skeleton, layout.dof_steps) if layout.skeleton is not None else None
     values = {
         "length_unit": layout.length_unit, "num_dofs": n, "dof_steps_uniform": int(uniform),
         "dofs": [{"dof_name": name, "dof_kind": k, "dof_step_mantissa": m, "dof_step_exponent": e,
                   "dof_qp_delta": q, "dof_default_delta": dv - r}
                  for name, k, (m, e), q, dv, r in zip(layout.dof_names, layout.dof_kinds, layout.dof_steps,
-                                                      qp_deltas(offsets, predictors), defaults, rest)],
+                                                      qp_deltas(offsets), defaults, rest)],
         # With a skeleton the DOF names and kinds are those of its channels (7.3.4) and are not coded.
         "skeleton_present": int(layout.skeleton is not None),
     }
@@ -124,6 +123,10 @@ def layout_values(layout: StreamLayout) -> dict:
         values["offset_exponent"] = exponent
         values["num_joints"] = layout.skeleton.num_joints
         values["joints"] = coded_joints([joint_values(j, exponent) for j in layout.skeleton.joints])
+        # the qp offsets are predicted through the joints just coded (7.3.2): code them once
+        predictors = _predictors(values["joints"], n)
+        for dof, delta in zip(values["dofs"], qp_deltas(offsets, predictors)):
+            dof["dof_qp_delta"] = delta
     return values
 
 
@@ -311,11 +314,14 @@ def qp_deltas(offsets, predictors: list[int] | None = None) -> list[int]:
 def qp_predictors_of(skeleton, steps) -> list[int]:
     """QpPredictor per DOF (7.3.2) of the skeleton as layout_values codes it (its joints'
     name_base), by the decoder's own rule."""
-    from ..decoder.sequence import qp_predictors
     exponent = offset_exponent_of(skeleton, steps)
-    joints = coded_joints([joint_values(j, exponent) for j in skeleton.joints])
-    joints = [{**j, "channel_type": [c["channel_type"] for c in j["channels"]]} for j in joints]
-    return qp_predictors({"num_dofs": len(steps), "skeleton_present": 1, "joints": joints})
+    return _predictors(coded_joints([joint_values(j, exponent) for j in skeleton.joints]), len(steps))
+
+
+def _predictors(coded: list[dict], num_dofs: int) -> list[int]:
+    from ..decoder.sequence import qp_predictors
+    joints = [{**j, "channel_type": [c["channel_type"] for c in j["channels"]]} for j in coded]
+    return qp_predictors({"num_dofs": num_dofs, "skeleton_present": 1, "joints": joints})
 
 
 def _splice(base: bytes, name: bytes) -> tuple[int, int, bytes]:
@@ -367,10 +373,8 @@ def coded_joints(joints: list[dict]) -> list[dict]:
 
 def parent_up(joints: list[dict], n: int) -> int:
     """joint_parent_up (7.3.4): the steps from joint n - 1 up its ancestry to joint n's parent."""
-    chain, j = [], n - 1
-    while j >= 0:
-        chain.append(j)
-        j = joints[j]["joint_parent"]
+    from ..decoder.sequence import ancestry
+    chain = ancestry(joints, n - 1)
     parent = joints[n]["joint_parent"]
     if parent >= 0 and parent not in chain:
         raise ParameterError(f"joint {n}'s parent {parent} is not an ancestor of joint {n - 1}: "

@@ -19,7 +19,7 @@ from mbmc.decoder.transform_context_init import PREFIX_INIT, SUFFIX_INIT
 from mbmc.entropy.binarization import UVLC_MAX_PREFIX
 from mbmc.entropy.context import COUNT_MAX, PROB_MIN, PROB_ONE
 
-MODELS = COUNT_CLASSES + LEVEL_CLASSES * MAGNITUDE_CLASSES + INITIAL_CLASSES
+MODELS = COUNT_CLASSES + 2 * LEVEL_CLASSES * MAGNITUDE_CLASSES + INITIAL_CLASSES   # count, level, initial, last
 TOOL = Path(__file__).resolve().parents[1] / "tools" / "train_context_init.py"
 
 
@@ -31,7 +31,7 @@ def _tool():
 
 
 def test_every_row_is_a_legal_state_of_an_existing_context():
-    assert MODELS == 48 and len(PREFIX_INIT) > 0 and len(SUFFIX_INIT) > 0
+    assert MODELS == 88 and len(PREFIX_INIT) > 0 and len(SUFFIX_INIT) > 0
     seen = set()
     for m, k, p, n in PREFIX_INIT:
         assert 0 <= m < MODELS and 0 <= k < UVLC_MAX_PREFIX

@@ -19,13 +19,14 @@ from mbmc.entropy import (
     SvlcModel,
     UvlcModel,
     adapt,
+    decode_nonzero_svlc,
     decode_svlc,
     decode_tree,
     decode_uvlc,
     new_contexts,
     new_tree_contexts,
 )
-from mbmc.entropy.binarization_encoder import encode_svlc, encode_tree, encode_uvlc
+from mbmc.entropy.binarization_encoder import encode_nonzero_svlc, encode_svlc, encode_tree, encode_uvlc
 from mbmc.entropy.range_encoder import RangeEncoder
 from mbmc.errors import BitstreamError, ParameterError
 
@@ -316,6 +317,36 @@ def test_uvlc_prefix_too_long_is_a_range_error():
     assert err.value.error_class == "range" and "uvlc prefix too long" in str(err.value)
 
 
+@SETTINGS
+@given(st.lists(st.one_of(st.integers(-40, 40), st.integers(-UVLC_MAX_VALUE - 1, UVLC_MAX_VALUE + 1))
+                .filter(lambda v: v != 0), max_size=60))
+@example([1, -1, UVLC_MAX_VALUE + 1, -UVLC_MAX_VALUE - 1])
+def test_nonzero_svlc_is_the_magnitude_minus_one_then_the_sign(values):
+    # 9.7: a value that cannot be 0 is coded as the uvlc of |v| - 1 followed by a bypass sign
+    # (1 = negative): the same bits as those two codings made by hand, and back again
+    enc, by_hand = RangeEncoder(), RangeEncoder()
+    model, hand_model = SvlcModel(), SvlcModel()
+    for v in values:
+        encode_nonzero_svlc(enc, model, v)
+        encode_uvlc(by_hand, hand_model.magnitude, abs(v) - 1)
+        by_hand.encode_bypass(1 if v < 0 else 0)
+    data = enc.finish()
+    assert data == by_hand.finish()
+    dec, dmodel = RangeDecoder(data), SvlcModel()
+    assert [decode_nonzero_svlc(dec, dmodel) for _ in values] == values
+
+
+def test_nonzero_svlc_one_costs_the_first_prefix_bit_and_the_sign():
+    # 9.7 by hand: |1| - 1 = 0 is the single prefix bit 0, then the sign; so +1 and a plain
+    # svlc 0 followed by a bypass 0 are the same bits, and -1 the same with a bypass 1
+    for value, sign in ((1, 0), (-1, 1)):
+        a, b = RangeEncoder(), RangeEncoder()
+        encode_nonzero_svlc(a, SvlcModel(), value)
+        encode_svlc(b, SvlcModel(), 0)
+        b.encode_bypass(sign)
+        assert a.finish() == b.finish()
+
+
 def test_encoder_rejects_bad_arguments():
     enc = RangeEncoder()
     with pytest.raises(ParameterError):
@@ -324,6 +355,10 @@ def test_encoder_rejects_bad_arguments():
         encode_uvlc(enc, UvlcModel(), -1)
     with pytest.raises(ParameterError):
         encode_svlc(enc, SvlcModel(), -UVLC_MAX_VALUE - 1)
+    with pytest.raises(ParameterError):
+        encode_nonzero_svlc(enc, SvlcModel(), 0)
+    with pytest.raises(ParameterError):
+        encode_nonzero_svlc(enc, SvlcModel(), UVLC_MAX_VALUE + 2)
     with pytest.raises(ParameterError):
         encode_tree(enc, new_tree_contexts(3), 3, 8)
     with pytest.raises(ParameterError):

@@ -156,7 +156,7 @@ def qstep(qp):
 
 
 def transform_value(p, C, i, N):
-    # eq:transform-sample: p plus the N-point inverse DCT of C at frame i, shift 14 + 3 = 17
+    # eq:transform-sample: p plus the N-point inverse transform of C at frame i, shift 14 + 3 = 17
     basis = constant_tables.TRANSFORM_BASIS[N]
     return clip3(SMIN, SMAX, p + round2(sum(C[k] * basis[k][i] for k in range(len(C))), 17))
 
@@ -360,6 +360,15 @@ def test_dct_basis():
             assert list(constant_tables.DCT_BASIS[N][k]) == want, (N, k)
 
 
+def test_dst_basis():
+    # eq:dst-basis, for N = 4, 8, 16, 32 and every k, i < N
+    for N in (4, 8, 16, 32):
+        for k in range(N):
+            want = [math.floor(2 ** 14 * math.sqrt(4 / (2 * N + 1)) * math.sin(math.pi * (2 * k + 1) * (i + 1) / (2 * N + 1))
+                               + 0.5) for i in range(N)]
+            assert list(constant_tables.TRANSFORM_BASIS[N][k]) == want, (N, k)
+
+
 # --------------------------------------------------------------------------- completeness
 
 TRANSCRIBED = {
@@ -368,7 +377,7 @@ TRANSCRIBED = {
     "hermite-basis": test_hermite, "hermite": test_hermite, "window-index": test_window, "window": test_window,
     "mix": test_mix, "warp-index": test_warp, "warp": test_warp, "gesture": test_gesture,
     "fallback": test_fallback, "idct": test_idct, "hybrid": test_hybrid, "adapt": test_adapt,
-    "rcos": test_rcos, "dct-basis": test_dct_basis, "qstep": test_qstep, "transform-sample": test_transform_sample,
+    "rcos": test_rcos, "dct-basis": test_dct_basis, "dst-basis": test_dst_basis, "qstep": test_qstep, "transform-sample": test_transform_sample,
 }
 # Annexes C and D are informative: their equations describe the encoder and the metrics,
 # which no decoder function computes.

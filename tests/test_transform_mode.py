@@ -38,12 +38,17 @@ def test_transform_size_and_context_classes_follow_the_listed_values():
     assert [LevelClass(k) for k in range(32)] == expected
 
 
-def test_dc_only_block_hand_derived():
-    # N = 4: TRANSFORM_BASIS[4][0][i] = floor(2^14 / 2 + 1/2) = 8192. Level 3 at qp 0: c = 24
-    # (2^-3 samples); 24 * 8192 / 2^17 = 1.5, Round2 -> 2 (halves up): p + 2 on every frame.
-    assert transform_dof(100, (24,), 3) == [102, 102, 102]
-    # -24 * 8192 / 2^17 = -1.5 -> Round2 gives -1 (halves toward +infinity)
-    assert transform_dof(100, (-24,), 4) == [99, 99, 99, 99]
+def test_first_basis_function_hand_derived():
+    # N = 4, DST-VII (B.3): 2^14 sqrt(4/9) sin(pi (i + 1) / 9) = 3735.8, 7021.4, 9459.0, 10756.7
+    # -> 3736, 7021, 9459, 10757. Level 3 at qp 0: c = 24 (2^-3 samples); 24 x those / 2^17 =
+    # 0.68, 1.29, 1.73, 1.97, Round2 -> 1, 1, 2, 2: the block leaves p gently, as a
+    # residual predicted from p does.
+    assert transform_dof(100, (24,), 3) == [101, 101, 102]
+    # -0.68, -1.29, -1.73, -1.97 -> -1, -1, -2, -2
+    assert transform_dof(100, (-24,), 4) == [99, 99, 98, 98]
+    # k = 1: 2^14 sqrt(4/9) sin(3 pi (i + 1) / 9) = 9459.0, 9459.0, 0, -9459.0; 16 x 9459 / 2^17
+    # = 1.15 -> 1, and exactly p where the basis is 0
+    assert transform_dof(100, (0, 16), 4) == [101, 101, 100, 99]
 
 
 @pytest.mark.parametrize("name", ["walk", "dance"])

@@ -421,7 +421,9 @@ class _Generator:
 
     @staticmethod
     def _trimmed(levels: list[int]) -> tuple:
-        # Any count is legal; an encoder would drop trailing zeros, a stress stream need not
+        # 9.9.3: a count ends at its last non-zero level, so trailing zeros are dropped
+        while levels and levels[-1] == 0:
+            levels = levels[:-1]
         return tuple(levels)
 
     def _level(self, qp: int) -> int:

@@ -1,20 +1,26 @@
 """Transform mode (clauses 8.8 and 9.9). Normative.
 
 A transform segment of lag r codes the r frames after the group's last known
-sample. Each DOF is that sample plus an N-point inverse DCT (N the smallest
-of 4, 8, 16, 32 not below r; frames r .. N - 1 of the block are not output)
-of its dequantised coefficients. Each DOF has its own quantiser step, so an
-encoder can spend bits where a DOF moves the figure most (a hip against a
-finger joint). The entropy contexts and each DOF's last coefficients persist
-from segment to segment and from unit to unit of the group, and start again
-at a random access point (8.1.5): the contexts in the trained states of
-Table B.4 (so a random access point does not pay for learning them again),
-each DOF with no previous segment, a case with contexts of its own.
+sample. Each DOF is that sample plus an N-point inverse transform (N the
+smallest of 4, 8, 16, 32 not below r; frames r .. N - 1 of the block are not
+output) of its dequantised coefficients. The basis is the DST-VII (B.3): the
+residual of a block predicted from a known last sample starts near 0 and
+wanders off, which is what the DST-VII's functions do (each starts near 0
+and is free at the far end), so it compacts that residual better than a
+DCT, whose functions all have the same weight at both ends. Each DOF has its
+own quantiser step, so an encoder can spend bits where a DOF moves the
+figure most (a hip against a finger joint). A DOF's levels end at its last
+non-zero level, which is coded as its magnitude minus one with contexts of
+its own. The entropy contexts and each DOF's last coefficients persist from
+segment to segment and from unit to unit of the group, and start again at a
+random access point (8.1.5): the contexts in the trained states of Table B.4
+(so a random access point does not pay for learning them again), each DOF
+with no previous segment, a case with contexts of its own.
 """
 
 from __future__ import annotations
 
-from ..entropy.binarization import SvlcModel, UvlcModel, decode_svlc, decode_uvlc
+from ..entropy.binarization import SvlcModel, UvlcModel, decode_nonzero_svlc, decode_svlc, decode_uvlc
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .constant_tables import BASIS_BITS, TRANSFORM_BASIS
 from .conventions import Clip3, Round2
@@ -89,6 +95,7 @@ class TransformState:
         self.count = [UvlcModel() for _ in range(COUNT_CLASSES)]
         self.level = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
         self.initial = [SvlcModel() for _ in range(INITIAL_CLASSES)]
+        self.last = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
         self.prev_levels: list[list[int] | None] = [NO_PREVIOUS] * num_dofs
         initialise_contexts(transform_models(self))
 
@@ -96,7 +103,8 @@ class TransformState:
 def transform_models(state: TransformState) -> list[UvlcModel]:
     # 9.9.1 The uvlc models of a transform group, numbered as in Table B.4
     levels = [model.magnitude for row in state.level for model in row]
-    return [*state.count, *levels, *(model.magnitude for model in state.initial)]
+    lasts = [model.magnitude for row in state.last for model in row]
+    return [*state.count, *levels, *(model.magnitude for model in state.initial), *lasts]
 
 
 def initialise_contexts(models: list[UvlcModel]) -> None:
@@ -138,7 +146,11 @@ def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int,
             raise dec.error("range", f"coeff_count {count} exceeds the transform size {size}")
         levels = []
         for k in range(count):
-            level = decode_svlc(dec, state.level[LevelClass(k)][MagnitudeClass(prev, k)])
+            context = (LevelClass(k), MagnitudeClass(prev, k))
+            if k < count - 1:
+                level = decode_svlc(dec, state.level[context[0]][context[1]])
+            else:   # the count ends at the last non-zero level
+                level = decode_nonzero_svlc(dec, state.last[context[0]][context[1]])
             trace(f"segment[{s}].coeff_level[{j}][{k}]", level)
             levels.append(level)
         state.prev_levels[j] = levels

@@ -16,7 +16,7 @@ from ..decoder.conventions import CeilLog2
 from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, KIND_TRANSFORM
 from ..decoder.transform import CountContext, LevelClass, MagnitudeClass, TransformState
 from ..entropy.binarization import SvlcModel, new_tree_contexts
-from ..entropy.binarization_encoder import encode_svlc, encode_tree, encode_uvlc
+from ..entropy.binarization_encoder import encode_nonzero_svlc, encode_svlc, encode_tree, encode_uvlc
 from ..entropy.context import Context
 from ..entropy.range_encoder import RangeEncoder
 from ..motion.skeleton import Skeleton
@@ -278,12 +278,17 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
 
 
 def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> None:
-    """9.9.3 mirrored: per DOF the count of levels, then the levels, with the shared state."""
+    """9.9.3 mirrored: per DOF the count of levels, then the levels, with the shared state;
+    a row's last level must not be 0 (the count ends at the last non-zero level)."""
     for j, row in enumerate(levels):
         prev = state.prev_levels[j]
         encode_uvlc(enc, state.count[CountContext(prev)], len(row))
         for k, q in enumerate(row):
-            encode_svlc(enc, state.level[LevelClass(k)][MagnitudeClass(prev, k)], int(q))
+            l, m = LevelClass(k), MagnitudeClass(prev, k)
+            if k < len(row) - 1:
+                encode_svlc(enc, state.level[l][m], int(q))
+            else:
+                encode_nonzero_svlc(enc, state.last[l][m], int(q))
         state.prev_levels[j] = list(row)
 
 

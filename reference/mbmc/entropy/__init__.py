@@ -12,6 +12,7 @@ from .binarization import (
     UVLC_MAX_VALUE,
     SvlcModel,
     UvlcModel,
+    decode_nonzero_svlc,
     decode_svlc,
     decode_tree,
     decode_uvlc,
@@ -33,5 +34,5 @@ __all__ = [
     "ADAPT_LIMIT", "COUNT_MAX", "MAX_OVERREAD", "PROB_BITS", "PROB_MIN", "PROB_ONE",
     "TREE_MAX_BITS", "UVLC_MAX_PREFIX", "UVLC_MAX_VALUE",
     "Context", "RangeDecoder", "SvlcModel", "UvlcModel",
-    "adapt", "decode_svlc", "decode_tree", "decode_uvlc", "new_contexts", "new_tree_contexts",
+    "adapt", "decode_nonzero_svlc", "decode_svlc", "decode_tree", "decode_uvlc", "new_contexts", "new_tree_contexts",
 ]

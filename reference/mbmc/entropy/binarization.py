@@ -83,6 +83,13 @@ def decode_svlc(dec: RangeDecoder, model: SvlcModel) -> int:
     return -m if sign else m
 
 
+def decode_nonzero_svlc(dec: RangeDecoder, model: SvlcModel) -> int:
+    # 9.7 Binarization: svlc of a value that cannot be 0, its magnitude minus one as a uvlc, then the sign
+    m = decode_uvlc(dec, model.magnitude) + 1
+    sign = dec.decode_bypass()
+    return -m if sign else m
+
+
 def check_tree_bits(nbits: int, ctxs: list[Context] | None = None) -> None:
     # 9.7 Binarization: tree arguments (a caller error, not a stream error)
     if not 0 <= nbits <= TREE_MAX_BITS:

@@ -45,3 +45,11 @@ def encode_svlc(enc: RangeEncoder, model: SvlcModel, value: int) -> None:
     encode_uvlc(enc, model.magnitude, abs(value))
     if value != 0:
         enc.encode_bypass(1 if value < 0 else 0)
+
+
+def encode_nonzero_svlc(enc: RangeEncoder, model: SvlcModel, value: int) -> None:
+    # C.2 Binarization, encode side: svlc of a non-zero value (mirror of decode_nonzero_svlc, 9.7)
+    if value == 0 or not -UVLC_MAX_VALUE - 1 <= value <= UVLC_MAX_VALUE + 1:
+        raise ParameterError(f"non-zero svlc value {value} is outside +-1..{UVLC_MAX_VALUE + 1}")
+    encode_uvlc(enc, model.magnitude, abs(value) - 1)
+    enc.encode_bypass(1 if value < 0 else 0)

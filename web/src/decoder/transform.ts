@@ -1,7 +1,8 @@
 // 8.8 Transform mode and 9.9 its coefficients. A transform segment of lag r codes
 // the r frames after the group's last known sample: each DOF is that sample plus an
-// N-point inverse DCT (N the smallest of 4, 8, 16, 32 not below r) of its
-// dequantised coefficients. The contexts and each DOF's previous levels persist
+// N-point inverse DST-VII (N the smallest of 4, 8, 16, 32 not below r) of its
+// dequantised coefficients; a DOF's last level is never 0 and is a nonzero svlc with
+// contexts of its own. The contexts and each DOF's previous levels persist
 // from segment to segment and unit to unit of the group, and start again at a
 // random access point (8.1.5).
 //
@@ -10,7 +11,7 @@
 // and floors (conventions.ts), the arithmetic shift of the exact integer.
 
 import { Clip3, Round2 } from "../conventions.js";
-import { decodeSvlc, decodeUvlc, UvlcModel } from "../entropy/binarization.js";
+import { decodeNonzeroSvlc, decodeSvlc, decodeUvlc, UvlcModel } from "../entropy/binarization.js";
 import { newContexts } from "../entropy/context.js";
 import type { RangeDecoder } from "../entropy/range_decoder.js";
 import { SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
@@ -74,6 +75,8 @@ export class TransformState {
   readonly level: UvlcModel[][] = Array.from({ length: LEVEL_CLASSES },
     () => Array.from({ length: MAGNITUDE_CLASSES }, () => new UvlcModel()));
   readonly initial: UvlcModel[] = Array.from({ length: INITIAL_CLASSES }, () => new UvlcModel());
+  readonly last: UvlcModel[][] = Array.from({ length: LEVEL_CLASSES },
+    () => Array.from({ length: MAGNITUDE_CLASSES }, () => new UvlcModel()));
   readonly prevLevels: (number[] | null)[];
 
   constructor(numDofs: number) {
@@ -84,7 +87,7 @@ export class TransformState {
 
 function transformModels(state: TransformState): UvlcModel[] {
   // 9.9.1 The uvlc models of a transform group, numbered as in Table B.4
-  return [...state.count, ...state.level.flat(), ...state.initial];
+  return [...state.count, ...state.level.flat(), ...state.initial, ...state.last.flat()];
 }
 
 function initialiseContexts(models: UvlcModel[]): void {
@@ -137,7 +140,9 @@ export function decodeTransformCoeffs(dec: RangeDecoder, state: TransformState, 
     const levels: number[] = new Array(count);
     const row = new Float64Array(count);
     for (let k = 0; k < count; k++) {
-      levels[k] = decodeSvlc(dec, state.level[LevelClass(k)][MagnitudeClass(prev, k)]);
+      const l = LevelClass(k), m = MagnitudeClass(prev, k);
+      // the count ends at the last non-zero level
+      levels[k] = k < count - 1 ? decodeSvlc(dec, state.level[l][m]) : decodeNonzeroSvlc(dec, state.last[l][m]);
     }
     state.prevLevels[j] = levels;
     for (let k = 0; k < count; k++) row[k] = dequantise(dec, levels[k], qps[j]);

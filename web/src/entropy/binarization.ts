@@ -47,3 +47,9 @@ export function decodeSvlc(dec: RangeDecoder, model: UvlcModel): number {
   return dec.decodeBypass() ? -m : m;
 }
 
+export function decodeNonzeroSvlc(dec: RangeDecoder, model: UvlcModel): number {
+  // 9.7 nonzero svlc: a value that cannot be 0, its magnitude minus one as a uvlc, then the bypass sign
+  const m = decodeUvlc(dec, model) + 1;
+  return dec.decodeBypass() ? -m : m;
+}
+

@@ -236,6 +236,8 @@ INVALID_CASES = [
     _inv("mode_not_in_profile_1", "profile", "hybrid group in a profile 1 stream"),
     _inv("transform_in_profile_1", "profile", "group_mode 3 (transform) in profile 1"),
     _inv("transform_coeff_over_2_33", "range", "transform coefficient level one past 2^33 / QStep (9.9.3)"),
+    _inv("uvlc_prefix_24_level", "range", "a transform level's uvlc prefix of 24 one bits (9.7), the value behind "
+         "it a legal coefficient"),
     _inv("level_num_dofs", "level", "num_dofs = MaxDofs + 1"),
     _inv("level_num_groups", "level", "num_groups = MaxGroups + 1"),
     _inv("level_lag_bits", "level", "lag_bits = MaxLagBits + 1"),
@@ -421,6 +423,12 @@ STRESS_CASES.append(Case("st_transform_round_edge", "stress",
 STRESS_CASES.append(Case("st_transform_coeff_2_33", "stress",
                          ("a transform coefficient of exactly 2^33 (level x QStep), the largest legal",),
                          {"generator": "invalid", "mutation": "transform_coeff_2_33"}))
+STRESS_CASES.append(Case("st_transform_coeff_minus_2_33", "stress",
+                         ("a transform coefficient of exactly -2^33 (level x QStep), the most negative legal",),
+                         {"generator": "invalid", "mutation": "transform_coeff_minus_2_33"}))
+STRESS_CASES.append(Case("st_transform_qp_clipped_127", "stress",
+                         ("base_qp 120 with DOF qp offsets +10 and -10: qp clipped to 127, and 110 (8.8.1)",),
+                         {"generator": "invalid", "mutation": "transform_qp_clipped_127"}))
 
 for _edge, _what in (("max", "2^31 - 1, the largest"), ("min", "-2^31, the smallest")):
     STRESS_CASES.append(Case(f"st_offset_delta_sum_{_edge}", "stress",

@@ -1310,15 +1310,15 @@ def hybrid_round_edge():
 MUTATIONS[hybrid_round_edge.__name__] = hybrid_round_edge
 
 
-def _transform_stream(levels: tuple, qp: int, initial=(0, 0), lag: int = 3) -> bytes:
-    """One transform group of 2 DOFs (qp offsets 0, defaults 0): an initial sample and one
-    segment of ``lag`` frames whose coefficient levels per DOF are ``levels``."""
+def _transform_stream(levels: tuple, qp: int, initial=(0, 0), lag: int = 3, qp_offsets=(0, 0)) -> bytes:
+    """One transform group of 2 DOFs (defaults 0): an initial sample and one segment of
+    ``lag`` frames whose coefficient levels per DOF are ``levels``."""
     from ..decoder.segments import KIND_TRANSFORM
     from ..decoder.transform import TransformState
     layout = GroupLayout("g0", 3, [0, 1], 2, 0, [], qp, [0, 0])
     hv = header_values(profile=2, level=1, dof_kinds=[0, 0], dof_steps=[(1, -2)] * 2,
                        groups=[{"name": "g0", "mode": 3, "dofs": [0, 1], "lag_bits": 2, "base_qp": qp}],
-                       num_frames=lag + 1)
+                       num_frames=lag + 1, qp_offsets=list(qp_offsets))
     seg = CodedSegment(KIND_TRANSFORM, lag, 0, levels)
     payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=list(initial),
                                    transform_state=TransformState(2))
@@ -1346,7 +1346,41 @@ def transform_coeff_over_2_33():
     return _transform_stream((((1 << 21) + 1,), ()), qp=72)
 
 
-MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33)})
+def transform_coeff_minus_2_33():
+    # valid: a level of exactly -2^33 / QStep, the most negative a transform coefficient may be (9.9.3)
+    return _transform_stream(((-(1 << 21),), ()), qp=72)
+
+
+def transform_qp_clipped_127():
+    # valid: base_qp 120 plus a qp offset of 10 is clipped to qp 127 (8.8.1), QStep 15 x 2^15:
+    # a decoder that clips elsewhere, or not at all, scales the level 1 by another step
+    return _transform_stream(((1,), (1,)), qp=120, qp_offsets=(10, -10))
+
+
+def uvlc_prefix_24_level():
+    # invalid [range]: the last level of a transform DOF (9.9.3) coded with a uvlc prefix of 24 one
+    # bits (9.7); the bits after it give the magnitude 2^24 at qp 0 to a decoder that allows a
+    # longer prefix, and 2^27 would be a legal coefficient, so only the prefix limit rejects it
+    from ..encoder import stream_writer
+    from ..entropy.context import Context
+
+    def long_prefix(enc, model, value):
+        for k in range(24):
+            enc.encode_bit(model.magnitude.prefix[k], 1)
+        for _ in range(25):                  # a 25th prefix bit 0 and 24 suffix bits 0, fresh contexts
+            enc.encode_bit(Context(), 0)
+        enc.encode_bypass(0)
+    plain = stream_writer.encode_nonzero_svlc
+    stream_writer.encode_nonzero_svlc = long_prefix
+    try:
+        return _transform_stream(((1,), ()), qp=0)
+    finally:
+        stream_writer.encode_nonzero_svlc = plain
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33,
+                                             transform_coeff_minus_2_33, transform_qp_clipped_127,
+                                             uvlc_prefix_24_level)})
 
 
 # -- 6.3.5 offset deltas (a layout named by hash, another actor's bones) -------------------

@@ -253,10 +253,26 @@ def test_names_that_differ_inside_a_utf8_character_round_trip():
     assert [j["joint_name"] for j in seq.skeleton[1:3]] == ["H\u00e9", "H\u00e8"]
 
 
-def test_cheap_offsets_hand_derived():
-    # a DOF that never moves copies the previous offset: [4, 9, 4] with the middle one still
-    # codes deltas 4, 0, 0 (7 + 1 + 1 bits) instead of 4, 5, -5
-    from mbmc.encoder.dof_weights import cheap_offsets
-    assert cheap_offsets([4, 9, 4], np.array([False, True, False])) == [4, 4, 4]
-    # with a predictor (7.3.2 QpPredictor), a still DOF takes its predictor's offset
-    assert cheap_offsets([4, 7, 9, 5], np.array([False, False, True, True]), [-1, -1, 0, -1]) == [4, 7, 4, 4]
+def test_still_dofs_take_their_predictors_offset_hand_derived():
+    # a DOF that never moves copies its predictor's offset: one joint of 3 channels, [4, 9, 4]
+    # with the middle one still, codes deltas 4, 0, 0 (7 + 1 + 1 bits) instead of 4, 5, -5
+    from mbmc.encoder.stream_writer import QpChoice
+    qp = QpChoice([4, 9, 4], [False, True, False], [3])
+    qp.choose(0, None)
+    assert qp.final == [4, 4, 4]
+    # joints of 1, 1 and 2 channels, the third spliced from the first (7.3.2 QpPredictor): its
+    # channel 0 takes joint 0's offset 4, its channel 1 (joint 0 has none) the previous DOF's
+    qp = QpChoice([4, 7, 9, 5], [False, False, True, True], [1, 1, 2])
+    for n, base in enumerate((None, None, 0)):
+        qp.choose(n, base)
+    assert qp.final == [4, 7, 4, 4]
+
+
+def test_the_splice_base_counts_the_qp_offsets_it_predicts():
+    # two joints with the same channels whose names splice equally well from each other: the
+    # base that also predicts the moving DOFs' qp offsets exactly (deltas 0, 1 bit each) wins
+    from mbmc.encoder.stream_writer import QpChoice, _qp_bits
+    qp = QpChoice([10, 20, 30, 10, 20, 30], [False] * 6, [3, 3])
+    qp.choose(0, None)
+    # own name: 10 - 30 = -20, then 10, 10 (se bits 11, 9, 9); from joint 0: 0, 0, 0 (1 bit each)
+    assert _qp_bits(qp, 1, None) == 11 + 9 + 9 and _qp_bits(qp, 1, 0) == 3

@@ -37,11 +37,17 @@ def _clip_points(job):
     return name, [measure_point(clip, config, qp) for qp in TRANSFORM_QP]
 
 
+def _encoder_offset_scale() -> float:
+    sys.path.insert(0, str(REPO / "reference"))
+    from mbmc.encoder.dof_weights import OFFSET_SCALE
+    return OFFSET_SCALE
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("variant", help="JSON object of EncoderParams overrides, e.g. '{\"rdoq\": 0}'")
     p.add_argument("--layout", action="store_true", help="name the family layout by hash (transform_layout)")
-    p.add_argument("--offset-scale", type=float, help="encoder.dof_weights.OFFSET_SCALE (default 4)")
+    p.add_argument("--offset-scale", type=float, help="encoder.dof_weights.OFFSET_SCALE (default: the encoder's)")
     p.add_argument("--anchor", default=str(REPO / "build" / "ctc" / "full.json"), help="a tools/ctc.py JSON")
     p.add_argument("--jobs", type=int, default=2)
     args = p.parse_args(argv)
@@ -63,7 +69,7 @@ def main(argv=None) -> int:
         values.append(value)
         print(f"{name:34s} {value:+6.1f}%")
     print(f"mean {sum(values) / len(values):+.2f}%, worst {max(values):+.1f}% "
-          f"(variant {variant}, layout {args.layout}, offset scale {args.offset_scale or 4.0}; "
+          f"(variant {variant}, layout {args.layout}, offset scale {args.offset_scale or _encoder_offset_scale()}; "
           f"{time.perf_counter() - started:.0f} s)")
     return 0
 

@@ -8,6 +8,10 @@ w_d = mean over points and poses of |d p / d theta_d|^2; minimising it at a
 given rate makes every DOF's step proportional to w_d^(-1/2) (the usual
 reverse water-filling result for independent high-resolution quantisers).
 In qp units (8 per octave of step) that is an offset of -4 log2 w_d.
+Measured, a flatter -3.5 log2 w_d codes better: at the CTC's rates many DOFs
+are below the water level of reverse water-filling (their coefficients are
+dropped whatever their step), where the high-rate rule overstates how coarse
+the small DOFs' steps should be.
 """
 
 from __future__ import annotations
@@ -22,9 +26,12 @@ from .code_lengths import se_bits  # noqa: F401 - also the module tests and tool
 POSES = 32            # poses the Jacobian is averaged over
 WEIGHT_FLOOR = 1e-12  # a DOF that moves nothing (an end joint's twist) still gets a finite step
 MAX_OFFSET = 64
-# qp per octave of weight: QStep doubles every 8 qp, so 4 qp per octave makes each DOF's step
-# proportional to w^(-1/2), the high-rate optimum for an error weighted by w
-OFFSET_SCALE = 4.0
+# qp per octave of weight: QStep doubles every 8 qp, so 4 qp per octave would make each DOF's
+# step proportional to w^(-1/2), the high-rate optimum for an error weighted by w. Chosen on ten
+# corpus clips (none a CTC clip; tools/ctc_variant.py --offset-scale S with MBMC_MOCAP_DIR on
+# them): mean joint-RMS BD-rate against dct16 -36.7% at 4.0, -40.1% at 3.5, -39.8% at 3.0;
+# on the CTC clips -49.4%, -50.2%, -50.1%.
+OFFSET_SCALE = 3.5
 
 
 def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps) -> np.ndarray:
@@ -49,22 +56,6 @@ def qp_offsets(weights: np.ndarray) -> list[int]:
     rest; never negative, so neighbouring offsets differ by a legal dof_qp_delta."""
     offsets = np.rint(-OFFSET_SCALE * np.log2(weights / weights.max()))
     return [int(v) for v in np.clip(offsets, -MAX_OFFSET, MAX_OFFSET)]
-
-
-def cheap_offsets(offsets: list[int], constant: np.ndarray, predictors: list[int] | None = None) -> list[int]:
-    """``offsets`` with each DOF that never moves given its predictor's offset (7.3.2:
-    DofQpOffset[QpPredictor[i]], or the previous DOF's when the predictor is -1), so its
-    dof_qp_delta is 0 and costs one bit: such a DOF has no coefficients, and its offset only
-    matters as a predictor. On bandai_walk_normal at qp 52 the header dropped 448 -> 427
-    bytes with the previous-DOF predictor, the segments staying 443 bytes. Moving a moving
-    DOF's offset by 1 to save header bits did not pay (6 header bytes saved, 4 to 71 segment
-    bytes lost)."""
-    predictors = predictors or [-1] * len(offsets)
-    out: list[int] = []
-    for ideal, still, p in zip(offsets, constant, predictors):
-        predicted = out[p] if p >= 0 else (out[-1] if out else 0)
-        out.append(predicted if still else ideal)
-    return out
 
 
 def rest_defaults(skeleton: Skeleton, steps) -> list[int]:

@@ -122,7 +122,9 @@ def layout_values(layout: StreamLayout) -> dict:
         exponent = offset_exponent_of(layout.skeleton, layout.dof_steps)
         values["offset_exponent"] = exponent
         values["num_joints"] = layout.skeleton.num_joints
-        values["joints"] = coded_joints([joint_values(j, exponent) for j in layout.skeleton.joints])
+        channels = [len(j.channels) for j in layout.skeleton.joints]
+        values["joints"] = coded_joints([joint_values(j, exponent) for j in layout.skeleton.joints],
+                                        QpChoice(offsets, [False] * n, channels))
         # the qp offsets are predicted through the joints just coded (7.3.2): code them once
         predictors = _predictors(values["joints"], n)
         for dof, delta in zip(values["dofs"], qp_deltas(offsets, predictors)):
@@ -316,11 +318,14 @@ def qp_deltas(offsets, predictors: list[int] | None = None) -> list[int]:
             for i, (o, p) in enumerate(zip(offsets, predictors))]
 
 
-def qp_predictors_of(skeleton, steps) -> list[int]:
-    """QpPredictor per DOF (7.3.2) of the skeleton as layout_values codes it (its joints'
-    name_base), by the decoder's own rule."""
+def chosen_qp_offsets(skeleton, steps, ideal, still) -> list[int]:
+    """DofQpOffset per DOF as the header codes them: ``ideal``, except that a DOF in ``still``
+    takes its predictor's offset, the predictors (the joints' name_base, 7.3.2) chosen for
+    names, offsets and qp offsets together (coded_joints)."""
     exponent = offset_exponent_of(skeleton, steps)
-    return _predictors(coded_joints([joint_values(j, exponent) for j in skeleton.joints]), len(steps))
+    qp = QpChoice(ideal, still, [len(j.channels) for j in skeleton.joints])
+    coded_joints([joint_values(j, exponent) for j in skeleton.joints], qp)
+    return qp.final
 
 
 def _predictors(coded: list[dict], num_dofs: int) -> list[int]:
@@ -345,16 +350,18 @@ def _name_cost(text: str) -> int:
     return name_bits(spell(text))
 
 
-def coded_joints(joints: list[dict]) -> list[dict]:
+def coded_joints(joints: list[dict], qp: QpChoice | None = None) -> list[dict]:
     """The joints' syntax (6.3.4) with the compact codings of 7.3.4: each name spliced from
     the earlier name that makes it cheapest (or its own), the parent as steps up the
-    previous joint's ancestry, channels as the previous joint's."""
+    previous joint's ancestry, channels as the previous joint's. With ``qp`` the base also
+    predicts the joint's qp offsets (QpPredictor, 7.3.2), and their bits count in its choice."""
     out = []
     for n, joint in enumerate(joints):
         coded = dict(joint)
         name = joint["joint_name"].encode("utf-8")
-        # the base joint predicts the name and the offsets: choose it for both
-        best = (ue_bits(0) + _name_cost(joint["joint_name"]) + _offset_bits(joint), {"name_base": 0})
+        # the base joint predicts the name, the offsets and the qp offsets: choose it for all
+        best = (ue_bits(0) + _name_cost(joint["joint_name"]) + _offset_bits(joint) + _qp_bits(qp, n, None),
+                {"name_base": 0})
         for k in range(n):
             start, delete, insert = _splice(joints[k]["joint_name"].encode("utf-8"), name)
             try:   # splice_insert is a name: a splice that cuts a UTF-8 character is not one
@@ -363,17 +370,62 @@ def coded_joints(joints: list[dict]) -> list[dict]:
                 continue
             offsets = offsets_from_base(joint, joints[k])
             bits = (ue_bits(k + 1) + ue_bits(start) + ue_bits(delete) + _name_cost(text)
-                    + ue_bits(offsets["offset_from_base"]) + _offset_bits({**joint, **offsets}))
+                    + ue_bits(offsets["offset_from_base"]) + _offset_bits({**joint, **offsets}) + _qp_bits(qp, n, k))
             if bits < best[0]:
                 best = (bits, {"name_base": k + 1, "splice_start": start, "splice_delete": delete,
                                "splice_insert": text, **offsets})
         coded.update(best[1])
+        if qp is not None:
+            qp.choose(n, best[1]["name_base"] - 1 if best[1]["name_base"] else None)
         coded["joint_parent_up"] = parent_up(joints, n)
         if n > 0:
             same = joint["channels"] == joints[n - 1]["channels"]
             coded["channels_as_previous"] = int(same)
         out.append(coded)
     return out
+
+
+class QpChoice:
+    """The qp offsets of a skeleton's DOFs as coded_joints decides their predictors joint by
+    joint (7.3.2): ``ideal`` per DOF, and a DOF in ``still`` (one that never moves, so it has
+    no coefficients and its offset matters only as a predictor) takes its predictor's offset,
+    so its dof_qp_delta is 0 and costs one bit. ``final`` grows by one joint's offsets with
+    each choice. (On bandai_walk_normal at qp 52 still DOFs copying the previous offset took
+    the header from 448 to 427 bytes; moving a moving DOF's offset by 1 to save header bits
+    did not pay: 6 header bytes saved, 4 to 71 segment bytes lost.)
+
+    The writer runs coded_joints again with the final offsets and no still DOFs: the base
+    chosen here then costs the same, every other base at least as much (a still DOF predicted
+    from elsewhere no longer costs 1 bit), so it makes the same choices."""
+
+    def __init__(self, ideal, still, channels: list[int]):
+        self.ideal, self.still = list(ideal), list(still)
+        self.first = [sum(channels[:n]) for n in range(len(channels))]
+        self.channels = channels
+        self.final: list[int] = []
+
+    def offsets(self, n: int, base: int | None) -> tuple[list[int], list[int]]:
+        """Joint n's offsets and predicted values with the given base (None: its own name)."""
+        out, preds = [], []
+        for c in range(self.channels[n]):
+            i = self.first[n] + c
+            if base is not None and c < self.channels[base]:
+                predicted = self.final[self.first[base] + c]
+            else:
+                predicted = out[-1] if out else (self.final[-1] if self.final else 0)
+            out.append(predicted if self.still[i] else self.ideal[i])
+            preds.append(predicted)
+        return out, preds
+
+    def choose(self, n: int, base: int | None) -> None:
+        self.final += self.offsets(n, base)[0]
+
+
+def _qp_bits(qp: QpChoice | None, n: int, base: int | None) -> int:
+    if qp is None:
+        return 0
+    values, predicted = qp.offsets(n, base)
+    return sum(se_bit(v - p) for v, p in zip(values, predicted))
 
 
 def parent_up(joints: list[dict], n: int) -> int:

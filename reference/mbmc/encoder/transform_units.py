@@ -13,8 +13,8 @@ import numpy as np
 
 from ..decoder.transform import TransformState, dof_qp
 from ..errors import ParameterError
-from .dof_weights import cheap_offsets, dof_weights, qp_offsets, rap_defaults, rest_defaults
-from .stream_writer import qp_predictors_of, segment_data_payload
+from .dof_weights import dof_weights, qp_offsets, rap_defaults, rest_defaults
+from .stream_writer import chosen_qp_offsets, segment_data_payload
 
 
 def layout_fields(prepared, params) -> dict:
@@ -28,7 +28,7 @@ def layout_fields(prepared, params) -> dict:
     skeleton = prepared.motion.skeleton
     constant = np.all(prepared.samples == prepared.samples[:1], axis=0)
     ideal = qp_offsets(dof_weights(skeleton, prepared.motion.values, prepared.steps))
-    offsets = cheap_offsets(ideal, constant, qp_predictors_of(skeleton, prepared.steps))
+    offsets = chosen_qp_offsets(skeleton, prepared.steps, ideal, constant)
     return {"dof_qp_offsets": offsets, "dof_defaults": inline_defaults(prepared, params, offsets)}
 
 

@@ -38,7 +38,6 @@ def _clip_points(job):
 
 
 def _encoder_offset_scale() -> float:
-    sys.path.insert(0, str(REPO / "reference"))
     from mbmc.encoder.dof_weights import OFFSET_SCALE
     return OFFSET_SCALE
 

@@ -58,7 +58,7 @@ from ..syntax.levels import (LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MO
 from ..syntax.structures import (STREAM_SIGNATURE, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..syntax.units import build_unit
-from ..decoder.sequence import MAX_HYBRID_LAG_BITS, MAX_TRANSFORM_LAG_BITS
+from ..decoder.sequence import MAX_HYBRID_LAG_BITS, MAX_TRANSFORM_LAG_BITS, ancestry
 from ..decoder.transform import MAX_SCALED_COEFF, TransformSize, TransformState, QStep, dof_qp
 from .builders import header_values, join, sequence_header
 
@@ -168,7 +168,7 @@ class _Generator:
             off = [(-(1 << 31), (1 << 31) - 1, 0)[a] if big else rng.randint(-10 ** 6, 10 ** 6) for a in range(3)]
             end = [rng.randint(-(1 << 31), (1 << 31) - 1) for _ in range(3)] if rng.random() < 0.4 else None
             # BVH (depth-first) order: the parent is the previous joint, one of its ancestors, or none (7.3.4)
-            chain = _ancestry(joints, len(joints) - 1)
+            chain = ancestry([{"joint_parent": j["parent"]} for j in joints], len(joints) - 1)
             joints.append({"name": f"j{len(joints)}", "parent": rng.choice(chain + [-1]),
                            "offset": off, "channels": chans, "end_site": end})
         if len(kinds) != n:
@@ -484,12 +484,3 @@ def random_recipe(profile: int, level: int, seed: int) -> dict:
 
 __all__ = ["Generated", "generate", "random_recipe", "KIND_GESTURE", "KIND_FALLBACK", "KIND_HYBRID",
            "MODE_GESTURE"]
-
-
-def _ancestry(joints: list[dict], j: int) -> list[int]:
-    """Joint j, its parent, that joint's parent, ... (empty for j = -1)."""
-    chain = []
-    while j >= 0:
-        chain.append(j)
-        j = joints[j]["parent"]
-    return chain

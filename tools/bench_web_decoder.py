@@ -7,13 +7,15 @@ player page for a 60 s clip.
 
 The stream: a 66-DOF 30 Hz clip made from a real capture in ../shared/mocap
 (default bandai_dance_short_normal.bvh, 63 s): the rotation channels of its 22
-joints (3 each, the root's position dropped), coded in posture, gesture and
-hybrid mode with tables trained on the clip and embedded. For each, the script
-decodes with the reference decoder (in this process) and with the TypeScript
-decoder (node, in one process after a first decode; and the CLI from a cold
-start), checks both give the same samples, and prints each as a multiple of
-real time and the ratio of the two. Then it makes the `mbmc view` page of the
-first 60 s with the clip as reference and prints its size without the stream.
+joints (3 each, the root's position dropped), coded in transform mode (the
+default) and in posture, gesture and hybrid mode with tables trained on the clip
+and embedded. For each, the script decodes with the reference decoder (in this
+process) and with the TypeScript decoder (node, in one process after a first
+decode; and the CLI from a cold start), checks both give the same samples, and
+prints each as a multiple of real time and the ratio of the two. Then it makes
+the `mbmc view` page of the first 60 s (default encoder) with the clip as
+reference, prints its size without the stream, and times its first pose in
+headless Chromium, in a cold browser and in one already open.
 
 Needs node and a built web/ (cd web && npm ci && npm run build).
 """
@@ -90,7 +92,7 @@ def main() -> int:
     motion = rotations_only(read_bvh(clip))
     with tempfile.TemporaryDirectory(prefix="mbmc-bench-web-") as tmp:
         tmp = Path(tmp)
-        for mode in ("posture", "gesture", "hybrid"):
+        for mode in ("transform", "posture", "gesture", "hybrid"):
             result = encode(motion, EncoderParams(mode=mode, frame_rate=30.0))
             stream = tmp / f"{mode}.mbmc"
             stream.write_bytes(result.stream)
@@ -132,7 +134,7 @@ def page_size(motion: Motion, tmp: Path) -> None:
     reference = tmp / "reference.bvh"
     write_bvh(clip, reference)
     stream = tmp / "page.mbmc"
-    result = encode(clip, EncoderParams(mode="hybrid", frame_rate=30.0))
+    result = encode(clip, EncoderParams(frame_rate=30.0))
     stream.write_bytes(result.stream)
     page = tmp / "page.html"
     subprocess.run([sys.executable, "-m", "mbmc.cli.main", "view", str(stream), "--reference", str(reference),
@@ -141,18 +143,23 @@ def page_size(motion: Motion, tmp: Path) -> None:
     embedded = len(base64.b64encode(result.stream))
     player = (WEB / "dist" / "player.js").stat().st_size
     load = _page_load_ms(page, tmp)
-    print(f"page for a {clip.duration:.1f} s clip ({clip.values.shape[1]} DOFs, hybrid, with reference): "
+    print(f"page for a {clip.duration:.1f} s clip ({clip.values.shape[1]} DOFs, default encoder, with reference): "
           f"{page_bytes / 1e6:.3f} MB; stream {len(result.stream)} bytes ({embedded} in base64); "
           f"page without the stream {(page_bytes - embedded) / 1e6:.3f} MB, of which the player script "
           f"{player / 1e6:.3f} MB")
     if load is not None:
-        print(f"page in headless Chromium: first pose drawn {load['ready']:.0f} ms after navigation started "
-              f"(in-page decode {load['decode']:.0f} ms); frames advancing: {load['advancing']}")
+        print(f"page in headless Chromium, cold browser: {_steps(load['cold'])}")
+        print(f"page in headless Chromium, open browser (median of {load['loads']} loads): {_steps(load['warm'])}")
+        print(f"frames advancing: {load['advancing']}")
 
 
-def _page_load_ms(page: Path, tmp: Path) -> dict | None:
+def _page_load_ms(page: Path, tmp: Path, loads: int = 5) -> dict | None:
     """Open the page from file:// in headless Chromium (when installed) and read the player's
-    own clock: milliseconds from navigation start to the first pose drawn."""
+    own clock: milliseconds from navigation start to the first pose drawn, with the steps
+    of the page's start() (script evaluated, stream decoded, kinematics, player built).
+    The first load starts a cold browser (its GPU process comes up alongside the page);
+    the page is then loaded `loads` more times in the same browser and the median taken,
+    the case of a reader whose browser is already open."""
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from cdp_pipe import CHROMIUM, Browser
     if not CHROMIUM.exists():
@@ -162,19 +169,27 @@ def _page_load_ms(page: Path, tmp: Path) -> dict | None:
     try:
         browser.attach_page()
         browser.send("Page.enable")
-        browser.send("Page.navigate", {"url": page.as_uri()})
-        for _ in range(600):
-            if browser.evaluate("!!(window.mbmcPlayer && window.mbmcPlayer.readyMs)"):
-                break
-            browser.evaluate("new Promise(r => setTimeout(r, 20))")
-        ready = browser.evaluate("window.mbmcPlayer.readyMs")
-        decode = browser.evaluate("window.mbmcPlayer.decodeMs")
+        runs = []
+        for _ in range(1 + loads):
+            browser.send("Page.navigate", {"url": page.as_uri()})
+            for _ in range(600):
+                if browser.evaluate("!!(window.mbmcPlayer && window.mbmcPlayer.readyMs)"):
+                    break
+                browser.evaluate("new Promise(r => setTimeout(r, 20))")
+            runs.append(browser.evaluate("window.mbmcPlayer.marks"))
         first = browser.evaluate("window.mbmcPlayer.frame")
         browser.evaluate("new Promise(r => setTimeout(r, 300))")
         advancing = browser.evaluate(f"window.mbmcPlayer.frame !== {first}")
     finally:
         browser.close()
-    return {"ready": ready, "decode": decode, "advancing": advancing}
+    warm = sorted(runs[1:], key=lambda m: m["player"])[len(runs[1:]) // 2]
+    return {"cold": runs[0], "warm": warm, "loads": loads, "advancing": advancing}
+
+
+def _steps(marks: dict) -> str:
+    return (f"first pose drawn {marks['player']:.0f} ms after navigation started (script evaluated at "
+            f"{marks['start']:.0f}, decode {marks['decoded'] - marks['start']:.0f}, kinematics "
+            f"{marks['kinematics'] - marks['decoded']:.0f}, player {marks['player'] - marks['kinematics']:.0f} ms)")
 
 
 if __name__ == "__main__":

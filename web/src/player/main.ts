@@ -96,6 +96,7 @@ class Player {
   framesShown = 0;        // frames drawn so far (tests read it to see the animation advance)
   readyMs = 0;
   decodeMs = 0;
+  marks: Record<string, number> = {};   // milliseconds since navigation start at each step of start()
   private clock = 0;      // playback position in frames (fractional)
   private last = 0;
   private readonly renderer: THREE.WebGLRenderer;
@@ -120,9 +121,7 @@ class Player {
     this.scene.background = new THREE.Color(0xf4f4f0);
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1e6);
     this.controls = new OrbitControls(this.camera, canvas);
-    const box = new THREE.Box3();
-    const all = [decodedPositions, referencePositions].filter((p): p is Float32Array => p !== null);
-    for (const p of all) for (let i = 0; i < p.length; i += 3) box.expandByPoint(new THREE.Vector3(p[i], p[i + 1], p[i + 2]));
+    const box = boundingBox([decodedPositions, referencePositions]);
     const size = box.isEmpty() ? 1 : Math.max(...box.getSize(new THREE.Vector3()).toArray(), 1e-6);
     const height = decodedPositions ? firstFrameHeight(decodedPositions, parents!.length) : size;
     const radius = height / 90;
@@ -144,9 +143,11 @@ class Player {
     this.followed.copy(root);
     const distance = height * 2.6;
     this.home = { target, position: target.clone().add(new THREE.Vector3(distance * 0.3, height * 0.15, distance)) };
+    // Size the canvas before the one draw of construction: each draw renders, and the
+    // first render compiles the shaders, the costliest step before the first pose.
+    this.resize(false);
     this.resetCamera();
     window.addEventListener("resize", () => this.resize());
-    this.resize();
   }
 
   resetCamera(): void {
@@ -168,13 +169,13 @@ class Player {
     this.camera.position.x += dx; this.camera.position.z += dz;
   }
 
-  resize(): void {
+  resize(redraw = true): void {
     const canvas = this.renderer.domElement;
     const w = canvas.clientWidth || 800, h = canvas.clientHeight || 500;
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
-    this.draw();
+    if (redraw) this.draw();
   }
 
   setFrame(frame: number): void {
@@ -229,6 +230,21 @@ class Player {
     this.framesShown++;
     updateTimeline(this, colour);
   }
+}
+
+/** The box around every point of every frame of the given motions. */
+function boundingBox(motions: (Float32Array | null)[]): THREE.Box3 {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const p of motions) {
+    if (!p) continue;
+    for (let i = 0; i < p.length; i += 3) {
+      for (let a = 0; a < 3; a++) {
+        if (p[i + a] < lo[a]) lo[a] = p[i + a];
+        if (p[i + a] > hi[a]) hi[a] = p[i + a];
+      }
+    }
+  }
+  return lo[0] > hi[0] ? new THREE.Box3() : new THREE.Box3(new THREE.Vector3(...lo), new THREE.Vector3(...hi));
 }
 
 function firstFrameHeight(positions: Float32Array, points: number): number {
@@ -347,6 +363,7 @@ function percentile(values: Float32Array, q: number): number {
 }
 
 function start(): void {
+  const marks: Record<string, number> = { start: performance.now() };
   const data = JSON.parse($("mbmc-data").textContent!) as PageData;
   const stream = base64Bytes(data.stream);
   const tableFiles = data.tables.map(base64Bytes);
@@ -360,6 +377,7 @@ function start(): void {
     return;
   }
   const decodeMs = performance.now() - t0;
+  marks.decoded = performance.now();
   const facts = streamFacts(decoded, stream.length, tableFiles.reduce((n, t) => n + t.length, 0));
   const joints = streamSkeleton(decoded.header) ?? data.reference?.joints ?? null;
   const parents = joints ? pointParents(joints) : null;
@@ -379,6 +397,7 @@ function start(): void {
       errorScale = Math.max(percentile(jointErrors, 0.99), 1e-9);
     }
   }
+  marks.kinematics = performance.now();
   showFacts(facts, data.name, data.reference?.name ?? null, frameErrors, decoded.header.lengthUnit);
   if (!joints) $("status").textContent = "The stream has no skeleton: nothing to draw (the facts are below).";
   else $("status").textContent = `decoded ${decoded.frames} frames in ${decodeMs.toFixed(1)} ms by the in-page TypeScript decoder`;
@@ -387,6 +406,7 @@ function start(): void {
   // Milliseconds from the start of navigation to the first pose drawn (read by tools/bench_web_decoder.py).
   player.readyMs = performance.now();
   player.decodeMs = decodeMs;
+  player.marks = { ...marks, player: player.readyMs };
   (window as any).mbmcPlayer = player;
   wireControls(player);
   const loop = (now: number) => {

@@ -34,37 +34,42 @@ export function pointParents(joints: SkeletonJoint[]): number[] {
 
 const AXIS: Record<string, number> = { X: 0, Y: 1, Z: 2 };
 
+/** Each channel of a joint as a code: axis (0..2) for a rotation, 3 + axis for a position. */
+function channelCodes(joint: SkeletonJoint): Int8Array {
+  return Int8Array.from(joint.channels, (name) => AXIS[name[0]] + (name.endsWith("position") ? 3 : 0));
+}
+
 /** Positions of every point for every frame: out[(f * points + p) * 3 + axis].
- * `values` holds frames x DOFs real values (degrees, length units). */
+ * `values` holds frames x DOFs real values (degrees, length units). The channel
+ * names are read once, outside the frame loop: the page runs this on every frame
+ * of the decoded and the reference motion before its first pose is drawn. */
 export function forwardKinematics(joints: SkeletonJoint[], values: Float64Array, frames: number, dofs: number): Float32Array {
   const points = pointParents(joints).length;
   const out = new Float32Array(frames * points * 3);
   const rot = new Float64Array(joints.length * 9);
   const pos = new Float64Array(joints.length * 3);
   const R = new Float64Array(9);
+  const t = new Float64Array(3);
+  const codes = joints.map(channelCodes);
+  const toRadians = Math.PI / 180;
   for (let f = 0; f < frames; f++) {
     let dof = f * dofs;
     let end = joints.length;
     for (let i = 0; i < joints.length; i++) {
-      const j = joints[i];
-      const t = [j.offset[0], j.offset[1], j.offset[2]];
-      for (let c = 0; c < j.channels.length; c++) {
-        if (j.channels[c].endsWith("position")) t[AXIS[j.channels[c][0]]] = values[dof + c];
-      }
+      const j = joints[i], code = codes[i];
+      t[0] = j.offset[0]; t[1] = j.offset[1]; t[2] = j.offset[2];
+      for (let c = 0; c < code.length; c++) if (code[c] >= 3) t[code[c] - 3] = values[dof + c];
       if (j.parent < 0) {
-        pos.set(t, 3 * i);
-        R.set([1, 0, 0, 0, 1, 0, 0, 0, 1]);
+        pos[3 * i] = t[0]; pos[3 * i + 1] = t[1]; pos[3 * i + 2] = t[2];
+        R.fill(0); R[0] = 1; R[4] = 1; R[8] = 1;
       } else {
-        const P = rot.subarray(9 * j.parent, 9 * j.parent + 9);
+        const q = 9 * j.parent;
         for (let a = 0; a < 3; a++) {
-          pos[3 * i + a] = pos[3 * j.parent + a] + P[3 * a] * t[0] + P[3 * a + 1] * t[1] + P[3 * a + 2] * t[2];
+          pos[3 * i + a] = pos[3 * j.parent + a] + rot[q + 3 * a] * t[0] + rot[q + 3 * a + 1] * t[1] + rot[q + 3 * a + 2] * t[2];
         }
-        R.set(P);
+        for (let k = 0; k < 9; k++) R[k] = rot[q + k];
       }
-      for (let c = 0; c < j.channels.length; c++) {
-        const name = j.channels[c];
-        if (name.endsWith("rotation")) rotateInPlace(R, AXIS[name[0]], (values[dof + c] * Math.PI) / 180);
-      }
+      for (let c = 0; c < code.length; c++) if (code[c] < 3) rotateInPlace(R, code[c], values[dof + c] * toRadians);
       rot.set(R, 9 * i);
       const o = (f * points + i) * 3;
       out[o] = pos[3 * i]; out[o + 1] = pos[3 * i + 1]; out[o + 2] = pos[3 * i + 2];
@@ -74,7 +79,7 @@ export function forwardKinematics(joints: SkeletonJoint[], values: Float64Array,
         for (let a = 0; a < 3; a++) out[q + a] = pos[3 * i + a] + R[3 * a] * e[0] + R[3 * a + 1] * e[1] + R[3 * a + 2] * e[2];
         end++;
       }
-      dof += j.channels.length;
+      dof += code.length;
     }
   }
   return out;

@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .decoder.decoder import StreamDecoder, TableLibrary
+from .decoder.frames import Frames
 from .errors import ParameterError
 from .syntax import dsl
 from .syntax.bits import BitReader
@@ -67,7 +68,7 @@ def frame_of(text: str, seq) -> int:
 
 
 def decode_from(data: bytes, start_frame: int, *, library: TableLibrary | None = None,
-                end_frame: int | None = None) -> tuple[int, list[list[int]]]:
+                end_frame: int | None = None) -> tuple[int, Frames]:
     """(first frame, frames) decoded from the last access point that yields start_frame,
     cut to start_frame .. end_frame - 1 (the end of the stream when end_frame is None)."""
     if start_frame < 0 or (end_frame is not None and end_frame <= start_frame):

@@ -57,7 +57,7 @@ def decode_file(stream_path: str, output: str, library):
                 if sink is None:   # the sequence header is known once frames come out
                     sink = outputs.enter_context(open_sink(output, decoder.seq))
                 sink.add(as_frame_array(frames, decoder.seq.num_dofs))
-                del frames   # the Python lists are the big part: free them before the next unit
+                del frames   # one unit's output: freed before the next unit is decoded
         decoder.finish()
         if sink is None:   # cannot happen for a valid stream (num_frames >= 2), kept for safety
             sink = outputs.enter_context(open_sink(output, decoder.seq))

@@ -21,6 +21,7 @@ from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM, LAYOUT, LAYOUT_
                                  UNIT_TABLE_REF, level_limits)
 from ..syntax.units import Unit, UnitReader, unit_name
 from ..entropy.range_decoder import RangeDecoder
+from .frames import Frames, joined, sample_array
 from .reconstruct import GroupReconstruction
 from .segments import decode_segment_payload
 from .sequence import SequenceInfo, sequence_info
@@ -102,21 +103,21 @@ class StreamDecoder:
         self.ended = False
 
     # -- input -----------------------------------------------------------
-    def feed(self, data: bytes) -> list[list[int]]:
+    def feed(self, data: bytes) -> Frames:
         # 8.1 Decoding process: units in stream order, frames out as soon as complete
-        frames: list[list[int]] = []
+        batches = []
         for unit in self.units.feed(data):
             self._decode_unit(unit)
-            frames.extend(self._take_frames())
-        return frames
+            batches.append(self._take_frames())
+        return Frames(self.seq.num_dofs if self.seq else 0, joined(batches))
 
-    def finish(self) -> list[list[int]]:
+    def finish(self) -> Frames:
         # 8.1.6 The end of the input: a stream ends with end_of_stream
         self.units.finish()
         if not self.ended:
             raise BitstreamError("stream has no end_of_stream unit", error_class="truncated",
                                  path=self.path, byte_offset=self.units.consumed)
-        return []
+        return Frames(self.seq.num_dofs)
 
     def _decode_unit(self, unit: Unit) -> None:
         # 8.1.1 Unit order: sequence header first, nothing after end_of_stream
@@ -289,20 +290,22 @@ class StreamDecoder:
                               "syntax")
         self.ended = True
 
-    def _take_frames(self) -> list[list[int]]:
-        # 8.7 A frame is output once every group has reconstructed it (num_groups >= 1)
+    def _take_frames(self):
+        # 8.7 A frame is output once every group has reconstructed it (num_groups >= 1);
+        # sample j of a group's frame is sample group_dofs[j] of the output frame
         ready = min(g.available_until for g in self.groups) - self.frames_out
         if ready <= 0:
-            return []
-        parts = [g.take(ready) for g in self.groups]
-        frames = []
-        for i in range(ready):
-            row = [0] * self.seq.num_dofs
-            for group, rows in zip(self.groups, parts):
-                for j, dof in enumerate(group.group.dofs):
-                    row[dof] = rows[i][j]
-            frames.append(row)
+            return sample_array()
+        D = self.seq.num_dofs
         self.frames_out += ready
+        if len(self.groups) == 1 and self.groups[0].group.dofs == tuple(range(D)):
+            return self.groups[0].take(ready)   # one group of every DOF in order: its frames are the output
+        frames = sample_array(ready * D)
+        for group in self.groups:
+            part = group.take(ready)
+            K = len(group.group.dofs)
+            for j, dof in enumerate(group.group.dofs):
+                frames[dof::D] = part[j::K] if K > 1 else part   # (no copy of a one-DOF group)
         return frames
 
     # -- helpers ---------------------------------------------------------
@@ -329,11 +332,12 @@ class StreamDecoder:
 @dataclass
 class DecodedStream:
     seq: SequenceInfo
-    frames: list[list[int]]
+    frames: Frames
 
     def samples(self):
         import numpy as np  # output storage only; decoding above is integer Python
-        return np.array(self.frames, dtype=np.int32).reshape(len(self.frames), self.seq.num_dofs)
+        return np.frombuffer(self.frames.samples, dtype=np.int32).reshape(len(self.frames),
+                                                                          self.seq.num_dofs).copy()
 
 
 def decode_stream(data: bytes, *, library: TableLibrary | None = None, trace: list | None = None,

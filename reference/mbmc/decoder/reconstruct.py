@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from ..syntax.levels import MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX, SAMPLE_MIN
 from .conventions import Clip3, WrapDiff
+from .frames import sample_array
 from .gesture import fallback_segment, gesture_segment
 from .hybrid import hybrid_segment
 from .posture import end_slope, hermite_segment, key_slope
@@ -24,8 +25,8 @@ class GroupReconstruction:
         # 8.2 Group reconstruction: the state of one group, set when the sequence header is decoded
         self.group = group
         self.next_frame = 0        # the first frame not yet coded (segment data continues here)
-        self.ready: list[list[int]] = []   # reconstructed samples not yet taken by the output
-        self.ready_start = 0       # frame of ready[0]
+        self.ready = sample_array()  # reconstructed frames not yet output, K samples each, frame-major
+        self.ready_start = 0       # frame of the first frame in ready
         self.last: list[int] | None = None  # the sample at frame next_frame - 1
         # Posture mode: keys waiting for their successor (frame, values) and the slope at keys[-2].
         self.keys: list[tuple[int, list[int]]] = []
@@ -52,7 +53,7 @@ class GroupReconstruction:
         # access point the sample only predicts what follows (the frame is output
         # already, or, by a decoder that starts there, not at all)
         if first_frame == 0:
-            self.ready.append(values)
+            self._append([values])
         self.last = values
         self.next_frame = first_frame + 1
         if self.group.mode == MODE_POSTURE:
@@ -78,8 +79,12 @@ class GroupReconstruction:
 
     def _emit(self, rows: list[list[int]]) -> None:
         # 8.2.2 The appended frames go to ready; the last of them becomes last
-        self.ready.extend(rows)
+        self._append(rows)
         self.last = rows[-1]
+
+    def _append(self, rows: list[list[int]]) -> None:
+        for row in rows:
+            self.ready.extend(row)
 
     def _add_key(self, frame: int, entry: list[int]) -> None:
         # 8.4.1 Posture keys: the entry moved by whole turns next to the previous key (so a
@@ -102,7 +107,7 @@ class GroupReconstruction:
         (f0, v0), (f1, v1) = self.keys[0], self.keys[1]
         if self.pending_slope is None:
             self.pending_slope = [end_slope(v0[j], v1[j], f1 - f0) for j in range(len(v0))]
-        self.ready.extend(hermite_segment(v0, v1, self.pending_slope, slope_end, f1 - f0))
+        self._append(hermite_segment(v0, v1, self.pending_slope, slope_end, f1 - f0))
         self.pending_slope = slope_end
 
     def finish(self) -> None:
@@ -116,13 +121,18 @@ class GroupReconstruction:
     @property
     def available_until(self) -> int:
         """Frames before this one are reconstructed."""
-        return self.ready_start + len(self.ready)
+        return self.ready_start + len(self.ready) // len(self.group.dofs)
 
-    def take(self, count: int) -> list[list[int]]:
-        rows = self.ready[:count]
-        del self.ready[:count]
+    def take(self, count: int):
+        """The first ``count`` frames of ready (K samples each, frame-major), removed from it."""
+        n = count * len(self.group.dofs)
+        if n == len(self.ready):    # all of it (the usual case): hand the array over, no copy
+            samples, self.ready = self.ready, sample_array()
+        else:
+            samples = self.ready[:n]
+            del self.ready[:n]
         self.ready_start += count
-        return rows
+        return samples
 
 
 __all__ = ["GroupReconstruction", "MODE_HYBRID"]

@@ -44,8 +44,12 @@ def open_sink(path: str, seq):
 
 
 def as_frame_array(frames, num_dofs: int) -> np.ndarray:
-    """A batch of decoded frames (lists of ints) as an int32 array; samples
-    are 24-bit by 7.2, so int32 holds them exactly."""
+    """A batch of decoded frames (the decoder's Frames, or lists of ints) as an
+    int32 array, frames x DOFs; samples are 24-bit by 7.2, so int32 holds them
+    exactly. A Frames batch is viewed, not copied."""
+    from ..decoder.frames import Frames
+    if isinstance(frames, Frames):
+        return np.frombuffer(frames.samples, dtype=np.int32).reshape(len(frames), num_dofs)
     return np.array(frames, dtype=np.int32).reshape(len(frames), num_dofs)
 
 

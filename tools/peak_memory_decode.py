@@ -20,7 +20,17 @@ streaming to whole, measured in the same run. The decoder hands out each
 unit's frames as Python lists, so the streaming figure is bounded by the
 largest unit's output, not by the stream: ``--units`` shows it.
 
-Usage: python tools/peak_memory_decode.py [--frames 500000] [--units 64]
+``--preset`` builds instead one of the level-limit streams of issue 15:
+
+- ``level3``: level 3, one DOF, MaxFrames (2^24 = 16,777,216) frames in one
+  segment_data unit: the 131-byte stream that took 3.7 GB;
+- ``level2``: level 2, ten DOFs in one group, MaxFrames (2^20) frames, as
+  many units as MaxSegmentsPerUnit needs: the 3 kB stream that grew to 2.26 GB.
+
+and checks the goal: peak RSS at most 64 MB plus 8 bytes a sample of the
+largest unit's output. Each preset decodes for one to two minutes a decode.
+
+Usage: python tools/peak_memory_decode.py [--frames 500000] [--units 64] [--preset level3|level2]
 Runs in about half a minute at the defaults; writes only to a temporary folder.
 """
 
@@ -50,14 +60,29 @@ print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
 """
 
 
-def long_stream(frames: int, units: int) -> bytes:
+def long_stream(frames: int, units: int, level: int = 3, dofs: int = 1) -> bytes:
     from mbmc.conformance.stress import _Generator
-    recipe = {"seed": 1, "profile": 0, "level": 3, "num_dofs": 1, "num_groups": 1, "modes": [0],
+    recipe = {"seed": 1, "profile": 0, "level": level, "num_dofs": dofs, "num_groups": 1, "modes": [0],
               "lag_bits": "max", "lags": "max", "frames": frames, "posture_entries": 2,
               "values": "constant", "indices": "run0", "units_per_group": units}
     # _Generator: generate() would first decode the stream whole to check it,
     # which is the very cost measured here; the decodes below check it instead.
     return _Generator(recipe).run().stream
+
+
+# The level-limit streams: (level, DOFs, units asked for); frames are the level's MaxFrames.
+PRESETS = {"level3": (3, 1, 1), "level2": (2, 10, 1)}
+
+
+def largest_unit_frames(stream: bytes, dofs: int) -> int:
+    """Output samples of the unit that completes the most frames, fed a unit at a time."""
+    from mbmc.decoder.decoder import StreamDecoder
+    from mbmc.syntax.units import split_units
+    cuts = [u.offset for u in split_units(stream)][1:] + [len(stream)]
+    decoder, most = StreamDecoder(), 0
+    for a, b in zip([0] + cuts, cuts):
+        most = max(most, len(decoder.feed(stream[a:b])))
+    return most * dofs
 
 
 def peak_rss(how: str, stream: Path, out: Path) -> int:
@@ -70,7 +95,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--frames", type=int, default=500_000)
     parser.add_argument("--units", type=int, default=64, help="segment_data units the frames are split into")
+    parser.add_argument("--preset", choices=sorted(PRESETS), help="a level-limit stream instead (see above)")
     args = parser.parse_args(argv)
+    if args.preset:
+        return preset(args.preset)
     with tempfile.TemporaryDirectory(prefix="mbmc-peak-decode-") as tmp:
         tmp = Path(tmp)
         (tmp / "long.mbmc").write_bytes(long_stream(args.frames, args.units))
@@ -90,6 +118,30 @@ def main(argv=None) -> int:
               f"above the floor")
     print(f"streaming / whole (above the floor): {(streaming - floor) / max(whole - floor, 1):.2f}")
     return 0 if same else 1
+
+
+def preset(name: str) -> int:
+    from mbmc.syntax.levels import LEVELS
+    from mbmc.syntax.units import split_units
+    level, dofs, units = PRESETS[name]
+    frames = LEVELS[level].MaxFrames
+    print(f"machine: {platform.machine()}, {os.cpu_count()} CPUs, Python {platform.python_version()}")
+    with tempfile.TemporaryDirectory(prefix="mbmc-peak-decode-") as tmp:
+        tmp = Path(tmp)
+        stream = long_stream(frames, units, level, dofs)
+        (tmp / "long.mbmc").write_bytes(stream)
+        (tmp / "short.mbmc").write_bytes(long_stream(2, 1, level, dofs))
+        floor = peak_rss("streaming", tmp / "short.mbmc", tmp / "short.raw")
+        peak = peak_rss("streaming", tmp / "long.mbmc", tmp / "long.raw")
+        written = (tmp / "long.raw").stat().st_size
+    unit = largest_unit_frames(stream, dofs)
+    goal = 64e6 + 8 * unit
+    print(f"{name}: level {level}, {dofs} DOF(s), {frames} frames, {len(stream)} bytes in "
+          f"{len(split_units(stream))} units; {written // 4} samples written; largest unit's output "
+          f"{unit} samples")
+    print(f"mbmc decode peak RSS {peak / 1e6:.1f} MB (floor {floor / 1e6:.1f} MB); goal 64 MB + 8 bytes x "
+          f"{unit} = {goal / 1e6:.1f} MB: {'met' if peak <= goal else 'NOT met'}")
+    return 0 if peak <= goal else 1
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ from ..syntax.levels import LEVELS, SAMPLE_MAX, SAMPLE_MIN
 from ..syntax.name_words import NAME_WORDS
 from ..syntax.structures import (GESTURE_TABLE, POSTURE_TABLE, SEGMENT_DATA_HEADER, STREAM_SIGNATURE,
                                  UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEGMENT_DATA,
-                                 UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
+                                 UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..syntax.units import build_unit
 from .builders import build_payload, header_values, join, sequence_header, units_of
 from .stress import generate
@@ -1413,6 +1413,21 @@ def _offsets_stream(joint: int, field: str, value=None, to=None):
     return join(_replace(units, 0, UNIT_SEQUENCE_HEADER, sequence_header(hv, check=False))), built.tables
 
 
+def missing_layout():
+    # enc_transform_layout_offsets without its table file: the layout its sequence header
+    # names by hash is not available: [missing_table] (8.1.3)
+    return join(_offsets_case()[1])
+
+
+def layout_ref_other_type():
+    # the table file holds the referenced layout's payload only as a posture_table unit (the
+    # same SHA-256 name, another unit type): the layout is not available: [missing_table] (8.1.3)
+    from ..syntax.units import split_units
+    built, units, _ = _offsets_case()
+    payload = next(u.payload for u in split_units(built.tables) if u.unit_type == UNIT_LAYOUT)
+    return join(units), STREAM_SIGNATURE + build_unit(UNIT_POSTURE_TABLE, payload)
+
+
 def _end_site_joint() -> int:
     return next(n for n, j in enumerate(_offsets_case()[2]["joints"]) if j["end_site_present"])
 
@@ -1472,7 +1487,7 @@ def offset_delta_sum_min():
 MUTATIONS.update({fn.__name__: fn for fn in (
     offset_delta_sum_max, offset_delta_sum_min, offset_delta_sum_under, offset_delta_x_over, offset_delta_y_under, offset_delta_z_over, offset_delta_end_site_x_under,
     offset_delta_end_site_y_over, offset_delta_end_site_z_under, offset_delta_sum_over,
-    offset_delta_end_site_sum_out)})
+    offset_delta_end_site_sum_out, missing_layout, layout_ref_other_type)})
 
 
 # -- 7.3.4 spliced joint names and channels as the previous joint's ----------------------

@@ -197,6 +197,11 @@ STRESS_CASES = [
         profile=2, level=1, num_dofs=5, header="extreme", dof_steps="extreme", live=True, frames=30),
     _st("st_live_posture", ["open-ended posture stream (delayed last segment)"],
         profile=0, level=1, num_dofs=3, live=True, frames=70, units_per_group=5),
+    _st("st_random_access_every_unit", ["every segment_data unit a random access point",
+                                        "posture, gesture, hybrid and transform groups at later random access points",
+                                        "a group ahead of another at a random access point"],
+        profile=2, level=1, num_dofs=8, num_groups=4, modes=[0, 1, 2, 3], units_per_group=6, lag_bits=3,
+        frames=120, random_access="every"),
 ]
 
 for _p in (0, 1, 2):

@@ -34,6 +34,7 @@ skeleton            none | random | all_channels
 header              plain | extreme (frame rate, steps, names, offsets at their edges)
 dof_steps           random | extreme | degree (every step 1 degree or length unit)
 interleave          random | group (all units of group 0, then group 1, ...)
+random_access       first (each group's first unit) | every (every segment_data unit)
 =================== ==========================================================
 """
 
@@ -374,7 +375,8 @@ class _Generator:
         g_n = len(t["gesture"]) if "gesture" in t else 0
         segments = [self._segment(g, lag, p_n, g_n) for lag in lags]
         initial_index = initial_values = None
-        if first:
+        rap = first or self.opt("random_access", "first") == "every"
+        if rap:
             if g.mode == MODE_TRANSFORM:
                 initial_values = [self._level(q) for q in g.qps]
                 g.transform_state = TransformState(len(g.dofs))
@@ -385,7 +387,7 @@ class _Generator:
         saved = copy.deepcopy(g.transform_state)
         payload = segment_data_payload(g.index, g.layout(), first_frame, self.level, segments, p_n, g_n,
                                        initial_index=initial_index, initial_values=initial_values,
-                                       random_access=first, transform_state=g.transform_state)
+                                       random_access=rap, transform_state=g.transform_state)
         if len(payload) <= self.L.MaxUnitSize or len(lags) == 1:
             return [(UNIT_SEGMENT_DATA, payload)]
         half = len(lags) // 2

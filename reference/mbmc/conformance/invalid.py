@@ -1346,6 +1346,29 @@ def transform_coeff_over_2_33():
     return _transform_stream((((1 << 21) + 1,), ()), qp=72)
 
 
+def transform_coeff_check_after_levels():
+    # invalid [truncated]: DOF 0's first level is over 2^33 / QStep and the payload ends before
+    # its other levels are decoded. 9.9.3 checks a DOF's coefficients once all its levels are
+    # decoded, so the truncation is reported; a decoder that checks each coefficient as soon as
+    # it is decoded reports [range]. The cut is the longest payload that still gives the first
+    # level whole (traced) and then runs more than 4 bytes past its end.
+    from ..decoder.decoder import decode_stream
+    from ..errors import BitstreamError
+    first = (1 << 21) + 1
+    units = units_of(_transform_stream(((first, 1 << 22, 1 << 22, 1 << 22), ()), qp=72))
+    i = _find(units, UNIT_SEGMENT_DATA)
+    for cut in range(len(units[i][1]) - 1, 0, -1):
+        stream = join(_replace(units, i, UNIT_SEGMENT_DATA, units[i][1][:cut]))
+        trace = []
+        try:
+            decode_stream(stream, trace=trace)
+        except BitstreamError as exc:
+            level = [t.value for t in trace if t.name == "segment[0].coeff_level[0][0]"]
+            if exc.error_class == "truncated" and level == [first]:
+                return stream
+    raise AssertionError("no cut of the payload truncates after the first level")
+
+
 def transform_coeff_minus_2_33():
     # valid: a level of exactly -2^33 / QStep, the most negative a transform coefficient may be (9.9.3)
     return _transform_stream(((-(1 << 21),), ()), qp=72)
@@ -1379,6 +1402,7 @@ def uvlc_prefix_24_level():
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33,
+                                             transform_coeff_check_after_levels,
                                              transform_coeff_minus_2_33, transform_qp_clipped_127,
                                              uvlc_prefix_24_level)})
 

@@ -8,6 +8,7 @@ time, so the checks do not depend on the machine's load.
 
 from __future__ import annotations
 
+import io
 import tracemalloc
 from array import array
 
@@ -16,6 +17,7 @@ import pytest
 from mbmc.conformance.stress import _Generator
 from mbmc.decoder.decoder import StreamDecoder, decode_stream
 from mbmc.decoder.frames import Frames, joined, sample_array
+from mbmc.io.stream_chunks import unit_pieces
 
 
 def long_stream(frames: int, units: int, num_dofs: int = 1, num_groups: int = 1) -> bytes:
@@ -61,9 +63,7 @@ def test_many_units_hold_one_unit_at_a_time():
     frames, units = 200_000, 50
     stream = long_stream(frames, units)
     decoder = StreamDecoder()
-    from mbmc.syntax.units import split_units
-    cuts = [u.offset for u in split_units(stream)][1:] + [len(stream)]
-    pieces = [stream[a:b] for a, b in zip([0] + cuts, cuts)]
+    pieces = list(unit_pieces(io.BytesIO(stream)))
     tracemalloc.start()
     try:
         total = 0

@@ -76,13 +76,11 @@ PRESETS = {"level3": (3, 1, 1), "level2": (2, 10, 1)}
 
 def largest_unit_frames(stream: bytes, dofs: int) -> int:
     """Output samples of the unit that completes the most frames, fed a unit at a time."""
+    import io
     from mbmc.decoder.decoder import StreamDecoder
-    from mbmc.syntax.units import split_units
-    cuts = [u.offset for u in split_units(stream)][1:] + [len(stream)]
-    decoder, most = StreamDecoder(), 0
-    for a, b in zip([0] + cuts, cuts):
-        most = max(most, len(decoder.feed(stream[a:b])))
-    return most * dofs
+    from mbmc.io.stream_chunks import unit_pieces
+    decoder = StreamDecoder()
+    return dofs * max(len(decoder.feed(piece)) for piece in unit_pieces(io.BytesIO(stream)))
 
 
 def peak_rss(how: str, stream: Path, out: Path) -> int:

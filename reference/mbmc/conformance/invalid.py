@@ -1446,9 +1446,8 @@ def missing_layout():
 def layout_ref_other_type():
     # the table file holds the referenced layout's payload only as a posture_table unit (the
     # same SHA-256 name, another unit type): the layout is not available: [missing_table] (8.1.3)
-    from ..syntax.units import split_units
     built, units, _ = _offsets_case()
-    payload = next(u.payload for u in split_units(built.tables) if u.unit_type == UNIT_LAYOUT)
+    payload = next(p for t, p in units_of(built.tables) if t == UNIT_LAYOUT)
     return join(units), STREAM_SIGNATURE + build_unit(UNIT_POSTURE_TABLE, payload)
 
 

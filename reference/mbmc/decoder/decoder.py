@@ -335,9 +335,9 @@ class DecodedStream:
     frames: Frames
 
     def samples(self):
-        import numpy as np  # output storage only; decoding above is integer Python
-        return np.frombuffer(self.frames.samples, dtype=np.int32).reshape(len(self.frames),
-                                                                          self.seq.num_dofs).copy()
+        # output storage only (numpy); decoding above is integer Python
+        from ..io.decoded_sink import as_frame_array
+        return as_frame_array(self.frames, self.seq.num_dofs).copy()
 
 
 def decode_stream(data: bytes, *, library: TableLibrary | None = None, trace: list | None = None,

@@ -8,6 +8,8 @@ same binarisations and contexts, in the same order, as
 
 from __future__ import annotations
 
+import itertools
+
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -400,7 +402,7 @@ class QpChoice:
 
     def __init__(self, ideal, still, channels: list[int]):
         self.ideal, self.still = list(ideal), list(still)
-        self.first = [sum(channels[:n]) for n in range(len(channels))]
+        self.first = [0, *itertools.accumulate(channels)][:len(channels)]   # first DOF of each joint
         self.channels = channels
         self.final: list[int] = []
 

@@ -11,8 +11,13 @@ The decoder command is a template: ``{input}`` becomes the case's stream,
 ``{output}`` the file the decoder must write, the raw form of the decoded
 samples (little-endian signed 32-bit, frame-major, no header; spec 8.7), and
 a token ``{tables}`` the case's table files, each after ``--tables`` (change
-the flag with ``--tables-flag``; ``--tables-flag ''`` passes bare paths). The
-reference decoder is ``mbmc decode {input} -o {output} {tables} --quiet``.
+the flag with ``--tables-flag``; ``--tables-flag ''`` passes bare paths). A
+token ``{start}`` (optional) lets the runner start the decoder mid-stream:
+each entry of a case's ``expected.joins`` is one more run with ``--start
+frame:N`` in its place (``--start-flag`` changes the flag), whose output must
+be frames N onward, by MD5; in the run from the stream's start it becomes
+nothing. The reference decoder is
+``mbmc decode {input} -o {output} {tables} {start} --quiet``.
 
 A decodable case passes when the decoder exits 0 and the MD5 of its output
 equals the case's ``expected.md5``. An error case passes when the decoder
@@ -136,12 +141,16 @@ def check_checksums(suite: str) -> list:
     return problems
 
 
-def expand(template: str, stream: str, output: str, tables: list, tables_flag: str) -> list:
+def expand(template: str, stream: str, output: str, tables: list, tables_flag: str,
+           start=None, start_flag: str = "--start") -> list:
     argv = []
     for token in shlex.split(template):
         if token == "{tables}":
             for t in tables:
                 argv += ([tables_flag] if tables_flag else []) + [t]
+        elif token == "{start}":
+            if start is not None:
+                argv += ([start_flag] if start_flag else []) + ["frame:%d" % start]
         else:
             argv.append(token.replace("{input}", stream).replace("{output}", output))
     return argv
@@ -153,26 +162,57 @@ def last_line(text: str) -> str:
 
 
 def run_case(folder: str, meta: dict, args) -> tuple:
-    """(case id, kind, 'pass' or 'fail', detail)."""
+    """(case id, kind, 'pass' or 'fail', detail): the run from the stream's start, then,
+    when the template has {start}, one run per entry of expected.joins."""
     expected = meta["expected"]
+    tables = [os.path.join(folder, t) for t in meta.get("tables", [])]
+    status, detail = run_once(folder, meta, args, tables, None)
+    joins = expected.get("joins", []) if "{start}" in shlex.split(args.decoder) else []
+    for join in joins:
+        if status == "fail":
+            break
+        status, join_detail = run_once(folder, meta, args, tables, join)
+        if status == "fail":
+            detail = "started at frame %d: %s" % (join["start"], join_detail)
+    if status == "pass" and joins:
+        detail += "; %d start%s mid-stream match" % (len(joins), "s" if len(joins) > 1 else "")
+    if status == "fail" and tables and "{tables}" not in args.decoder:
+        detail += " (the stream names tables by hash: add {tables} to the decoder command)"
+    return meta["id"], meta["kind"], status, detail
+
+
+def run_once(folder: str, meta: dict, args, tables: list, join) -> tuple:
+    """('pass' or 'fail', detail) of one run; ``join`` is an entry of expected.joins, or None."""
     with tempfile.TemporaryDirectory(prefix="mbmc-conformance-") as tmp:
         output = os.path.join(tmp, "decoded.raw")
-        tables = [os.path.join(folder, t) for t in meta.get("tables", [])]
-        argv = expand(args.decoder, os.path.join(folder, "stream.mbmc"), output, tables, args.tables_flag)
+        argv = expand(args.decoder, os.path.join(folder, "stream.mbmc"), output, tables, args.tables_flag,
+                      None if join is None else join["start"], args.start_flag)
         try:
             proc = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                   universal_newlines=True, errors="replace", timeout=args.timeout)
         except subprocess.TimeoutExpired:
-            return meta["id"], meta["kind"], "fail", f"timed out after {args.timeout:g} s"
+            return "fail", f"timed out after {args.timeout:g} s"
         except OSError as exc:
-            return meta["id"], meta["kind"], "fail", f"cannot run {argv[0]!r}: {exc.strerror or exc}"
-        if expected["result"] == "error":
-            status, detail = check_error(expected, proc, args.require_class)
-        else:
-            status, detail = check_decode(folder, expected, proc, output)
-    if status == "fail" and tables and "{tables}" not in args.decoder:
-        detail += " (the stream names tables by hash: add {tables} to the decoder command)"
-    return meta["id"], meta["kind"], status, detail
+            return "fail", f"cannot run {argv[0]!r}: {exc.strerror or exc}"
+        if join is not None:
+            return check_join(join, proc, output)
+        if meta["expected"]["result"] == "error":
+            return check_error(meta["expected"], proc, args.require_class)
+        return check_decode(folder, meta["expected"], proc, output)
+
+
+def check_join(join: dict, proc, output: str) -> tuple:
+    """A run started at frame join["start"] outputs the frames from there on (spec E.5)."""
+    if proc.returncode != 0:
+        return "fail", f"exit status {proc.returncode}: {last_line(proc.stderr)}"
+    if not os.path.isfile(output):
+        return "fail", "decoder exited 0 but wrote no output"
+    with open(output, "rb") as f:
+        data = f.read()
+    if hashlib.md5(data).hexdigest() == join["md5"]:
+        return "pass", "raw MD5 matches"
+    return "fail", (f"raw output of {len(data)} bytes, MD5 differs; expected {join['frames']} frames x "
+                    f"{join['dofs']} DOFs = {4 * join['frames'] * join['dofs']} bytes")
 
 
 def check_error(expected: dict, proc, require_class: bool) -> tuple:
@@ -228,6 +268,8 @@ def main(argv=None) -> int:
                     help="an error case also fails when the decoder prints no [class] tag")
     ap.add_argument("--tables-flag", default="--tables", metavar="FLAG",
                     help="option put before each table file where {tables} stands ('' for bare paths)")
+    ap.add_argument("--start-flag", default="--start", metavar="FLAG",
+                    help="option put before frame:N where {start} stands ('' for a bare frame:N)")
     ap.add_argument("--timeout", type=float, default=120.0, metavar="S", help="time limit per case (default 120)")
     ap.add_argument("--jobs", type=int, default=1, metavar="N", help="cases run in parallel (default 1)")
     ap.add_argument("--stop-on-fail", action="store_true", help="stop after the first failing case")

@@ -313,7 +313,18 @@ def load_cases(suite: Path = SUITE) -> list[Case]:
 
 
 def check_case(case: Case) -> str | None:
-    """None when the (possibly mutated) decoder meets the case's expectation, else why not."""
+    """None when the (possibly mutated) decoder meets the case's expectation, else why not:
+    the decode from the stream's start, then each start mid-stream (expected.joins, E.5)."""
+    try:
+        return _check_whole(case) or next(filter(None, (_check_join(case, j) for j in case.expected.get("joins", []))),
+                                          None)
+    except RecursionError:
+        return "crash: RecursionError"
+    except Exception as exc:  # a crash of the mutated decoder is a detection
+        return f"crash: {type(exc).__name__}: {exc}"[:300]
+
+
+def _check_whole(case: Case) -> str | None:
     from mbmc.decoder.decoder import decode_stream, load_table_library
     from mbmc.errors import BitstreamError
     from mbmc.io.raw import raw_md5
@@ -330,10 +341,20 @@ def check_case(case: Case) -> str | None:
         if exc.error_class != want["error_class"]:
             return f"error class [{exc.error_class}], expected [{want['error_class']}]"
         return None
-    except RecursionError:
-        return "crash: RecursionError"
-    except Exception as exc:  # a crash of the mutated decoder is a detection
-        return f"crash: {type(exc).__name__}: {exc}"[:300]
+
+
+def _check_join(case: Case, join: dict) -> str | None:
+    from mbmc.decoder.decoder import load_table_library
+    from mbmc.errors import BitstreamError
+    from mbmc.io.decoded_sink import as_frame_array
+    from mbmc.io.raw import raw_md5
+    from mbmc.seek import decode_from
+    try:
+        _, frames = decode_from(case.stream, join["start"], library=load_table_library(case.tables))
+    except BitstreamError as exc:
+        return f"started at frame {join['start']}: [{exc.error_class}] {exc}"[:300]
+    md5 = raw_md5(as_frame_array(frames, join["dofs"]))
+    return None if md5 == join["md5"] else f"started at frame {join['start']}: MD5 {md5}, expected {join['md5']}"
 
 
 class _MutantFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):

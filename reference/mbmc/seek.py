@@ -51,6 +51,12 @@ def header_info(data: bytes, library: TableLibrary | None = None, path: str | No
     return decoder.seq
 
 
+def joined_stream(data: bytes, point: AccessPoint) -> bytes:
+    """What a decoder that joins at ``point`` reads: the units before the first
+    segment_data unit (header, tables, layout), then the units from the point on."""
+    return data[:_head_end(data)] + data[point.offset:]
+
+
 def _head_end(data: bytes) -> int:
     return next((u.offset for u in split_units(data) if u.unit_type == UNIT_SEGMENT_DATA), len(data))
 
@@ -78,9 +84,8 @@ def decode_from(data: bytes, start_frame: int, *, library: TableLibrary | None =
     if not usable:
         raise ParameterError("the stream has no random access point")
     point = usable[-1]
-    head_end = _head_end(data)
     decoder = StreamDecoder(library=library, join=point.frame > 0)
-    frames = decoder.feed(data[:head_end] + data[point.offset:])
+    frames = decoder.feed(joined_stream(data, point))
     frames.extend(decoder.finish())
     first = point.frame + 1 if point.frame > 0 else 0
     cut_end = len(frames) if end_frame is None else max(0, end_frame - first)

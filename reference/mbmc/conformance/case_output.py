@@ -102,6 +102,32 @@ def _check_exr(folder: Path, expected: dict, output: Path) -> tuple[str, str]:
     return _verdict(folder, differences, len(actual), len(want))
 
 
+def check_join(join: dict, output: Path, fmt: str) -> tuple[str, str]:
+    """("pass" | "fail", detail) for the output of a run started at frame join["start"]:
+    the frames from there to the end, compared by the MD5 of their raw form."""
+    if not output.is_file():
+        return "fail", f"decoder exited 0 but wrote no {output.name}"
+    frame_bytes = _SAMPLE.itemsize * join["dofs"]
+    if fmt == "raw":
+        size = output.stat().st_size
+        if size != join["frames"] * frame_bytes:
+            return "fail", f"raw output of {size} bytes, expected {join['frames']} frames of {join['dofs']} DOFs"
+        md5 = _file_md5(output)
+    else:
+        from ..io.exr import read_samples_exr
+        try:
+            samples = read_samples_exr(output, max_samples=join["frames"] * join["dofs"]).samples
+        except MbmcError as exc:
+            return "fail", f"cannot read the output: {exc}"
+        if samples.shape != (join["frames"], join["dofs"]):
+            return "fail", f"output holds {samples.shape[0]} x {samples.shape[1]} samples, expected " \
+                           f"{join['frames']} x {join['dofs']}"
+        md5 = hashlib.md5(samples.astype(_SAMPLE).tobytes()).hexdigest()
+    if md5 != join["md5"]:
+        return "fail", f"MD5 {md5} of its {join['frames']} frames, expected {join['md5']}"
+    return "pass", "MD5 matches"
+
+
 def _verdict(folder: Path, differences: _Differences, got_frames: int, want_frames: int) -> tuple[str, str]:
     if differences.first is not None:
         f, d, want, got = differences.first

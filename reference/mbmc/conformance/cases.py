@@ -202,6 +202,11 @@ STRESS_CASES = [
                                         "a group ahead of another at a random access point"],
         profile=2, level=1, num_dofs=8, num_groups=4, modes=[0, 1, 2, 3], units_per_group=6, lag_bits=3,
         frames=120, random_access="every"),
+    _st("st_random_access_aligned", ["random access points at frames 0, 30, 60, 90, 120 in every group",
+                                     "decoding started at each (expected.joins, E.5), and inside an interval",
+                                     "posture, gesture, hybrid and transform groups joined mid-stream"],
+        profile=2, level=1, num_dofs=10, num_groups=4, modes=[0, 1, 2, 3], lag_bits=3, frames=130,
+        random_access="aligned", rap_every=30),
 ]
 
 for _p in (0, 1, 2):
@@ -459,6 +464,20 @@ for _mutation, _what in (
         ("qp_offset_from_base", "a spliced joint's DOF qp offset predicted from its base joint's (7.3.2), "
                                 "seen through the initial samples of a transform group")):
     STRESS_CASES.append(Case(f"st_{_mutation}", "stress", (_what,), {"generator": "invalid", "mutation": _mutation}))
+
+# A live stream as a receiver that joins it mid-way has it (8.1.5): the head, then the
+# units from a random access point on. Decoded from its start it is invalid (a group's
+# first unit is not at frame 0); started at a frame (expected.joins) it gives the frames
+# of the whole stream from there on.
+INVALID_CASES.append(Case("inv_joined_mid_stream", "invalid",
+                          ("a live stream joined at a random access point: head, then the units from frame 50 on",
+                           "decoded from its start: a group's first unit at frame 50, not 0",
+                           "started at frames 51, 63 and 76 (expected.joins): the frames of the whole stream"),
+                          {"generator": "joined", "point": 2,
+                           "of": {"seed": 1750, "profile": 2, "level": 1, "num_dofs": 7, "num_groups": 3,
+                                  "modes": [0, 2, 3], "live": True, "frames": 100, "random_access": "aligned",
+                                  "rap_every": 25}},
+                          "syntax"))
 
 # Cases whose required behaviour the reference decoder does not show yet; kept
 # out of the package until it is fixed (see conformance/README.md).

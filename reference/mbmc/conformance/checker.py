@@ -7,6 +7,9 @@ stream's path, ``{output}`` by the path the decoder must write (ending in
 each preceded by the tables flag (``--tables`` unless told otherwise; an
 empty flag passes bare paths). Cases with table files are cases whose
 streams name tables by hash; a template without ``{tables}`` fails them.
+A word ``{start}`` lets the checker start the decoder at a frame: each of a
+case's ``expected.joins`` is one more run, with ``--start frame:N`` there,
+whose output must be the frames from N on (by their MD5).
 
 A decodable case passes when the decoder exits 0 and its output holds
 exactly the expected samples (raw: the MD5 of the raw form, then the
@@ -34,8 +37,8 @@ from xml.sax.saxutils import quoteattr, escape
 
 from ..errors import ParameterError
 from .bounded_process import run_bounded
-from .case_output import check_decoded
-from .decoder_command import expand as expand_words, parse_template
+from .case_output import check_decoded, check_join
+from .decoder_command import expand as expand_words, parse_template, takes_start
 from .suite import ERROR_CLASSES, Case, load_suite
 
 _CLASS_TAG = re.compile(r"\[(" + "|".join(ERROR_CLASSES) + r")\]")
@@ -54,9 +57,10 @@ class Result:
     seconds: float
 
 
-def expand(template: str, stream: Path, output: Path, tables: list[Path], tables_flag: str = "--tables") -> list[str]:
+def expand(template: str, stream: Path, output: Path, tables: list[Path], tables_flag: str = "--tables",
+           start: int | None = None, start_flag: str = "--start") -> list[str]:
     """The argv of one case for ``template`` (see decoder_command)."""
-    return expand_words(parse_template(template), stream, output, tables, tables_flag)
+    return expand_words(parse_template(template), stream, output, tables, tables_flag, start, start_flag)
 
 
 def check_timeout(timeout: float) -> float:
@@ -67,29 +71,49 @@ def check_timeout(timeout: float) -> float:
 
 
 def run_case(case: Case, words: list[str], *, output_format: str = "raw", timeout: float = 60.0,
-             tables_flag: str = "--tables") -> Result:
+             tables_flag: str = "--tables", start_flag: str = "--start") -> Result:
+    """Run the decoder on a case from the stream's start and, when the template
+    has {start}, once for each of the case's expected.joins; all must pass."""
     start = time.monotonic()
     if case.problem:
         return _result(case, "fail", f"case.json: {case.problem}", start)
-    meta = case.meta
+    status, detail = _run_once(case, words, case.meta["expected"], output_format, timeout, tables_flag)
+    joins = case.meta["expected"].get("joins", []) if takes_start(words) else []
+    for join in joins:
+        if status == "fail":
+            break
+        status, join_detail = _run_once(case, words, join, output_format, timeout, tables_flag,
+                                        start=join["start"], start_flag=start_flag)
+        if status == "fail":
+            detail = f"started at frame {join['start']}: {join_detail}"
+    if status == "pass" and joins:
+        detail += f"; {len(joins)} start{'s' if len(joins) > 1 else ''} mid-stream match"
+    if status == "fail" and case.tables and "{tables}" not in words:
+        detail += " (the stream references tables by hash; add {tables} to the decoder command)"
+    return _result(case, status, detail, start)
+
+
+def _run_once(case: Case, words: list[str], expected: dict, output_format: str, timeout: float,
+              tables_flag: str, start: int | None = None, start_flag: str = "--start") -> tuple[str, str]:
+    """One run of the decoder; ``expected`` is the case's expected result, or one of its
+    expected.joins when ``start`` is given."""
     with tempfile.TemporaryDirectory(prefix="mbmc-conform-") as tmp:
         output = Path(tmp) / f"decoded.{output_format}"
-        argv = expand_words(words, case.folder / "stream.mbmc", output, case.tables, tables_flag)
+        argv = expand_words(words, case.folder / "stream.mbmc", output, case.tables, tables_flag,
+                            start=start, start_flag=start_flag)
         try:
             proc = run_bounded(argv, timeout)
         except OSError as exc:
-            return _result(case, "fail", f"cannot run {argv[0]!r}: {exc.strerror or exc}", start)
+            return "fail", f"cannot run {argv[0]!r}: {exc.strerror or exc}"
         if proc.timed_out:
-            return _result(case, "fail", f"timed out after {timeout:g} s (its process group was killed)", start)
-        if meta["expected"]["result"] == "error":
-            status, detail = _check_error(meta, proc)
-        elif proc.returncode != 0:
-            status, detail = "fail", f"exit status {proc.returncode}: {_last_line(proc.stderr)}"
-        else:
-            status, detail = check_decoded(case.folder, meta["expected"], output, output_format)
-        if status == "fail" and case.tables and "{tables}" not in words:
-            detail += " (the stream references tables by hash; add {tables} to the decoder command)"
-        return _result(case, status, detail, start)
+            return "fail", f"timed out after {timeout:g} s (its process group was killed)"
+        if start is None and expected["result"] == "error":
+            return _check_error(case.meta, proc)
+        if proc.returncode != 0:
+            return "fail", f"exit status {proc.returncode}: {_last_line(proc.stderr)}"
+        if start is not None:
+            return check_join(expected, output, output_format)
+        return check_decoded(case.folder, expected, output, output_format)
 
 
 def _result(case: Case, status, detail, start) -> Result:
@@ -117,7 +141,8 @@ def _check_error(meta: dict, proc) -> tuple[str, str]:
 
 def run_suite(suite: Path, template: str, *, output_format: str = "raw", timeout: float = 60.0, jobs: int = 1,
               only: list[str] | None = None, stop_on_fail: bool = False, tables_flag: str = "--tables",
-              progress=None, profile: int | None = None, level: int | None = None) -> list[Result]:
+              progress=None, profile: int | None = None, level: int | None = None,
+              start_flag: str = "--start") -> list[Result]:
     if output_format not in ("raw", "exr"):
         raise ParameterError(f"output format must be raw or exr, not {output_format!r}")
     words = parse_template(template)
@@ -131,7 +156,8 @@ def run_suite(suite: Path, template: str, *, output_format: str = "raw", timeout
     def one(case):
         if stop_on_fail and failed:
             return None
-        return run_case(case, words, output_format=output_format, timeout=timeout, tables_flag=tables_flag)
+        return run_case(case, words, output_format=output_format, timeout=timeout, tables_flag=tables_flag,
+                        start_flag=start_flag)
 
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         for result in pool.map(one, cases):

@@ -9,6 +9,11 @@ Rules (also in ``mbmc conform --help`` and conformance/README.md):
   replaced by the value as one argument, whatever characters it holds.
   ``{tables}`` must stand alone; it becomes the table flag and path of each
   table file (nothing for cases without tables).
+- ``{start}`` is optional and must stand alone. In the run of a case from its
+  start it becomes nothing; in a run that starts decoding at frame N (a
+  case's ``expected.joins``, spec E.5) it becomes the start flag and
+  ``frame:N`` (``--start frame:N`` unless told otherwise). A template
+  without it runs no such starts.
 - ``{input}`` or ``{output}`` inside a longer word (``--out={output}``, or a
   script given to ``sh -c``) is replaced by the shell-quoted value
   (``shlex.quote``; ordinary paths are unchanged), so a path with spaces or
@@ -25,7 +30,8 @@ from pathlib import Path
 
 from ..errors import ParameterError
 
-PLACEHOLDERS = ("{input}", "{output}", "{tables}")
+PLACEHOLDERS = ("{input}", "{output}", "{tables}", "{start}")
+STANDALONE = ("{tables}", "{start}")
 _EMBEDDED = re.compile(r"\{(input|output)\}")
 
 
@@ -44,21 +50,31 @@ def parse_template(template: str) -> list[str]:
         if not any(needed in word for word in words):
             raise ParameterError(f"--decoder: the command must contain {needed}")
     for word in words:
-        if "{tables}" in word and word != "{tables}":
-            raise ParameterError(f"--decoder: {{tables}} must be a word of its own, not part of {word!r}")
+        for alone in STANDALONE:
+            if alone in word and word != alone:
+                raise ParameterError(f"--decoder: {alone} must be a word of its own, not part of {word!r}")
     return words
 
 
+def takes_start(words: list[str]) -> bool:
+    """Whether the template can start a decoder at a frame ({start})."""
+    return "{start}" in words
+
+
 def expand(words: list[str], stream: Path, output: Path, tables: list[Path],
-           tables_flag: str = "--tables") -> list[str]:
+           tables_flag: str = "--tables", start: int | None = None, start_flag: str = "--start") -> list[str]:
     """The argv of one case: ``words`` from :func:`parse_template` with the
-    case's paths substituted by the rules of the module docstring."""
+    case's paths substituted by the rules of the module docstring; ``start``
+    is the frame a join run starts at (None: the run from the stream's start)."""
     values = {"input": str(stream), "output": str(output)}
     argv: list[str] = []
     for word in words:
         if word == "{tables}":
             for table in tables:
                 argv += ([tables_flag] if tables_flag else []) + [str(table)]
+        elif word == "{start}":
+            if start is not None:
+                argv += ([start_flag] if start_flag else []) + [f"frame:{start}"]
         elif word in ("{input}", "{output}"):
             argv.append(values[word[1:-1]])
         else:

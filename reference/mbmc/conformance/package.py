@@ -45,6 +45,7 @@ TABLES_FILE = "tables/tables.mbmc"
 class Built:
     stream: bytes
     tables: bytes | None
+    reference: bytes | None = None   # a joined stream's whole stream, whose decode its joins must match
 
 
 def build_case(case: Case) -> Built:
@@ -59,7 +60,44 @@ def build_case(case: Case) -> Built:
         return Built(*build_invalid(recipe["mutation"]))
     if recipe["generator"] == "encoder":
         return _encoder_case(recipe)
+    if recipe["generator"] == "joined":
+        return _joined_case(recipe)
     raise ValueError(f"unknown generator {recipe['generator']!r}")
+
+
+def _joined_case(recipe: dict) -> Built:
+    """A stream as a receiver that joins it mid-way has it: a stress stream's head, then
+    its units from random access point ``point`` (1: the first after frame 0) on."""
+    from ..seek import access_points, joined_stream
+    from .stress import generate
+    whole = generate(recipe["of"])
+    point = access_points(whole.stream)[recipe["point"]]
+    return Built(joined_stream(whole.stream, point), whole.tables, reference=whole.stream)
+
+
+def join_expectations(case_id: str, built: Built, library: TableLibrary) -> list[dict]:
+    """expected.joins (E.5): a run started at the frame after each random access point
+    but frame 0, and at one frame inside the first interval after one, with the frames
+    from there on of the decode of the whole stream. The writer checks that the
+    reference decoder started there (mbmc.seek.decode_from) outputs exactly those."""
+    from ..io.decoded_sink import as_frame_array
+    from ..seek import access_points, decode_from
+    later = [p.frame for p in access_points(built.stream) if p.frame > 0]
+    if not later:
+        return []
+    whole = decode_stream(built.reference or built.stream, library=library).samples()
+    starts = {f + 1 for f in later}
+    if later:
+        starts.add((later[0] + (later[1] if len(later) > 1 else len(whole))) // 2 + 1)
+    joins = []
+    for start in sorted(s for s in starts if s < len(whole)):
+        _, frames = decode_from(built.stream, start, library=library)
+        got = as_frame_array(frames, whole.shape[1])
+        if got.shape != whole[start:].shape or (got != whole[start:]).any():
+            raise AssertionError(f"{case_id}: decoding from frame {start} differs from the whole decode")
+        joins.append({"start": start, "frames": len(got), "dofs": int(whole.shape[1]),
+                      "md5": raw_md5(whole[start:])})
+    return joins
 
 
 def _encoder_case(recipe: dict) -> Built:
@@ -154,6 +192,8 @@ def write_case(root: Path, case: Case, built: Built) -> dict:
                                  f"({error}), the case declares [{case.error_class}]")
         meta["expected"] = {"result": "error", "error_class": error.error_class, "or_skip": False,
                             "reference_message": str(error)}
+        if built.reference is not None:
+            meta["expected"]["joins"] = join_expectations(case.id, built, library_of(built.tables))
     else:
         if error is not None:
             raise AssertionError(f"{case.id}: the reference decoder rejects a valid case: {error}")
@@ -163,6 +203,9 @@ def write_case(root: Path, case: Case, built: Built) -> dict:
         write_text_atomic(folder / "expected.md5", md5 + "\n")
         meta["expected"] = {"result": "decode", "frames": int(samples.shape[0]), "dofs": int(samples.shape[1]),
                             "md5": md5}
+        joins = join_expectations(case.id, built, library_of(built.tables))
+        if joins:
+            meta["expected"]["joins"] = joins
     write_text_atomic(folder / "case.json", json.dumps(meta, indent=1, sort_keys=True) + "\n")
     return meta
 
@@ -201,6 +244,10 @@ def write_readme(root: Path, metas: list[dict]) -> None:
              "(every syntax element the reference decoder reads, spec E.4); `tables/tables.mbmc` for a stream",
              "that names tables by hash. `or_skip` true would allow a decoder to skip the offending unit and go",
              "on instead of stopping; no case sets it, so every error case must be rejected.",
+             "`expected.joins`, in a case whose stream has random access points after frame 0, lists runs that",
+             "start decoding mid-stream (spec 8.1.5, E.5): `{\"start\": N, \"frames\": F, \"dofs\": D, \"md5\": M}`,",
+             "the MD5 of the raw form of frames N onward of the whole stream's decode. A checker runs them when",
+             "its decoder command has a word `{start}` (it becomes `--start frame:N`).",
              "`lists/profile_P.txt` and `lists/level_L.txt` name the cases a decoder of profile P and level L",
              "must pass (both lists); `SHA256SUMS` holds the SHA-256 of every other file (`sha256sum -c SHA256SUMS`).",
              "",
@@ -208,7 +255,7 @@ def write_readme(root: Path, metas: list[dict]) -> None:
              "the repository; it needs no other file than this folder):",
              "",
              "    python3 conformance/run_conformance.py --check --suite bitstreams \\",
-             "        --decoder 'mydecoder {input} -o {output} {tables}' [--profile P --level L]",
+             "        --decoder 'mydecoder {input} -o {output} {tables} {start}' [--profile P --level L]",
              "",
              "| case | kind | profile | level | expected | exercises |", "| --- | --- | --- | --- | --- | --- |"]
     for m in metas:

@@ -34,7 +34,10 @@ skeleton            none | random | all_channels
 header              plain | extreme (frame rate, steps, names, offsets at their edges)
 dof_steps           random | extreme | degree (every step 1 degree or length unit)
 interleave          random | group (all units of group 0, then group 1, ...)
-random_access       first (each group's first unit) | every (every segment_data unit)
+random_access       first (each group's first unit) | every (every segment_data unit) |
+                    aligned (random access points at frames 0, R, 2R, .. in every group, R = rap_every;
+                    no table replacement; all units of one interval before the next interval's)
+rap_every           int, the interval R of random_access = aligned
 =================== ==========================================================
 """
 
@@ -135,8 +138,11 @@ class _Generator:
         table_units: list[tuple[int, bytes]] = []
         for g in groups:
             units += self._table_units(g, 0, library, table_units)
-        queues = [self._segment_units(g, frames, library, table_units) for g in groups]
-        units += self._interleave(queues)
+        if self.opt("random_access", "first") == "aligned":
+            units += self._aligned_units(groups, frames)
+        else:
+            queues = [self._segment_units(g, frames, library, table_units) for g in groups]
+            units += self._interleave(queues)
         units = self._insert_unknown(units)
         units.append((UNIT_END_OF_STREAM, b""))
         for t, p in units:
@@ -366,6 +372,29 @@ class _Generator:
                 units += self._table_units(g, 1, library, table_units)
             units += self._chunk_units(g, epoch, frame, chunk, first=c == 0)
             frame += sum(chunk)
+        return units
+
+    def _aligned_units(self, groups: list[_Group], frames: int) -> list:
+        """Every group's units with random access points at frames 0, R, 2R, .. (8.1.5):
+        each interval's units, groups in random order, before the next interval's."""
+        every = self.opt("rap_every")
+        if not isinstance(every, int) or not 1 <= every <= self.L.MaxGroupSkew:
+            raise ParameterError(f"rap_every must be 1..MaxGroupSkew, not {every!r}")
+        units = []
+        for start in range(0, frames - 1, every):
+            length = min(every, frames - 1 - start)
+            per_group = []
+            for g in groups:
+                lags = self._lags(g, length)
+                size = self.L.MaxSegmentsPerUnit
+                pieces = [lags[i:i + size] for i in range(0, len(lags), size)]
+                group_units, frame = [], start
+                for i, piece in enumerate(pieces):
+                    group_units += self._chunk_units(g, 0, frame, piece, first=i == 0)
+                    frame += sum(piece)
+                per_group.append(group_units)
+            self.rng.shuffle(per_group)
+            units += [u for q in per_group for u in q]
         return units
 
     def _chunk_units(self, g: _Group, epoch: int, first_frame: int, lags: list[int], *, first: bool) -> list:

@@ -21,6 +21,8 @@ ERROR_CLASSES = ("crc", "truncated", "range", "level", "profile", "syntax", "mis
 # A case.json larger than this is not a case description (the committed ones are < 2 kB).
 MAX_CASE_JSON_BYTES = 1 << 20
 _MD5 = re.compile(r"[0-9a-f]{32}")
+# Runs of one case that start decoding mid-stream; the committed cases have at most a handful.
+MAX_JOINS = 64
 # The files of a case folder the checker or the decoder reads.
 CASE_FILES = ("stream.mbmc", "expected.exr", "trace.txt")
 
@@ -111,10 +113,27 @@ def _check_meta(meta: dict) -> tuple[str, str, dict]:
             raise CaseProblem(f"expected.error_class must be one of {', '.join(ERROR_CLASSES)}")
     else:
         raise CaseProblem("expected.result must be 'decode' or 'error'")
+    _check_joins(expected.get("joins", []))
     tables = meta.get("tables", [])
     if not isinstance(tables, list) or not all(isinstance(t, str) and t for t in tables):
         raise CaseProblem("'tables' must be a list of relative paths")
     return case_id, kind, expected
+
+
+def _check_joins(joins) -> None:
+    """expected.joins: the runs that start decoding at a frame (E.5), each
+    {"start": N >= 1, "frames": F >= 1, "dofs": D >= 1, "md5": M}."""
+    if not isinstance(joins, list) or len(joins) > MAX_JOINS:
+        raise CaseProblem(f"expected.joins must be a list of at most {MAX_JOINS} entries")
+    for join in joins:
+        if not isinstance(join, dict):
+            raise CaseProblem("each expected.joins entry must be an object")
+        for key in ("start", "frames", "dofs"):
+            value = join.get(key)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise CaseProblem(f"expected.joins[].{key} must be a whole number >= 1")
+        if not isinstance(join.get("md5"), str) or not _MD5.fullmatch(join["md5"]):
+            raise CaseProblem("expected.joins[].md5 must be 32 lower-case hexadecimal digits")
 
 
 def _table_path(folder: Path, entry: str, root: Path) -> Path:

@@ -207,6 +207,14 @@ STRESS_CASES = [
                                      "posture, gesture, hybrid and transform groups joined mid-stream"],
         profile=2, level=1, num_dofs=10, num_groups=4, modes=[0, 1, 2, 3], lag_bits=3, frames=130,
         random_access="aligned", rap_every=30),
+    _st("st_random_access_every_frame", ["a random access point at every frame: joins at frames 2, 3 and 4",
+                                         "a random access point at frame 1 (the first after frame 0)"],
+        profile=2, level=1, num_dofs=4, num_groups=2, modes=[0, 3], lag_bits=0, frames=6,
+        random_access="aligned", rap_every=1),
+    _st("st_random_access_past_group_skew", ["a random access point at frame 2100, past MaxGroupSkew (2048)",
+                                             "joined there: groups not yet started do not count in the skew check"],
+        profile=2, level=1, num_dofs=3, num_groups=2, modes=[2, 3], lag_bits=5, lags="max", frames=2200,
+        random_access="aligned", rap_every=2100),
 ]
 
 for _p in (0, 1, 2):

@@ -375,26 +375,29 @@ class _Generator:
         return units
 
     def _aligned_units(self, groups: list[_Group], frames: int) -> list:
-        """Every group's units with random access points at frames 0, R, 2R, .. (8.1.5):
-        each interval's units, groups in random order, before the next interval's."""
+        """Every group's units with random access points at frames 0, R, 2R, .. (8.1.5).
+        Each group's interval is cut into units of at most ALIGNED_UNIT_FRAMES frames; an
+        interval's units go in the order of their first frames (groups at one frame in
+        random order), all before the next interval's."""
         every = self.opt("rap_every")
-        if not isinstance(every, int) or not 1 <= every <= self.L.MaxGroupSkew:
-            raise ParameterError(f"rap_every must be 1..MaxGroupSkew, not {every!r}")
+        if not isinstance(every, int) or every < 1:
+            raise ParameterError(f"rap_every must be a whole number >= 1, not {every!r}")
         units = []
         for start in range(0, frames - 1, every):
             length = min(every, frames - 1 - start)
-            per_group = []
+            tagged = []
             for g in groups:
+                frame, piece = start, []
                 lags = self._lags(g, length)
-                size = self.L.MaxSegmentsPerUnit
-                pieces = [lags[i:i + size] for i in range(0, len(lags), size)]
-                group_units, frame = [], start
-                for i, piece in enumerate(pieces):
-                    group_units += self._chunk_units(g, 0, frame, piece, first=i == 0)
-                    frame += sum(piece)
-                per_group.append(group_units)
-            self.rng.shuffle(per_group)
-            units += [u for q in per_group for u in q]
+                for i, lag in enumerate(lags):
+                    piece.append(lag)
+                    if sum(piece) >= ALIGNED_UNIT_FRAMES or len(piece) == self.L.MaxSegmentsPerUnit \
+                            or i == len(lags) - 1:
+                        tagged += [(frame, self.rng.random(), u)
+                                   for u in self._chunk_units(g, 0, frame, piece, first=frame == start)]
+                        frame += sum(piece)
+                        piece = []
+            units += [u for _, _, u in sorted(tagged, key=lambda t: t[:2])]
         return units
 
     def _chunk_units(self, g: _Group, epoch: int, first_frame: int, lags: list[int], *, first: bool) -> list:
@@ -494,6 +497,9 @@ class _Generator:
             payload = bytes(self.rng.randrange(256) for _ in range(length))
             units.insert(self.rng.randint(1, len(units)), (unit_type, payload))
         return units
+
+
+ALIGNED_UNIT_FRAMES = 64   # random_access = aligned: frames of a group's unit at most (a few segments more)
 
 
 def random_recipe(profile: int, level: int, seed: int) -> dict:

@@ -115,8 +115,7 @@ class GroupReconstruction:
         if self.group.mode == MODE_POSTURE and len(self.keys) == 2:
             (f0, v0), (f1, v1) = self.keys
             self._posture_segment([end_slope(v0[j], v1[j], f1 - f0) for j in range(len(v0))])
-            self.keys.pop(0)
-        self.finished = True
+        self.finished = True   # the keys are dropped by random_access(), or never read again
 
     @property
     def available_until(self) -> int:

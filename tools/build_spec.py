@@ -285,7 +285,7 @@ def _unit_types_table():
     from mbmc.syntax.structures import ALL_SYNTAX, UNIT_NAMES
     syntax_of = {"sequence_header": "sequence_header", "posture_table": "posture_table_unit",
                  "gesture_table": "gesture_table_unit", "table_ref": "table_ref_unit",
-                 "layout": "layout_unit",
+                 "layout": "layout_unit", "index": "index_unit",
                  "segment_data": "segment_data_header", "end_of_stream": "end_of_stream_unit"}
     clause_of = {s.name: s.clause for s in ALL_SYNTAX}
     rows = []

@@ -32,6 +32,7 @@ export interface Level {
   MaxTableSamples: number;
   MaxJoints: number;
   MaxGroupSkew: number;
+  MaxIndexPoints: number;
 }
 
 // A.2 Level limits
@@ -39,15 +40,15 @@ export const LEVELS: Record<number, Level> = {
   1: { level: 1, MaxDofs: 64, MaxGroups: 8, MaxPostureEntries: 256, MaxGestureEntries: 64,
        MaxGestureLength: 32, MaxLagBits: 6, MaxFrames: 2 ** 16, MaxUnitSize: 2 ** 16,
        MaxSegmentsPerUnit: 4096, MaxCoeffs: 4, MaxBlendLength: 16, MaxTableSamples: 2 ** 18,
-       MaxJoints: 64, MaxGroupSkew: 2 ** 11 },
+       MaxJoints: 64, MaxGroupSkew: 2 ** 11, MaxIndexPoints: 2 ** 12 },
   2: { level: 2, MaxDofs: 192, MaxGroups: 16, MaxPostureEntries: 1024, MaxGestureEntries: 256,
        MaxGestureLength: 64, MaxLagBits: 8, MaxFrames: 2 ** 20, MaxUnitSize: 2 ** 20,
        MaxSegmentsPerUnit: 2 ** 16, MaxCoeffs: 8, MaxBlendLength: 32, MaxTableSamples: 2 ** 21,
-       MaxJoints: 128, MaxGroupSkew: 2 ** 13 },
+       MaxJoints: 128, MaxGroupSkew: 2 ** 13, MaxIndexPoints: 2 ** 14 },
   3: { level: 3, MaxDofs: 512, MaxGroups: 32, MaxPostureEntries: 4096, MaxGestureEntries: 1024,
        MaxGestureLength: 64, MaxLagBits: 10, MaxFrames: 2 ** 24, MaxUnitSize: 2 ** 24,
        MaxSegmentsPerUnit: 2 ** 16, MaxCoeffs: 8, MaxBlendLength: 64, MaxTableSamples: 2 ** 23,
-       MaxJoints: 256, MaxGroupSkew: 2 ** 15 },
+       MaxJoints: 256, MaxGroupSkew: 2 ** 15, MaxIndexPoints: 2 ** 16 },
 };
 
 // 7.2 Sample range: signed 24-bit

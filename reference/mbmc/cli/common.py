@@ -73,6 +73,9 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
         parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
                             help=f"transform: seconds between random access points, 0 for frame 0 only "
                                  f"(default {d.rap_interval:g})")
+        parser.add_argument("--no-index", action="store_true",
+                            help="write no index unit (by default a file stream lists its random access "
+                                 "points after frame 0 in one, so a reader seeks without scanning)")
         parser.add_argument("--target-rate", type=float, metavar="BITS_PER_S",
                             help="transform: choose the qp whose whole stream fits this many bit/s")
         parser.add_argument("--target-error", type=float, metavar="CM",
@@ -103,6 +106,8 @@ def encoder_params(args: argparse.Namespace):
         p.group_modes = parse_group_modes(args.group_modes)
     if getattr(args, "no_skeleton", False):
         p.include_skeleton = False
+    if getattr(args, "no_index", False):
+        p.index = False
     if getattr(args, "layout", None) not in (None, "auto", "none"):
         from ..encoder.layout_file import read_layout
         p.layout = read_layout([args.layout])

@@ -19,6 +19,9 @@ def register(subparsers) -> None:
     p.add_argument("--start", metavar="T", help="first frame to output: seconds, or frame:N; decoding starts "
                                              "at the random access point before it")
     p.add_argument("--end", metavar="T", help="output stops before this time (seconds, or frame:N)")
+    p.add_argument("--groups", metavar="NAME,...", help="decode only these groups (the others are not "
+                                                         "reconstructed); the output holds their DOFs in "
+                                                         "DOF order; .exr or .raw only")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(func=run)
@@ -31,8 +34,9 @@ def run(args) -> int:
     check_output_suffix(args.output, OUTPUT_SUFFIXES)
     library = load_tables(args.tables)
     with naming_file(args.input):
-        if args.start is not None or args.end is not None:
-            seq, sink = decode_range_file(args.input, args.output, library, args.start, args.end)
+        if args.start is not None or args.end is not None or args.groups is not None:
+            groups = None if args.groups is None else [g for g in args.groups.split(",") if g]
+            seq, sink = decode_range_file(args.input, args.output, library, args.start, args.end, groups)
         else:
             seq, sink = decode_file(args.input, args.output, library)
     if not args.quiet:
@@ -64,16 +68,24 @@ def decode_file(stream_path: str, output: str, library):
     return decoder.seq, sink
 
 
-def decode_range_file(stream_path: str, output: str, library, start: str | None, end: str | None):
-    """Decode only the frames start .. end - 1, from the random access point before start."""
+def decode_range_file(stream_path: str, output: str, library, start: str | None, end: str | None,
+                      groups: list[str] | None = None):
+    """Decode only the frames start .. end - 1, from the random access point before start
+    (and, with ``groups``, only those groups)."""
     from pathlib import Path
+    from ..errors import ParameterError
     from ..io.decoded_sink import as_frame_array, open_sink
     from ..seek import decode_from, frame_of, header_info
     data = Path(stream_path).read_bytes()
     seq = header_info(data, library, stream_path)
+    if groups is not None:
+        from ..partial import group_numbers, subset_info
+        if output.lower().endswith(".bvh"):
+            raise ParameterError("--groups writes .exr or .raw (a .bvh needs every DOF)")
+        seq = subset_info(seq, group_numbers(seq, groups))
     first = frame_of(start, seq) if start is not None else 0
     last = frame_of(end, seq) if end is not None else None
-    _, frames = decode_from(data, first, library=library, end_frame=last)
+    _, frames = decode_from(data, first, library=library, end_frame=last, groups=groups)
     with open_sink(output, seq) as sink:
         sink.add(as_frame_array(frames, seq.num_dofs))
     return seq, sink

@@ -90,7 +90,7 @@ def stream_summary(path: str, tables) -> dict:
     """A stream's header facts and its random access points (frame, byte offset)."""
     from pathlib import Path
     from ..errors import naming_file
-    from ..seek import access_points, header_info
+    from ..seek import access_points, has_index, header_info
     from ..syntax.levels import MODE_NAMES
     from .common import load_tables
     data = Path(path).read_bytes()
@@ -103,4 +103,5 @@ def stream_summary(path: str, tables) -> dict:
             "layout": "named by hash" if seq.header.get("layout_ref_present") else "in the header",
             "groups": [f"{g.name} ({MODE_NAMES[g.mode]}, {len(g.dofs)} DOFs)" for g in seq.groups],
             "random_access_points": [{"frame": p.frame, "seconds": round(p.frame / rate, 3), "byte": p.offset}
-                                     for p in points]}
+                                     for p in points],
+            "index": "an index unit lists them" if has_index(data) else "none (found by reading the units)"}

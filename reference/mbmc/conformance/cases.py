@@ -346,7 +346,8 @@ def _edge_cases() -> list[Case]:
     from ..syntax.levels import LEVELS
     from .invalid import HEADER_EDGES, LIMIT_NAMES, SKELETON_EDGES, TABLE_EDGES, UNREACHABLE_LIMITS
     # what a stream exactly at the limit breaks later
-    at_class = {"MaxSegmentsPerUnit": ("range", "then its second segment runs past num_frames")}
+    at_class = {"MaxSegmentsPerUnit": ("range", "then its second segment runs past num_frames"),
+                "MaxIndexPoints": ("truncated", "then the index payload ends before its first point")}
     out = []
     for limit in LIMIT_NAMES:
         for level, L in LEVELS.items():
@@ -366,6 +367,17 @@ def _edge_cases() -> list[Case]:
 
 
 INVALID_CASES += _edge_cases() + [
+    _inv("index_num_points_over_level", "level", "an index unit of MaxIndexPoints + 1 points (6.9)"),
+    _inv("index_frame_delta_zero", "range", "an index point_frame_delta of 0"),
+    _inv("index_offset_delta_zero", "range", "an index point_offset_delta of 0"),
+    _inv("index_into_unit", "syntax", "an index point one byte into a unit (8.1.7)"),
+    _inv("index_wrong_frame", "syntax", "an index point at a random access point's unit, one frame off"),
+    _inv("index_not_random_access", "syntax", "an index point at a segment_data unit that is not a random access point"),
+    _inv("index_past_end", "syntax", "an index point past the last unit"),
+    _inv("index_after_segment_data", "syntax", "an index unit after the first segment_data unit"),
+    _inv("index_second", "syntax", "two index units"),
+    _inv("index_group_not_at_point", "syntax",
+         "an index point at a random access point of one group whose other group's next unit starts at another frame"),
     _inv("table_column_overflow", "range", "column_min + 2^column_bits - 1 = SampleMax + 1, entries in range"),
     _inv("live_no_segment_data", "syntax", "a live stream: header, then end_of_stream"),
     _inv("posture_group_never_started", "syntax", "a posture group with no segment_data at end_of_stream"),

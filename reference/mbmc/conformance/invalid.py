@@ -732,7 +732,7 @@ __all__ = ["MUTATIONS", "build_invalid", "BASE", "TableLibrary", "KIND_GESTURE",
 
 LIMIT_NAMES = ("MaxDofs", "MaxGroups", "MaxPostureEntries", "MaxGestureEntries", "MaxGestureLength",
                "MaxLagBits", "MaxFrames", "MaxUnitSize", "MaxSegmentsPerUnit", "MaxCoeffs", "MaxBlendLength",
-               "MaxTableSamples", "MaxJoints", "MaxGroupSkew")
+               "MaxTableSamples", "MaxJoints", "MaxGroupSkew", "MaxIndexPoints")
 
 # Level 1's MaxTableSamples (2^18) exceeds the largest table its other limits allow
 # (64 gesture entries x 32 samples x 64 DOFs = 2^17): no stream can reach it.
@@ -828,6 +828,14 @@ def _limit_stream(limit: str, level: int, past: bool) -> bytes:
     if limit == "MaxUnitSize":
         # an unknown unit announcing exactly MaxUnitSize bytes (+1), then the stream ends
         return join([head]) + bytes([0x05]) + _leb128(v) + bytes(8)
+    if limit == "MaxIndexPoints":
+        # an index unit announcing exactly MaxIndexPoints points (+1) whose payload then
+        # ends, zero bits to its last byte: the first point is truncated
+        from ..syntax.structures import UNIT_INDEX
+        w = BitWriter()
+        w.ue(v)
+        w.u(-len(w.bits) % 8, 0)
+        return join([head, (UNIT_INDEX, w.to_bytes())])
     if limit == "MaxGroupSkew":
         # group 0 codes frames up to next_frame = 1 + sum(lags) = MaxGroupSkew (+1) while
         # group 1 has not started (next_frame 0); the live stream then ends
@@ -1774,3 +1782,128 @@ def joint_channels_past_dofs():
 
 
 MUTATIONS[joint_channels_past_dofs.__name__] = joint_channels_past_dofs
+
+
+# -- the index unit (6.9, 8.1.7) -------------------------------------------------------
+#
+# An aligned stream (random access points at frames 0, 20, 40) with the index the
+# encoder writes, then one thing about the index made wrong.
+
+INDEXED = {"seed": 17, "profile": 2, "level": 1, "num_dofs": 5, "num_groups": 2, "modes": [0, 3],
+           "lag_bits": 3, "frames": 60, "values": "small", "posture_entries": 4,
+           "random_access": "aligned", "rap_every": 20}
+
+
+def _indexed() -> tuple[list, int, list[tuple[int, int]]]:
+    """(units, index of the index unit, its points) of the indexed base stream."""
+    from ..encoder.index_writer import with_index
+    from ..seek import index_points
+    from ..syntax.structures import UNIT_INDEX
+    units = units_of(with_index(generate(INDEXED).stream, 1))
+    i = _find(units, UNIT_INDEX)
+    return units, i, index_points(units[i][1])
+
+
+def _with_points(points: list[tuple[int, int]]) -> bytes:
+    from ..encoder.index_writer import index_payload
+    from ..syntax.structures import UNIT_INDEX
+    units, i, _ = _indexed()
+    return join(_replace(units, i, UNIT_INDEX, index_payload(points, 1)))
+
+
+def _raw_index(rows: list[tuple[int, int]], count: int | None = None) -> bytes:
+    """An index payload written element by element, ranges unchecked."""
+    w = BitWriter()
+    w.ue(len(rows) if count is None else count)
+    for frame_delta, offset_delta in rows:
+        w.ue(frame_delta)
+        w.ue(offset_delta)
+    w.byte_align()
+    return w.to_bytes()
+
+
+def _with_raw_index(payload: bytes) -> bytes:
+    from ..syntax.structures import UNIT_INDEX
+    units, i, _ = _indexed()
+    return join(_replace(units, i, UNIT_INDEX, payload))
+
+
+def index_num_points_over_level():
+    return _with_raw_index(_raw_index([], LEVELS[1].MaxIndexPoints + 1))
+
+
+def index_frame_delta_zero():
+    return _with_raw_index(_raw_index([(0, 100)]))
+
+
+def index_offset_delta_zero():
+    return _with_raw_index(_raw_index([(20, 0)]))
+
+
+def index_into_unit():
+    _, _, points = _indexed()
+    (f, o), rest = points[0], points[1:]
+    return _with_points([(f, o + 1)] + rest)
+
+
+def index_wrong_frame():
+    _, _, points = _indexed()
+    (f, o), rest = points[0], points[1:]
+    return _with_points([(f + 1, o)] + rest)
+
+
+def index_not_random_access():
+    # the point names the segment_data unit right after the first one: not a random access point
+    units, i, points = _indexed()
+    second = len(build_unit(*units[i + 1]))     # the second segment_data unit, from the first
+    return _with_points([(points[0][0], second)] + points[1:])
+
+
+def index_past_end():
+    _, _, points = _indexed()
+    f, o = points[-1]
+    return _with_points(points + [(f + 5, o + 100000)])
+
+
+def index_after_segment_data():
+    from ..syntax.structures import UNIT_INDEX
+    units, i, _ = _indexed()
+    index = units.pop(i)
+    units.insert(i + 1, index)                   # after the first segment_data unit
+    return join(units)
+
+
+def index_second():
+    units, i, _ = _indexed()
+    units.insert(i, units[i])
+    return join(units)
+
+
+def index_group_not_at_point():
+    # Every unit is a random access point, but the groups' units start at different frames:
+    # a point listed at a unit of group 0 finds group 1's next unit at another frame.
+    from ..encoder.index_writer import index_payload
+    from ..syntax.bits import BitReader
+    from ..syntax import dsl
+    from ..syntax.structures import UNIT_INDEX, UNIT_SEGMENT_DATA, level_limits
+    units = units_of(generate({**INDEXED, "random_access": "every", "units_per_group": 4,
+                               "interleave": "random"}).stream)
+    offsets, pos = [], len(STREAM_SIGNATURE)
+    for t, p in units:
+        offsets.append(pos)
+        pos += len(build_unit(t, p))
+    seg = [(k, dsl.parse(SEGMENT_DATA_HEADER, BitReader(p), limits=level_limits(1)))
+           for k, (t, p) in enumerate(units) if t == UNIT_SEGMENT_DATA]
+    base = offsets[seg[0][0]]
+    for n, (k, h) in enumerate(seg):
+        later = [h2 for _, h2 in seg[n + 1:] if h2["seg_group"] != h["seg_group"]]
+        if h["first_frame"] > 0 and later and later[0]["first_frame"] != h["first_frame"]:
+            point = [(h["first_frame"], offsets[k] - base)]
+            return join(units[:seg[0][0]] + [(UNIT_INDEX, index_payload(point, 1))] + units[seg[0][0]:])
+    raise AssertionError("no unit of one group is followed by another group's at another frame")
+
+
+MUTATIONS.update({fn.__name__: fn for fn in (
+    index_num_points_over_level, index_frame_delta_zero, index_offset_delta_zero, index_into_unit,
+    index_wrong_frame, index_not_random_access, index_past_end, index_after_segment_data, index_second,
+    index_group_not_at_point)})

@@ -416,11 +416,14 @@ class _Generator:
                 initial_values = self._initial_values(g)
             else:
                 initial_index = self._index(p_n)
-        saved = copy.deepcopy(g.transform_state)
+        # a copy of the contexts to code the halves from if the unit is too large; the units
+        # of random_access = aligned are short, and the final size check catches one that is not
+        aligned = self.opt("random_access", "first") == "aligned"
+        saved = None if aligned or len(lags) == 1 else copy.deepcopy(g.transform_state)
         payload = segment_data_payload(g.index, g.layout(), first_frame, self.level, segments, p_n, g_n,
                                        initial_index=initial_index, initial_values=initial_values,
                                        random_access=rap, transform_state=g.transform_state)
-        if len(payload) <= self.L.MaxUnitSize or len(lags) == 1:
+        if len(payload) <= self.L.MaxUnitSize or saved is None:
             return [(UNIT_SEGMENT_DATA, payload)]
         half = len(lags) // 2
         g.transform_state = saved
@@ -515,7 +518,7 @@ def random_recipe(profile: int, level: int, seed: int) -> dict:
               "skeleton": rng.choice(["none", "random"]),
               "dof_steps": rng.choice(["random", "extreme"])}
     if rng.random() < 0.3:
-        recipe["unknown_units"] = [[rng.choice([0x00, 0x06, 0x11, 0x7F, 0xFF]), rng.randint(0, 40)]]
+        recipe["unknown_units"] = [[rng.choice([0x00, 0x07, 0x11, 0x7F, 0xFF]), rng.randint(0, 40)]]
     return recipe
 
 

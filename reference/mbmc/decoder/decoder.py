@@ -14,14 +14,15 @@ from ..errors import BitstreamError
 from ..syntax import dsl
 from ..syntax.bits import BitReader
 from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_TRANSFORM
-from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM, LAYOUT, LAYOUT_INLINE,
+from ..syntax.structures import (CONSTANT_LIMITS, END_OF_STREAM, INDEX, LAYOUT, LAYOUT_INLINE,
                                  SEGMENT_DATA_HEADER, SEQUENCE_HEADER_GROUPS, SEQUENCE_HEADER_HEAD,
-                                 TABLE_REF, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT,
+                                 TABLE_REF, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_INDEX, UNIT_LAYOUT,
                                  UNIT_POSTURE_TABLE, UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER,
                                  UNIT_TABLE_REF, level_limits)
 from ..syntax.units import Unit, UnitReader, unit_name
 from ..entropy.range_decoder import RangeDecoder
 from .frames import Frames, joined, sample_array
+from .index import IndexCheck
 from .reconstruct import GroupReconstruction
 from .segments import decode_segment_payload
 from .sequence import SequenceInfo, sequence_info
@@ -101,6 +102,8 @@ class StreamDecoder:
         self.unit_index = 0
         self.frames_out = 0
         self.ended = False
+        self.index: IndexCheck | None = None
+        self.last_segment: tuple[int, int, bool] | None = None   # seg_group, first_frame, random_access
 
     # -- input -----------------------------------------------------------
     def feed(self, data: bytes) -> Frames:
@@ -131,6 +134,7 @@ class StreamDecoder:
             UNIT_GESTURE_TABLE: self._table,
             UNIT_TABLE_REF: self._table_ref,
             UNIT_LAYOUT: self._layout_unit,
+            UNIT_INDEX: self._index_unit,
             UNIT_SEGMENT_DATA: self._segment_data,
             UNIT_END_OF_STREAM: self._end_of_stream,
         }.get(unit.unit_type)
@@ -139,6 +143,7 @@ class StreamDecoder:
             self._trace(unit, unit.offset * 8, "skipped_unit_size", len(unit.payload))
         else:
             handler(unit)
+        self._check_index(unit)
         self.unit_index += 1
 
     def _parse(self, syntax, unit: Unit, payload: bytes | None = None) -> tuple[dict, BitReader]:
@@ -203,6 +208,28 @@ class StreamDecoder:
                               "missing_table")
         self._table(unit, found[0], found[1])
 
+    def _index_unit(self, unit: Unit) -> None:
+        # 8.1.7 The index: at most one, before the first segment_data unit
+        if self.last_segment is not None:
+            raise self._error(unit, "an index unit after the first segment_data unit", "syntax")
+        if self.index is not None:
+            raise self._error(unit, "a second index unit", "syntax")
+        values, reader = self._parse(INDEX, unit)
+        self._expect_end(reader, unit)
+        self.index = IndexCheck.of(values, len(self.groups))
+
+    def _check_index(self, unit: Unit) -> None:
+        # 8.1.7 Each unit against the index, once the unit is decoded; a decoder that
+        # starts at a random access point has not seen the units the offsets count
+        if self.index is None or self.join:
+            return
+        segment = self.last_segment if unit.unit_type == UNIT_SEGMENT_DATA else None
+        problem = self.index.unit(unit.offset, segment)
+        if problem is None and unit.unit_type == UNIT_END_OF_STREAM:
+            problem = self.index.end()
+        if problem is not None:
+            raise self._error(unit, problem, "syntax")
+
     def _segment_data(self, unit: Unit) -> None:
         # 8.1.5 Segment data
         header, reader = self._parse(SEGMENT_DATA_HEADER, unit)
@@ -213,6 +240,7 @@ class StreamDecoder:
         info = group.group
         rap = header["random_access"] == 1
         first = header["first_frame"]
+        self.last_segment = (g, first, rap)
         self._check_continuity(unit, group, first, rap)
         posture = self.posture_tables.get(g)
         gesture = self.gesture_tables.get(g)

@@ -19,7 +19,8 @@ from ..motion.skeleton import Skeleton
 from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, PROFILES
 from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
-from ..syntax.units import build_unit
+from ..syntax.units import build_unit, split_units
+from .index_writer import with_index
 from ..syntax.structures import STREAM_SIGNATURE
 from .angles import circular_centres
 from .gesture_coder import code_gesture_group, segmentation_params
@@ -137,14 +138,17 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
                                  f"level {layout.level}; use smaller tables")
         layout.level += 1
         units, library = _units(params, layout, tables, coded)
-    built = [(t, build_unit(t, p)) for t, p in units]
-    stream = STREAM_SIGNATURE + b"".join(b for _, b in built)
+    stream = STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)
+    if not params.live and params.index:
+        stream = with_index(stream, layout.level)   # a file: seek without scanning (6.9)
     decoded = decode_stream(stream, library=library)
     unit_bytes: dict[str, int] = {"headers": len(STREAM_SIGNATURE)}
-    for t, b in built:
+    found = split_units(stream)
+    for u, end in zip(found, [v.offset for v in found[1:]] + [len(stream)]):
+        t = u.unit_type
         kind = "tables" if t in (UNIT_POSTURE_TABLE, UNIT_GESTURE_TABLE, UNIT_TABLE_REF) else \
             "segments" if t == UNIT_SEGMENT_DATA else "headers"
-        unit_bytes[kind] = unit_bytes.get(kind, 0) + len(b)
+        unit_bytes[kind] = unit_bytes.get(kind, 0) + end - u.offset
     return EncodeResult(stream, decoded.samples(), prepared, layout, unit_bytes, library,
                         _encoder_reconstruction(prepared, layout, coded),
                         skeleton_of(decoded.seq) if decoded.seq.skeleton is not None else None, coded)

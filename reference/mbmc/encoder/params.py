@@ -65,6 +65,8 @@ class EncoderParams:
     split: float = DEFAULT_MU   # > 0: blocks split in halves (down to 8 frames) where D + split * R is lower
     #: Seconds between random access points (transform groups); 0: only at frame 0.
     rap_interval: float = DEFAULT_RAP_INTERVAL
+    #: File streams: an index unit listing the random access points after frame 0 (6.9).
+    index: bool = True
     #: A layout (6.3.1) to name by hash instead of carrying: its qp offsets and defaults are used.
     layout: object | None = None
 

@@ -35,13 +35,34 @@ def new_tree_contexts(nbits: int) -> list[Context]:
 
 class UvlcModel:
     """Contexts of one uvlc element: ``prefix[k]`` and ``suffix[k][i]``, i < k (a prefix of
-    k one bits is followed by k suffix bits), so a random access point that makes a
-    transform group's 48 models afresh allocates 300 contexts per model, not 600."""
+    k one bits is followed by k suffix bits)."""
 
     def __init__(self) -> None:
         # 9.7 Binarization: uvlc contexts in their initial state, suffix[k] with k contexts
         self.prefix = new_contexts(UVLC_MAX_PREFIX)
-        self.suffix = [new_contexts(k) for k in range(UVLC_MAX_PREFIX)]
+        self.suffix = SuffixContexts()
+
+
+class SuffixContexts:
+    """suffix[k], k < UVLC_MAX_PREFIX: k contexts in their initial state, made when first
+    read. A random access point makes a transform group's 88 models afresh, and most
+    prefix lengths never occur: making all of them (some 27,000 contexts) took longer
+    than decoding a random access interval. Which contexts exist changes no decoded bit."""
+
+    def __init__(self) -> None:
+        self._rows: list[list[Context] | None] = [None] * UVLC_MAX_PREFIX
+
+    def __getitem__(self, k: int) -> list[Context]:
+        row = self._rows[k]
+        if row is None:
+            row = self._rows[k] = new_contexts(k)
+        return row
+
+    def __len__(self) -> int:
+        return UVLC_MAX_PREFIX
+
+    def __iter__(self):
+        return (self[k] for k in range(UVLC_MAX_PREFIX))
 
 
 class SvlcModel:

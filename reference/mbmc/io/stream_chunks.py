@@ -28,10 +28,9 @@ _SIZE_CODE_BYTES = 4
 _CRC_BYTES = 4
 
 
-def unit_pieces(f: BinaryIO, max_piece: int = MAX_PIECE_BYTES) -> Iterator[bytes]:
-    signature = f.read(len(STREAM_SIGNATURE))
-    if signature:
-        yield signature
+def unit_pieces(f: BinaryIO, max_piece: int = MAX_PIECE_BYTES, *, signature: bool = True) -> Iterator[bytes]:
+    if signature and (first := f.read(len(STREAM_SIGNATURE))):
+        yield first
     while head := f.read(1):
         size, code = _size_code(f)
         yield head + code

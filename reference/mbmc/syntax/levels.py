@@ -48,6 +48,7 @@ class Level:
     MaxTableSamples: int
     MaxJoints: int
     MaxGroupSkew: int   # how far (frames) one group's coded frames may run ahead of another's
+    MaxIndexPoints: int   # random access points an index unit lists
 
     def limits(self) -> dict[str, int]:
         return {f.name: getattr(self, f.name) for f in fields(self) if f.name != "level"}
@@ -57,15 +58,15 @@ LEVELS = {
     1: Level(1, MaxDofs=64, MaxGroups=8, MaxPostureEntries=256, MaxGestureEntries=64,
              MaxGestureLength=32, MaxLagBits=6, MaxFrames=1 << 16, MaxUnitSize=1 << 16,
              MaxSegmentsPerUnit=4096, MaxCoeffs=4, MaxBlendLength=16, MaxTableSamples=1 << 18,
-             MaxJoints=64, MaxGroupSkew=1 << 11),
+             MaxJoints=64, MaxGroupSkew=1 << 11, MaxIndexPoints=1 << 12),
     2: Level(2, MaxDofs=192, MaxGroups=16, MaxPostureEntries=1024, MaxGestureEntries=256,
              MaxGestureLength=64, MaxLagBits=8, MaxFrames=1 << 20, MaxUnitSize=1 << 20,
              MaxSegmentsPerUnit=1 << 16, MaxCoeffs=8, MaxBlendLength=32, MaxTableSamples=1 << 21,
-             MaxJoints=128, MaxGroupSkew=1 << 13),
+             MaxJoints=128, MaxGroupSkew=1 << 13, MaxIndexPoints=1 << 14),
     3: Level(3, MaxDofs=512, MaxGroups=32, MaxPostureEntries=4096, MaxGestureEntries=1024,
              MaxGestureLength=64, MaxLagBits=10, MaxFrames=1 << 24, MaxUnitSize=1 << 24,
              MaxSegmentsPerUnit=1 << 16, MaxCoeffs=8, MaxBlendLength=64, MaxTableSamples=1 << 23,
-             MaxJoints=256, MaxGroupSkew=1 << 15),
+             MaxJoints=256, MaxGroupSkew=1 << 15, MaxIndexPoints=1 << 16),
 }
 
 # 7.2 Sample range: every decoded sample is representable by a signed

@@ -19,6 +19,7 @@ UNIT_POSTURE_TABLE = 0x02
 UNIT_GESTURE_TABLE = 0x03
 UNIT_TABLE_REF = 0x04
 UNIT_LAYOUT = 0x05
+UNIT_INDEX = 0x06
 UNIT_SEGMENT_DATA = 0x10
 UNIT_END_OF_STREAM = 0x1F
 UNIT_NAMES = {
@@ -27,6 +28,7 @@ UNIT_NAMES = {
     UNIT_GESTURE_TABLE: "gesture_table",
     UNIT_TABLE_REF: "table_ref",
     UNIT_LAYOUT: "layout",
+    UNIT_INDEX: "index",
     UNIT_SEGMENT_DATA: "segment_data",
     UNIT_END_OF_STREAM: "end_of_stream",
 }
@@ -243,6 +245,18 @@ SEGMENT_DATA_HEADER = Syntax("segment_data_header", "6.7", (
     Field("num_segments", UE, (1, "MaxSegmentsPerUnit"), error_class="level"),
 ))
 
+# 6.9 The index: the random access points after frame 0, each as its frame and the
+# byte offset of its first unit, both from the previous point's (the first from
+# frame 0 and from the first segment_data unit's first byte).
+INDEX = Syntax("index_unit", "6.9", (
+    Field("num_points", UE, (0, "MaxIndexPoints"), error_class="level"),
+    Loop("points", "num_points", "i", (
+        Field("point_frame_delta", UE, (1, "MaxFrames - 1")),
+        Field("point_offset_delta", UE, (1, 1 << 32)),
+    )),
+))
+
 END_OF_STREAM = Syntax("end_of_stream_unit", "6.8", (), byte_aligned_end=False)
 
-ALL_SYNTAX = (SEQUENCE_HEADER, LAYOUT, POSTURE_TABLE, GESTURE_TABLE, TABLE_REF, SEGMENT_DATA_HEADER, END_OF_STREAM)
+ALL_SYNTAX = (SEQUENCE_HEADER, LAYOUT, POSTURE_TABLE, GESTURE_TABLE, TABLE_REF, SEGMENT_DATA_HEADER, INDEX,
+              END_OF_STREAM)

@@ -8,9 +8,11 @@ import { BitReader } from "../syntax/bits.js";
 import { parseSegmentDataHeader } from "../syntax/segment_data_header.js";
 import { parseLayout, parseSequenceHeader, type LayoutSyntax } from "../syntax/sequence_header.js";
 import { parseTableRef } from "../syntax/table_ref.js";
+import { parseIndex } from "../syntax/index_unit.js";
+import { IndexCheck, type SegmentHeader } from "./index_check.js";
 import { TableLibrary } from "./table_library.js";
 import {
-  unitName, UnitReader, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
+  unitName, UnitReader, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_INDEX, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
   UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF, type Unit,
 } from "../syntax/units.js";
 import { GroupReconstruction } from "./reconstruct.js";
@@ -37,6 +39,8 @@ export class StreamDecoder {
   private readonly gestureTables = new Map<number, GestureTable>();
   private framesOut = 0;
   private ended = false;
+  private index: IndexCheck | null = null;
+  private lastSegment: SegmentHeader | null = null;
 
   /** With `join`, the decoder starts at a random access point: each group's units may
    * begin with one marked random_access at any frame (8.1.5). */
@@ -79,6 +83,11 @@ export class StreamDecoder {
     const info: UnitInfo = { type: unit.unitType, name: unitName(unit.unitType), offset: unit.offset,
                              size: unit.payloadOffset - unit.offset + unit.payload.length + 4 };
     this.units.push(info);
+    this.dispatch(unit, info);
+    this.checkIndex(unit);
+  }
+
+  private dispatch(unit: Unit, info: UnitInfo): void {
     switch (unit.unitType) {
       case UNIT_SEQUENCE_HEADER: return this.sequenceHeader(unit);
       case UNIT_POSTURE_TABLE:
@@ -87,8 +96,29 @@ export class StreamDecoder {
       case UNIT_SEGMENT_DATA: this.segmentData(unit, info); return;
       case UNIT_END_OF_STREAM: return this.endOfStream(unit);
       case UNIT_LAYOUT: return; // 8.1.2 A layout unit serves table files and libraries; in a stream it is skipped
+      case UNIT_INDEX: return this.indexUnit(unit);
       default: return; // 8.1.2 A unit of a reserved type is skipped
     }
+  }
+
+  private indexUnit(unit: Unit): void {
+    // 8.1.7 The index: at most one, before the first segment_data unit
+    if (this.lastSegment !== null) throw this.error(unit, "an index unit after the first segment_data unit", "syntax");
+    if (this.index !== null) throw this.error(unit, "a second index unit", "syntax");
+    const r = new BitReader(unit.payload, "index", unit.payloadOffset);
+    const points = parseIndex(r, this.seq!.level);
+    this.expectEnd(r, unit);
+    this.index = new IndexCheck(points, this.groups.length);
+  }
+
+  private checkIndex(unit: Unit): void {
+    // 8.1.7 Each unit against the index once it is decoded; a decoder that starts at a
+    // random access point has not seen the units the offsets count
+    if (this.index === null || this.join) return;
+    const segment = unit.unitType === UNIT_SEGMENT_DATA ? this.lastSegment : null;
+    let problem = this.index.unit(unit.offset, segment);
+    if (problem === null && unit.unitType === UNIT_END_OF_STREAM) problem = this.index.end();
+    if (problem !== null) throw this.error(unit, problem, "syntax");
   }
 
   private sequenceHeader(unit: Unit): void {
@@ -150,6 +180,7 @@ export class StreamDecoder {
     const mode = group.group.mode;
     const first = header.first_frame;
     const rap = header.random_access === 1;
+    this.lastSegment = { group: g, first, rap };
     this.checkContinuity(unit, group, first, rap);
     const posture = this.postureTables.get(g);
     const gesture = this.gestureTables.get(g);

@@ -15,6 +15,7 @@ export const UNIT_POSTURE_TABLE = 0x02;
 export const UNIT_GESTURE_TABLE = 0x03;
 export const UNIT_TABLE_REF = 0x04;
 export const UNIT_LAYOUT = 0x05;
+export const UNIT_INDEX = 0x06;
 export const UNIT_SEGMENT_DATA = 0x10;
 export const UNIT_END_OF_STREAM = 0x1f;
 const UNIT_NAMES: Record<number, string> = {
@@ -23,6 +24,7 @@ const UNIT_NAMES: Record<number, string> = {
   [UNIT_GESTURE_TABLE]: "gesture_table",
   [UNIT_TABLE_REF]: "table_ref",
   [UNIT_LAYOUT]: "layout",
+  [UNIT_INDEX]: "index",
   [UNIT_SEGMENT_DATA]: "segment_data",
   [UNIT_END_OF_STREAM]: "end_of_stream",
 };

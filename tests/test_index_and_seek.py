@@ -156,3 +156,16 @@ def test_decode_cli_groups_and_range(tmp_path):
     whole = decode_stream(case.read_bytes()).samples()
     got = np.frombuffer(out.read_bytes(), dtype="<i4").reshape(-1, whole.shape[1])
     assert (got == whole[45:75]).all()
+
+
+@pytest.mark.parametrize("mode", ["posture", "gesture", "hybrid"])
+def test_every_mode_places_random_access_points(mode):
+    # each interval is coded as a clip of its own: a decoder started at a point gives the
+    # frames of the full decode
+    r = encode(builtin_motion("walk", seconds=3.0), EncoderParams(mode=mode, rap_interval=1.0))
+    whole = decode_stream(r.stream).samples()
+    points = access_points(r.stream)
+    assert [p.frame for p in points] == [0, 30, 60] and has_index(r.stream)
+    for p in points[1:]:
+        _, frames = decode_from(r.stream, p.frame + 1)
+        assert (as_frame_array(frames, whole.shape[1]) == whole[p.frame + 1:]).all()

@@ -31,7 +31,7 @@ REPO = Path(__file__).resolve().parents[1]
 WEB = REPO / "web"
 CLI = WEB / "dist" / "mbmc-decode.js"
 NODE = shutil.which("node")
-TEMPLATE = f"{NODE} {CLI} {{input}} {{output}} {{tables}}"
+TEMPLATE = f"{NODE} {CLI} {{input}} {{output}} {{tables}} {{start}}"
 
 needs_web = pytest.mark.skipif(
     NODE is None or not CLI.is_file(),

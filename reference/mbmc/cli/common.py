@@ -71,7 +71,7 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
                             help=f"transform: split blocks in halves (to 8 frames) where D + MU R is lower, "
                                  f"0 for fixed --block blocks (default {d.split:g})")
         parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
-                            help=f"transform: seconds between random access points, 0 for frame 0 only "
+                            help=f"seconds between random access points (every mode), 0 for frame 0 only "
                                  f"(default {d.rap_interval:g})")
         parser.add_argument("--no-index", action="store_true",
                             help="write no index unit (by default a file stream lists its random access "

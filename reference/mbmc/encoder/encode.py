@@ -197,15 +197,16 @@ def _units(params, layout, tables, coded):
         if group.mode == MODE_TRANSFORM:
             segment_units += transform_units(g, group, c, params, level)
             continue
-        initial, segments = c
         posture_n = tables.posture[group.name].shape[0] if group.name in tables.posture and group.mode != MODE_HYBRID else 0
         gesture_n = tables.gesture[group.name].shape[0] if group.mode == MODE_GESTURE else 0
-        for first, end, chunk in _chunks(segments, params, LEVELS[level].MaxSegmentsPerUnit):
-            initial_index = initial if first == 0 and group.mode != MODE_HYBRID else None
-            initial_values = initial if first == 0 and group.mode == MODE_HYBRID else None
-            payload = segment_data_payload(g, group, first, level, chunk, posture_n, gesture_n,
-                                           initial_index=initial_index, initial_values=initial_values)
-            segment_units.append((end, g, payload))
+        for start, initial, segments in c:   # a random access point at each interval's start (8.1.5)
+            for first, end, chunk in _chunks(segments, params, LEVELS[level].MaxSegmentsPerUnit):
+                rap = first == 0
+                payload = segment_data_payload(g, group, start + first, level, chunk, posture_n, gesture_n,
+                                               initial_index=initial if rap and group.mode != MODE_HYBRID else None,
+                                               initial_values=initial if rap and group.mode == MODE_HYBRID else None,
+                                               random_access=rap)
+                segment_units.append((start + end, g, payload))
     segment_units.sort(key=lambda u: (u[0], u[1]))
     units += [(UNIT_SEGMENT_DATA, p) for _, _, p in segment_units]
     units.append((UNIT_END_OF_STREAM, b""))
@@ -236,22 +237,34 @@ def rap_interval_frames(params: EncoderParams, rate: float) -> int:
 
 
 def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamLayout, tables: TableSet, g: int):
+    """A transform group's TransformCoded; for the other modes, (first frame, initial, segments)
+    per random access interval: each interval is coded as a clip of its own, so a decoder
+    that starts at its random access point (8.1.5) reconstructs what the encoder modelled."""
     group = layout.groups[g]
     dofs = group.dofs
-    values = prepared.motion.values[:, dofs]
+    interval = rap_interval_frames(params, float(prepared.frame_rate))
+    raps = tuple(range(interval, prepared.num_frames - 1, interval)) if interval else ()
+    if group.mode == MODE_TRANSFORM:
+        qps = [dof_qp(group.base_qp, layout.dof_qp_offsets[d]) for d in dofs]
+        defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
+        return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
+                                    raps, params.deadzone, params.rdoq, params.split)
+    starts = (0, *raps)
+    ends = (*raps, prepared.num_frames - 1)
+    return [(a, *_code_interval(prepared, params, group, tables, a, b)) for a, b in zip(starts, ends)]
+
+
+def _code_interval(prepared: PreparedMotion, params: EncoderParams, group, tables: TableSet, a: int, b: int):
+    """(initial, segments) of frames a .. b of a posture, gesture or hybrid group."""
+    dofs = group.dofs
+    values = prepared.motion.values[a:b + 1, dofs]
+    samples = prepared.samples[a:b + 1, dofs]
     steps = np.array([step_value(prepared.steps[d]) for d in dofs])
     skeleton = prepared.motion.skeleton
     max_lag = 1 << group.lag_bits
     if params.live:  # a live unit ends within unit_frames; so does every segment
         max_lag = min(max_lag, params.unit_frames)
     rate = float(prepared.frame_rate)
-    if group.mode == MODE_TRANSFORM:
-        qps = [dof_qp(group.base_qp, layout.dof_qp_offsets[d]) for d in dofs]
-        defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
-        interval = rap_interval_frames(params, rate)
-        raps = tuple(range(interval, prepared.num_frames, interval)) if interval else ()
-        return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
-                                    raps, params.deadzone, params.rdoq, params.split)
     if group.mode == MODE_HYBRID:
         base = params.segmentation
         base = replace(base, max_length=min(base.max_length, params.hybrid_max_length),
@@ -260,8 +273,7 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
         from .gesture_segmentation import gesture_segment
         boundaries = gesture_segment(values, seg)
         kinds = [prepared.kinds[d] for d in dofs]
-        initial, segments, _ = code_hybrid_group(prepared.samples[:, dofs], boundaries, kinds,
-                                                 group.coeff_steps, group.blend_length)
+        initial, segments, _ = code_hybrid_group(samples, boundaries, kinds, group.coeff_steps, group.blend_length)
         return initial, segments
     posture = tables.posture[group.name]
     posture_values = posture * steps

@@ -3,19 +3,21 @@
 // major). Table files may also be given as --tables FILE; --chunk N feeds the
 // stream to the streaming decoder N bytes at a time (the output must not
 // depend on N, clause E.1); --join decodes a stream that starts at a random
-// access point (8.1.5). Exit status 1 with
+// access point (8.1.5); --start frame:N outputs frames N onward, decoded from
+// the random access point before N (seek.ts). Exit status 1 with
 // one line `mbmc: error: ... [class] ...` for an invalid stream or bad input,
 // 2 for bad usage.
 
 import { readFileSync, renameSync, writeFileSync } from "node:fs";
 import { BitstreamError, decode, MbmcDecoder, TableLibrary } from "../index.js";
+import { joinedStream } from "../seek.js";
 
 function usage(message: string): never {
   process.stderr.write(`usage: mbmc-decode INPUT OUTPUT [TABLES...]\nmbmc: error: ${message}\n`);
   process.exit(2);
 }
 
-function decodeInChunks(data: Uint8Array, library: TableLibrary, size: number, join: boolean): Int32Array {
+function decodeInChunks(data: Uint8Array, library: TableLibrary, size: number, join: boolean): { samples: Int32Array; dofs: number } {
   const dec = new MbmcDecoder(library, undefined, { join });
   const chunks: Int32Array[] = [];
   for (let at = 0; at < data.length; at += size) chunks.push(dec.feed(data.subarray(at, at + size)));
@@ -25,7 +27,7 @@ function decodeInChunks(data: Uint8Array, library: TableLibrary, size: number, j
   const out = new Int32Array(n);
   n = 0;
   for (const c of chunks) { out.set(c, n); n += c.length; }
-  return out;
+  return { samples: out, dofs: dec.header?.dofNames.length ?? 0 };
 }
 
 function main(argv: string[]): number {
@@ -33,6 +35,7 @@ function main(argv: string[]): number {
   const tables: string[] = [];
   let chunk = 0;
   let join = false;
+  let start = 0;
   for (let i = 0; i < argv.length; i++) {
     if (argv[i] === "--tables") {
       if (i + 1 >= argv.length) usage("--tables needs a file");
@@ -42,10 +45,15 @@ function main(argv: string[]): number {
       if (!Number.isInteger(chunk) || chunk < 1) usage("--chunk needs a whole number of bytes >= 1");
     } else if (argv[i] === "--join") {
       join = true;
+    } else if (argv[i] === "--start") {
+      const m = /^frame:(\d+)$/.exec(argv[++i] ?? "");
+      if (m === null) usage("--start needs frame:N");
+      start = Number(m[1]);
     } else if (argv[i] === "-h" || argv[i] === "--help") {
-      process.stdout.write("usage: mbmc-decode [--chunk N] [--join] INPUT OUTPUT [TABLES...]\n"
+      process.stdout.write("usage: mbmc-decode [--chunk N] [--join] [--start frame:N] INPUT OUTPUT [TABLES...]\n"
         + "Decode an MBMC stream; OUTPUT gets the raw samples (little-endian int32, frame-major).\n"
-        + "--join: the stream starts at a random access point; output begins after it.\n");
+        + "--join: the stream starts at a random access point; output begins after it.\n"
+        + "--start frame:N: output frames N onward, decoded from the random access point before N.\n");
       return 0;
     } else {
       positional.push(argv[i]);
@@ -62,8 +70,16 @@ function main(argv: string[]): number {
       library.addFile(new Uint8Array(readFileSync(path)), path);
     }
     current = input;
-    const data = new Uint8Array(readFileSync(input));
-    const samples = chunk ? decodeInChunks(data, library, chunk, join) : decode(data, library, { join }).samples;
+    let data: Uint8Array = new Uint8Array(readFileSync(input));
+    let cut = 0;
+    if (start > 0) {
+      const joined = joinedStream(data, start);
+      data = joined.bytes;
+      join = joined.join;
+      cut = start - joined.first;
+    }
+    const decoded = chunk ? decodeInChunks(data, library, chunk, join) : decode(data, library, { join });
+    const samples = decoded.samples.subarray(cut * decoded.dofs);
     const raw = new Uint8Array(samples.length * 4);
     const view = new DataView(raw.buffer);
     samples.forEach((v, i) => view.setInt32(4 * i, v, true));

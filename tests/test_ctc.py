@@ -241,3 +241,29 @@ def test_worse_than_anchor_finds_the_crossing_hand_derived():
     assert w["worse"][0][1] == pytest.approx(10 ** (3 + 6.0206 / 26.0206), rel=2e-3)
     assert w["worst_db"] == pytest.approx(6.0206, abs=1e-3)
     assert worse_than_anchor(test, anchor, samples=4001)["worse"][0][0] == pytest.approx(1703, rel=1e-3)
+
+
+def test_a_family_layout_is_never_trained_on_the_clip_it_codes(tmp_path, monkeypatch):
+    # Three clips of one family and an empty corpus: the training set of clip b is a and c,
+    # that of c is a and b. Both start with a, so a cache keyed by the first training clip
+    # gave c the layout trained for b, which holds c.
+    import mbmc.encoder.layout_file as layout_file
+    from mbmc.ctc import configs
+    from mbmc.ctc.clips import load_clip
+    from mbmc.io.bvh import write_bvh
+    from mbmc.motion.builtin import builtin_motion
+    for i, name in enumerate(["cmu_131_a", "cmu_131_b", "cmu_131_c"]):
+        write_bvh(builtin_motion("walk", seconds=0.5 + 0.1 * i), tmp_path / f"{name}.bvh")
+    monkeypatch.setenv("MBMC_CORPUS_DIR", str(tmp_path / "no_corpus"))
+    trained_on = []
+    real = layout_file.family_layout
+    monkeypatch.setattr(layout_file, "family_layout",
+                        lambda prepared: trained_on.append(len(prepared)) or real(prepared))
+    monkeypatch.setattr(configs, "_LAYOUTS", {})
+    seen = {}
+    for name in ("cmu_131_b", "cmu_131_c"):
+        clip = load_clip(tmp_path / f"{name}.bvh")
+        assert all(p.stem != name for p in clip.training_clips())
+        seen[name] = configs.family_layout_ref(clip)
+    assert trained_on == [2, 2]                      # one layout per training set, none reused
+    assert seen["cmu_131_b"].digest != seen["cmu_131_c"].digest

@@ -152,7 +152,7 @@ def hybrid(clip, knob: dict) -> Coded:
 # qp, coarse to fine: 10 qp steps are 2^(10/8) = 2.4x in step size.
 TRANSFORM_QP = (82, 72, 62, 52, 42, 32, 22, 12)
 LAYOUT_TRAINING_CLIPS = 24   # training clips the family layout's weights and defaults are taken from
-_LAYOUTS: dict[str, object] = {}
+_LAYOUTS: dict[tuple, object] = {}
 
 
 @register("transform", TRANSFORM_QP, knob_name="qp")
@@ -185,10 +185,12 @@ def family_layout_ref(clip, *, weights: bool = True):
     paths = clip.training_clips()
     if not paths:
         raise ParameterError(f"{clip.name}: no training clips for a family layout")
-    key = f"{clip.family}:{paths[0]}:{weights}"
+    step = max(1, len(paths) // LAYOUT_TRAINING_CLIPS)
+    picked = paths[::step][:LAYOUT_TRAINING_CLIPS]
+    # keyed by the very clips it is trained on: each test clip's training set leaves that clip
+    # out, so a layout cached for another clip of the family may hold this one
+    key = (clip.family, tuple(str(p) for p in picked), weights)
     if key not in _LAYOUTS:
-        step = max(1, len(paths) // LAYOUT_TRAINING_CLIPS)
-        picked = paths[::step][:LAYOUT_TRAINING_CLIPS]
         layout = family_layout([prepare(read_bvh(p)) for p in picked])
         if not weights:
             layout.dof_qp_offsets = [0] * len(layout.dof_qp_offsets)

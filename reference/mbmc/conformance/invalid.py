@@ -1859,6 +1859,27 @@ def index_not_random_access():
     return _with_points([(points[0][0], second)] + points[1:])
 
 
+def index_not_random_access_at_its_frame():
+    # one group, so nothing else but random_access is wrong with the point
+    from ..encoder.index_writer import index_payload
+    from ..syntax.bits import BitReader
+    from ..syntax import dsl
+    from ..syntax.structures import UNIT_INDEX, UNIT_SEGMENT_DATA, level_limits
+    units = units_of(generate({"seed": 3, "profile": 2, "level": 1, "num_dofs": 3, "num_groups": 1, "modes": [3],
+                               "lag_bits": 3, "frames": 60, "units_per_group": 3}).stream)
+    offsets, pos = [], len(STREAM_SIGNATURE)
+    for t, p in units:
+        offsets.append(pos)
+        pos += len(build_unit(t, p))
+    seg = [(k, dsl.parse(SEGMENT_DATA_HEADER, BitReader(p), limits=level_limits(1)))
+           for k, (t, p) in enumerate(units) if t == UNIT_SEGMENT_DATA]
+    k, h = seg[1]                                # the group's second unit: random_access 0
+    assert h["random_access"] == 0 and h["first_frame"] > 0
+    base = offsets[seg[0][0]]
+    index = (UNIT_INDEX, index_payload([(h["first_frame"], offsets[k] - base)], 1))
+    return join(units[:seg[0][0]] + [index] + units[seg[0][0]:])
+
+
 def index_past_end():
     _, _, points = _indexed()
     f, o = points[-1]
@@ -1905,5 +1926,5 @@ def index_group_not_at_point():
 
 MUTATIONS.update({fn.__name__: fn for fn in (
     index_num_points_over_level, index_frame_delta_zero, index_offset_delta_zero, index_into_unit,
-    index_wrong_frame, index_not_random_access, index_past_end, index_after_segment_data, index_second,
+    index_wrong_frame, index_not_random_access, index_not_random_access_at_its_frame, index_past_end, index_after_segment_data, index_second,
     index_group_not_at_point)})

@@ -38,6 +38,7 @@ random_access       first (each group's first unit) | every (every segment_data 
                     aligned (random access points at frames 0, R, 2R, .. in every group, R = rap_every;
                     no table replacement; all units of one interval before the next interval's)
 rap_every           int, the interval R of random_access = aligned
+index               true: an index unit listing the random access points after frame 0 (6.9)
 =================== ==========================================================
 """
 
@@ -149,7 +150,11 @@ class _Generator:
             if len(p) > L.MaxUnitSize:
                 raise AssertionError(f"stress generator bug: a {t:#x} unit of {len(p)} bytes")
         tables = STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in table_units) if table_units else None
-        return Generated(join(units), tables, library)
+        stream = join(units)
+        if self.opt("index"):
+            from ..encoder.index_writer import with_index
+            stream = with_index(stream, self.level)
+        return Generated(stream, tables, library)
 
     def _skeleton_and_kinds(self):
         rng, L = self.rng, self.L

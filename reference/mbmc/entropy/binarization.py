@@ -58,9 +58,6 @@ class SuffixContexts:
             row = self._rows[k] = new_contexts(k)
         return row
 
-    def __len__(self) -> int:
-        return UVLC_MAX_PREFIX
-
     def __iter__(self):
         return (self[k] for k in range(UVLC_MAX_PREFIX))
 

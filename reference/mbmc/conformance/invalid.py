@@ -1859,25 +1859,35 @@ def index_not_random_access():
     return _with_points([(points[0][0], second)] + points[1:])
 
 
-def index_not_random_access_at_its_frame():
-    # one group, so nothing else but random_access is wrong with the point
-    from ..encoder.index_writer import index_payload
+def _segment_headers(recipe: dict):
+    """(units, [(unit number, stream offset, segment_data header)]) of a stress stream."""
     from ..syntax.bits import BitReader
     from ..syntax import dsl
-    from ..syntax.structures import UNIT_INDEX, UNIT_SEGMENT_DATA, level_limits
-    units = units_of(generate({"seed": 3, "profile": 2, "level": 1, "num_dofs": 3, "num_groups": 1, "modes": [3],
-                               "lag_bits": 3, "frames": 60, "units_per_group": 3}).stream)
-    offsets, pos = [], len(STREAM_SIGNATURE)
-    for t, p in units:
-        offsets.append(pos)
+    from ..syntax.structures import UNIT_SEGMENT_DATA, level_limits
+    units = units_of(generate(recipe).stream)
+    out, pos = [], len(STREAM_SIGNATURE)
+    for k, (t, p) in enumerate(units):
+        if t == UNIT_SEGMENT_DATA:
+            out.append((k, pos, dsl.parse(SEGMENT_DATA_HEADER, BitReader(p), limits=level_limits(1))))
         pos += len(build_unit(t, p))
-    seg = [(k, dsl.parse(SEGMENT_DATA_HEADER, BitReader(p), limits=level_limits(1)))
-           for k, (t, p) in enumerate(units) if t == UNIT_SEGMENT_DATA]
-    k, h = seg[1]                                # the group's second unit: random_access 0
+    return units, out
+
+
+def _indexed_at(units, seg, point: tuple[int, int]) -> bytes:
+    """The stream with an index of one point (frame, stream offset) before its first segment_data unit."""
+    from ..encoder.index_writer import index_payload
+    from ..syntax.structures import UNIT_INDEX
+    first, base = seg[0][0], seg[0][1]
+    return join(units[:first] + [(UNIT_INDEX, index_payload([(point[0], point[1] - base)], 1))] + units[first:])
+
+
+def index_not_random_access_at_its_frame():
+    # one group, so nothing else but random_access is wrong with the point
+    units, seg = _segment_headers({"seed": 3, "profile": 2, "level": 1, "num_dofs": 3, "num_groups": 1,
+                                   "modes": [3], "lag_bits": 3, "frames": 60, "units_per_group": 3})
+    _, offset, h = seg[1]                        # the group's second unit: random_access 0
     assert h["random_access"] == 0 and h["first_frame"] > 0
-    base = offsets[seg[0][0]]
-    index = (UNIT_INDEX, index_payload([(h["first_frame"], offsets[k] - base)], 1))
-    return join(units[:seg[0][0]] + [index] + units[seg[0][0]:])
+    return _indexed_at(units, seg, (h["first_frame"], offset))
 
 
 def index_past_end():
@@ -1903,24 +1913,12 @@ def index_second():
 def index_group_not_at_point():
     # Every unit is a random access point, but the groups' units start at different frames:
     # a point listed at a unit of group 0 finds group 1's next unit at another frame.
-    from ..encoder.index_writer import index_payload
-    from ..syntax.bits import BitReader
-    from ..syntax import dsl
-    from ..syntax.structures import UNIT_INDEX, UNIT_SEGMENT_DATA, level_limits
-    units = units_of(generate({**INDEXED, "random_access": "every", "units_per_group": 4,
-                               "interleave": "random"}).stream)
-    offsets, pos = [], len(STREAM_SIGNATURE)
-    for t, p in units:
-        offsets.append(pos)
-        pos += len(build_unit(t, p))
-    seg = [(k, dsl.parse(SEGMENT_DATA_HEADER, BitReader(p), limits=level_limits(1)))
-           for k, (t, p) in enumerate(units) if t == UNIT_SEGMENT_DATA]
-    base = offsets[seg[0][0]]
-    for n, (k, h) in enumerate(seg):
-        later = [h2 for _, h2 in seg[n + 1:] if h2["seg_group"] != h["seg_group"]]
+    units, seg = _segment_headers({**INDEXED, "random_access": "every", "units_per_group": 4,
+                                   "interleave": "random"})
+    for n, (_, offset, h) in enumerate(seg):
+        later = [h2 for _, _, h2 in seg[n + 1:] if h2["seg_group"] != h["seg_group"]]
         if h["first_frame"] > 0 and later and later[0]["first_frame"] != h["first_frame"]:
-            point = [(h["first_frame"], offsets[k] - base)]
-            return join(units[:seg[0][0]] + [(UNIT_INDEX, index_payload(point, 1))] + units[seg[0][0]:])
+            return _indexed_at(units, seg, (h["first_frame"], offset))
     raise AssertionError("no unit of one group is followed by another group's at another frame")
 
 

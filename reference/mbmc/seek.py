@@ -31,12 +31,12 @@ class AccessPoint:
     offset: int     # byte offset of its first unit
 
 
-def access_points(data: bytes) -> list[AccessPoint]:
+def access_points(data: bytes, head: list | None = None) -> list[AccessPoint]:
     """Every random access point of a stream, frame 0 first: from its index unit (6.9)
     when it has one, reading only the units up to the first segment_data unit (the
     decoder checks the index against the stream, 8.1.7); else by reading every
-    segment_data unit's header."""
-    head = head_units(data)
+    segment_data unit's header. ``head``: head_units(data), when the caller has it."""
+    head = head_units(data) if head is None else head
     first = next((u.offset for u in head if u.unit_type == UNIT_SEGMENT_DATA), None)
     index = next((u for u in head if u.unit_type == UNIT_INDEX), None)
     if index is not None and first is not None:
@@ -95,8 +95,9 @@ def joined_stream(data: bytes, point: AccessPoint) -> bytes:
     return data[:_head_end(data)] + data[point.offset:]
 
 
-def _head_end(data: bytes) -> int:
-    return next((u.offset for u in head_units(data) if u.unit_type == UNIT_SEGMENT_DATA), len(data))
+def _head_end(data: bytes, head: list | None = None) -> int:
+    head = head_units(data) if head is None else head
+    return next((u.offset for u in head if u.unit_type == UNIT_SEGMENT_DATA), len(data))
 
 
 def frame_of(text: str, seq) -> int:
@@ -128,11 +129,12 @@ class Seeker:
     def __init__(self, data: bytes, library: TableLibrary | None = None):
         self.data = data
         self.library = library
-        self.points = access_points(data)
+        head = head_units(data)     # read once for the points, the head's end and the header
+        self.points = access_points(data, head)
         if not self.points:
             raise ParameterError("the stream has no random access point")
-        self.head_end = _head_end(data)
-        self.seq = header_info(data, library)
+        self.head_end = _head_end(data, head)
+        self.seq = header_info(data[:self.head_end], library)
         self._heads: dict[tuple, bytes] = {}
 
     def _decoder(self, join: bool, groups: list[str] | None) -> StreamDecoder:

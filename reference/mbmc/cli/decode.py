@@ -75,9 +75,9 @@ def decode_range_file(stream_path: str, output: str, library, start: str | None,
     from pathlib import Path
     from ..errors import ParameterError
     from ..io.decoded_sink import as_frame_array, open_sink
-    from ..seek import decode_from, frame_of, header_info
-    data = Path(stream_path).read_bytes()
-    seq = header_info(data, library, stream_path)
+    from ..seek import Seeker, frame_of
+    seeker = Seeker(Path(stream_path).read_bytes(), library)
+    seq = seeker.seq
     if groups is not None:
         from ..partial import group_numbers, subset_info
         if output.lower().endswith(".bvh"):
@@ -85,7 +85,7 @@ def decode_range_file(stream_path: str, output: str, library, start: str | None,
         seq = subset_info(seq, group_numbers(seq, groups))
     first = frame_of(start, seq) if start is not None else 0
     last = frame_of(end, seq) if end is not None else None
-    _, frames = decode_from(data, first, library=library, end_frame=last, groups=groups)
+    frames = seeker.frames(first, last, groups=groups)
     with open_sink(output, seq) as sink:
         sink.add(as_frame_array(frames, seq.num_dofs))
     return seq, sink

@@ -1806,9 +1806,7 @@ def _indexed() -> tuple[list, int, list[tuple[int, int]]]:
 
 def _with_points(points: list[tuple[int, int]]) -> bytes:
     from ..encoder.index_writer import index_payload
-    from ..syntax.structures import UNIT_INDEX
-    units, i, _ = _indexed()
-    return join(_replace(units, i, UNIT_INDEX, index_payload(points, 1)))
+    return _with_raw_index(index_payload(points, 1))
 
 
 def _raw_index(rows: list[tuple[int, int]], count: int | None = None) -> bytes:

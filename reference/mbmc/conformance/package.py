@@ -75,24 +75,26 @@ def _joined_case(recipe: dict) -> Built:
     return Built(joined_stream(whole.stream, point), whole.tables, reference=whole.stream)
 
 
-def join_expectations(case_id: str, built: Built, library: TableLibrary) -> list[dict]:
+def join_expectations(case_id: str, built: Built, library: TableLibrary, whole=None) -> list[dict]:
     """expected.joins (E.5): a run started at the frame after each random access point
     but frame 0, and at one frame inside the first interval after one, with the frames
     from there on of the decode of the whole stream. The writer checks that the
-    reference decoder started there (mbmc.seek.decode_from) outputs exactly those."""
+    reference decoder started there (mbmc.seek.Seeker) outputs exactly those. ``whole``: the
+    samples of the whole decode, when the caller has them."""
     from ..io.decoded_sink import as_frame_array
-    from ..seek import access_points, decode_from
+    from ..seek import Seeker, access_points
     later = [p.frame for p in access_points(built.stream) if p.frame > 0]
     if not later:
         return []
-    whole = decode_stream(built.reference or built.stream, library=library).samples()
+    if whole is None:
+        whole = decode_stream(built.reference or built.stream, library=library).samples()
+    seeker = Seeker(built.stream, library)
     starts = {f + 1 for f in later}
     if later:
         starts.add((later[0] + (later[1] if len(later) > 1 else len(whole))) // 2 + 1)
     joins = []
     for start in sorted(s for s in starts if s < len(whole)):
-        _, frames = decode_from(built.stream, start, library=library)
-        got = as_frame_array(frames, whole.shape[1])
+        got = as_frame_array(seeker.frames(start), whole.shape[1])
         if got.shape != whole[start:].shape or (got != whole[start:]).any():
             raise AssertionError(f"{case_id}: decoding from frame {start} differs from the whole decode")
         joins.append({"start": start, "frames": len(got), "dofs": int(whole.shape[1]),
@@ -203,7 +205,7 @@ def write_case(root: Path, case: Case, built: Built) -> dict:
         write_text_atomic(folder / "expected.md5", md5 + "\n")
         meta["expected"] = {"result": "decode", "frames": int(samples.shape[0]), "dofs": int(samples.shape[1]),
                             "md5": md5}
-        joins = join_expectations(case.id, built, library_of(built.tables))
+        joins = join_expectations(case.id, built, library_of(built.tables), samples)
         if joins:
             meta["expected"]["joins"] = joins
     write_text_atomic(folder / "case.json", json.dumps(meta, indent=1, sort_keys=True) + "\n")

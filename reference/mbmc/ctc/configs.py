@@ -199,3 +199,4 @@ def family_layout_ref(clip, *, weights: bool = True):
 
 
 from . import ablation  # noqa: E402,F401 - registers the ablation configurations (Annex G.8)
+from . import models  # noqa: E402,F401 - registers the model-based configurations (issue 13)

@@ -160,6 +160,8 @@ def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int,
 
 def transform_dof(prev: int, coeffs: tuple, lag: int) -> list[int]:
     # 8.8.3 One DOF of a transform segment: the last sample plus the inverse DCT, frames 0 .. lag - 1
+    if not coeffs:   # no levels: every frame is the last sample, already in the sample range
+        return [prev] * lag
     basis = TRANSFORM_BASIS[TransformSize(lag)]
     out = []
     for i in range(lag):

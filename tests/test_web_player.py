@@ -175,3 +175,54 @@ def test_pages_of_referenced_tables_and_of_a_stream_without_skeleton(tmp_path):
     errors = [e for e in events if e.get("method") == "Runtime.exceptionThrown"
               or (e.get("method") == "Runtime.consoleAPICalled" and e["params"]["type"] in ("error", "assert"))]
     assert not errors, json.dumps(errors)[:2000]
+
+
+def _checksum(samples) -> int:
+    """The page's checksum of the decoded samples, frame-major: h = h * 31 + v in 32-bit wrap."""
+    h = 0
+    for v in samples:
+        h = ((h * 31 + int(v) + 2 ** 31) % 2 ** 32) - 2 ** 31
+    return h
+
+
+def test_the_scrubber_seeks_through_the_index_one_interval_at_a_time(tmp_path):
+    # A page opened at #t=2.5 decodes the random access interval that holds frame 75
+    # first (found through the index unit), shows that frame, and then decodes the
+    # other intervals, those ahead of playback first; the samples it ends with are those of the
+    # reference decoder's whole decode.
+    from mbmc.decoder.decoder import decode_stream
+    from mbmc.seek import access_points, has_index
+    stream, page = tmp_path / "walk.mbmc", tmp_path / "walk.html"
+    for argv in (["encode", "builtin:walk", "-o", str(stream), "--rap-interval", "1"],
+                 ["view", str(stream), "--reference", "builtin:walk", "-o", str(page)]):
+        subprocess.run([sys.executable, "-m", "mbmc.cli.main", *argv], check=True, capture_output=True)
+    data = stream.read_bytes()
+    points = [p.frame for p in access_points(data)]
+    assert has_index(data) and len(points) >= 3 and points[-1] > 75
+    holding = max(i for i, f in enumerate(points) if f == 0 or f < 75)
+    expected = decode_stream(data).samples()
+    browser = Browser(tmp_path / "profile")
+    try:
+        browser.attach_page()
+        for domain in ("Runtime", "Log", "Page"):
+            browser.send(f"{domain}.enable")
+        browser.send("Page.navigate", {"url": page.as_uri() + "#t=2.5"})
+        _wait(browser, "window.mbmcPlayer && window.mbmcPlayer.framesShown > 0")
+        assert browser.evaluate("window.mbmcPlayer.error || null") is None
+        assert browser.evaluate("window.mbmcPlayer.startFrame") == 75
+        assert browser.evaluate("window.mbmcPlayer.decoded.points.map(p => p.frame)") == points
+        _wait(browser, "window.mbmcPlayer.allDecoded")
+        log = browser.evaluate("window.mbmcPlayer.decoded.log")
+        got = browser.evaluate("Array.from(window.mbmcPlayer.decoded.samples).reduce((h, v) => (h * 31 + v) | 0, 0)")
+        facts = browser.evaluate("document.getElementById('facts').textContent")
+        events = browser.events
+    finally:
+        browser.close()
+    assert log[0] == [holding, "first"]
+    assert sorted(i for i, _ in log) == list(range(len(points)))          # each interval once
+    # then ahead of playback, in the background (or on demand when playback gets there first)
+    assert all(reason in ("background", "seek") for _, reason in log[1:])
+    assert got == _checksum(expected.reshape(-1))
+    assert "mean joint error" in facts
+    errors = [e for e in events if e.get("method") == "Runtime.exceptionThrown"]
+    assert not errors, json.dumps(errors)[:2000]

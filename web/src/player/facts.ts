@@ -19,7 +19,8 @@ export interface Facts {
   units: Record<string, number>;
 }
 
-export function streamFacts(decoded: Decoded, streamBytes: number, referencedTableBytes: number): Facts {
+/** decoded: what a decode gives, or an IntervalDecoder (the units come from their headers alone). */
+export function streamFacts(decoded: Pick<Decoded, "frames" | "dofs" | "header" | "units">, streamBytes: number, referencedTableBytes: number): Facts {
   const h = decoded.header;
   const frameRate = h.frameRateNum / h.frameRateDen;
   const duration = decoded.frames / frameRate;

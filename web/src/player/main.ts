@@ -2,11 +2,19 @@
 // table files it references and, optionally, the reference motion; it decodes
 // the stream with the TypeScript decoder, runs forward kinematics on both, and
 // draws them with three.js. Nothing is fetched: every byte is in the page.
+//
+// The stream is decoded one random access interval at a time (./intervals.ts):
+// the interval of the first frame shown (frame 0, or the frame of a #t=SECONDS
+// or #frame=N address) first, then the others in the background; a seek to a
+// frame whose interval is not decoded yet decodes that interval, found through
+// the index unit, before anything else.
 
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
-import { BitstreamError, decode, type Decoded } from "../index.js";
+import { BitstreamError, TableLibrary } from "../index.js";
 import { streamFacts, type Facts } from "./facts.js";
+import { IntervalDecoder } from "./intervals.js";
+import { PosedMotion } from "./posed.js";
 import { forwardKinematics, pointParents, streamSkeleton, type SkeletonJoint } from "./skeleton.js";
 
 interface PageData {
@@ -94,6 +102,7 @@ class Player {
   playing = true;
   speed = 1;
   framesShown = 0;        // frames drawn so far (tests read it to see the animation advance)
+  allDecoded = false;     // every interval decoded (the facts' error summary waits for it)
   readyMs = 0;
   decodeMs = 0;
   marks: Record<string, number> = {};   // milliseconds since navigation start at each step of start()
@@ -110,20 +119,31 @@ class Player {
   follow = true;          // the camera moves with the decoded root, so a walk stays in view
   private followed = new THREE.Vector3();
   private readonly home: { target: THREE.Vector3; position: THREE.Vector3 };
+  private readonly homeRoot: THREE.Vector3;
 
-  constructor(readonly decoded: Decoded, readonly facts: Facts, readonly decodedPositions: Float32Array | null,
+  readonly decodedPositions: Float32Array | null;
+  seekError: string | null = null;   // why the last seek could not be shown
+  readonly startFrame: number;       // the first frame shown (0, or the page address's)
+
+  constructor(readonly decoded: IntervalDecoder, readonly posed: PosedMotion, readonly facts: Facts,
               readonly referencePositions: Float32Array | null, readonly parents: number[] | null,
-              readonly referenceParents: number[] | null, readonly jointErrors: Float32Array | null,
-              readonly frameErrors: Float32Array | null, readonly errorScale: number) {
+              readonly referenceParents: number[] | null, startFrame: number) {
+    this.decodedPositions = posed.positions;
+    this.startFrame = startFrame;
+    this.frame = startFrame;
+    this.clock = startFrame;
     const canvas = $("view") as HTMLCanvasElement;
     this.renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(window.devicePixelRatio || 1);
     this.scene.background = new THREE.Color(0xf4f4f0);
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.01, 1e6);
     this.controls = new OrbitControls(this.camera, canvas);
-    const box = boundingBox([decodedPositions, referencePositions]);
+    const decodedPositions = this.decodedPositions;
+    const shown = posed.intervalPositions(decoded.intervalOf(startFrame));
+    const box = boundingBox([shown, referencePositions]);
     const size = box.isEmpty() ? 1 : Math.max(...box.getSize(new THREE.Vector3()).toArray(), 1e-6);
-    const height = decodedPositions ? firstFrameHeight(decodedPositions, parents!.length) : size;
+    const at = startFrame * (parents?.length ?? 0) * 3;
+    const height = decodedPositions ? firstFrameHeight(decodedPositions.subarray(at), parents!.length) : size;
     const radius = height / 90;
     this.besideOffset = height * 0.8;
     this.beside = referencePositions !== null;
@@ -138,9 +158,10 @@ class Player {
     this.scene.add(grid);
     // The camera looks at the decoded root of frame 0 (or the clip's centre without a skeleton),
     // from a distance that frames one figure, with the reference beside it.
-    const root = decodedPositions ? new THREE.Vector3(decodedPositions[0], decodedPositions[1], decodedPositions[2]) : centre;
+    const root = decodedPositions ? new THREE.Vector3(decodedPositions[at], decodedPositions[at + 1], decodedPositions[at + 2]) : centre;
     const target = new THREE.Vector3(root.x + (this.beside ? this.besideOffset / 2 : 0), floor + height * 0.5, root.z);
     this.followed.copy(root);
+    this.homeRoot = root.clone();
     const distance = height * 2.6;
     this.home = { target, position: target.clone().add(new THREE.Vector3(distance * 0.3, height * 0.15, distance)) };
     // Size the canvas before the one draw of construction: each draw renders, and the
@@ -153,7 +174,7 @@ class Player {
   resetCamera(): void {
     this.controls.target.copy(this.home.target);
     this.camera.position.copy(this.home.position);
-    if (this.decodedPositions) this.followed.set(this.decodedPositions[0], this.decodedPositions[1], this.decodedPositions[2]);
+    this.followed.copy(this.homeRoot);
     this.controls.update();
     this.follow = true;
     this.draw();
@@ -179,9 +200,25 @@ class Player {
   }
 
   setFrame(frame: number): void {
-    this.frame = Math.max(0, Math.min(this.decoded.frames - 1, Math.round(frame)));
+    const f = Math.max(0, Math.min(this.decoded.frames - 1, Math.round(frame)));
+    if (!this.show(f)) return;
+    this.frame = f;
     this.clock = this.frame;
     this.draw();
+  }
+
+  /** Decode (through the index) and pose the interval of frame f if need be; false when it cannot be. */
+  show(f: number): boolean {
+    try {
+      const i = this.decoded.ensure(f, "seek");
+      if (i !== null) this.posed.fill(i);
+      return true;
+    } catch (exc) {
+      this.playing = false;
+      this.seekError = exc instanceof BitstreamError ? exc.describe() : String(exc);
+      $("status").textContent = `cannot decode frame ${f}: ${this.seekError}`;
+      return false;
+    }
   }
 
   toggleBeside(): void {
@@ -199,7 +236,7 @@ class Player {
     if (this.playing && this.decoded.frames > 1) {
       this.clock = (this.clock + dt * this.facts.frameRate * this.speed) % this.decoded.frames;
       const f = Math.floor(this.clock);
-      if (f !== this.frame) {
+      if (f !== this.frame && this.show(f)) {
         this.frame = f;
         this.draw();
       }
@@ -217,7 +254,8 @@ class Player {
       const n = this.parents!.length;
       this.decodedFigure.joints.forEach((joint, i) => {
         const material = joint.material as THREE.MeshBasicMaterial;
-        if (this.jointErrors) errorColour(this.jointErrors[f * n + i], this.errorScale, material.color);
+        const errors = this.posed.jointErrors;
+        if (errors) errorColour(errors[f * n + i], this.posed.errorScale, material.color);
         else material.color.setHex(DECODED_COLOUR);
       });
     }
@@ -261,7 +299,7 @@ function updateTimeline(player: Player, _c: THREE.Color): void {
   scrub.value = String(player.frame);
   const rate = player.facts.frameRate;
   $("time").textContent = `frame ${player.frame + 1} / ${player.decoded.frames} · ${(player.frame / rate).toFixed(2)} s`;
-  const err = player.frameErrors;
+  const err = player.posed.frameErrors;
   $("frame-error").textContent = err ? `mean joint error ${err[player.frame].toPrecision(3)} ${player.decoded.header.lengthUnit}` : "";
   drawStrip(player);
   document.body.dataset.frame = String(player.frame);
@@ -275,7 +313,7 @@ function drawStrip(player: Player): void {
   ctx.fillStyle = "#fafaf7";
   ctx.fillRect(0, 0, w, h);
   const n = player.decoded.frames;
-  const err = player.frameErrors;
+  const err = player.posed.frameErrors;
   if (err) {
     let max = 0;
     for (const e of err) max = Math.max(max, e);
@@ -284,7 +322,7 @@ function drawStrip(player: Player): void {
       const f0 = Math.floor((x * n) / w), f1 = Math.max(f0 + 1, Math.floor(((x + 1) * n) / w));
       let e = 0;
       for (let f = f0; f < f1 && f < n; f++) e = Math.max(e, err[f]);
-      errorColour(e, player.errorScale, colour);
+      errorColour(e, player.posed.errorScale, colour);
       ctx.fillStyle = `#${colour.getHexString()}`;
       const bar = max > 0 ? Math.max(1, (e / max) * (h - 2)) : 1;
       ctx.fillRect(x, h - bar, 1, bar);
@@ -299,7 +337,7 @@ function drawStrip(player: Player): void {
   ctx.fillRect(Math.round(cx), 0, 2, h);
 }
 
-function showFacts(facts: Facts, name: string, referenceName: string | null, frameErrors: Float32Array | null, unit: string): void {
+function showFacts(facts: Facts, name: string, referenceName: string | null): void {
   const rows: [string, string][] = [
     ["stream", name],
     ["duration", `${facts.duration.toFixed(2)} s (${facts.frames} frames at ${facts.frameRate.toFixed(3).replace(/\.?0+$/, "")} Hz)`],
@@ -314,14 +352,19 @@ function showFacts(facts: Facts, name: string, referenceName: string | null, fra
     ["units", Object.entries(facts.units).map(([k, v]) => `${k} ×${v}`).join("\n")],
   ];
   if (facts.referencedTableBytes) rows.push(["referenced table files", `${facts.referencedTableBytes} bytes`]);
-  if (referenceName) {
-    rows.push(["reference", referenceName]);
-    if (frameErrors) {
-      let sum = 0, max = 0;
-      for (const e of frameErrors) { sum += e; max = Math.max(max, e); }
-      rows.push(["mean joint error", `${(sum / frameErrors.length).toPrecision(3)} ${unit} (worst frame ${max.toPrecision(3)})`]);
-    }
-  }
+  if (referenceName) rows.push(["reference", referenceName]);
+  addFactRows(rows);
+}
+
+/** The error summary row, once every frame is decoded. */
+function showErrorSummary(frameErrors: Float32Array | null, unit: string): void {
+  if (!frameErrors) return;
+  let sum = 0, max = 0;
+  for (const e of frameErrors) { sum += e; max = Math.max(max, e); }
+  addFactRows([["mean joint error", `${(sum / frameErrors.length).toPrecision(3)} ${unit} (worst frame ${max.toPrecision(3)})`]]);
+}
+
+function addFactRows(rows: [string, string][]): void {
   const table = $("facts");
   for (const [k, v] of rows) {
     const tr = document.createElement("tr");
@@ -334,32 +377,12 @@ function showFacts(facts: Facts, name: string, referenceName: string | null, fra
   }
 }
 
-function realValues(decoded: Decoded): Float64Array {
-  const steps = decoded.header.dofSteps.map(([m, e]) => m * 10 ** e);
-  const out = new Float64Array(decoded.samples.length);
-  for (let i = 0; i < out.length; i++) out[i] = decoded.samples[i] * steps[i % decoded.dofs];
-  return out;
-}
-
-function errors(a: Float32Array, b: Float32Array, frames: number, points: number): [Float32Array, Float32Array] {
-  const joint = new Float32Array(frames * points);
-  const frame = new Float32Array(frames);
-  for (let f = 0; f < frames; f++) {
-    let sum = 0;
-    for (let p = 0; p < points; p++) {
-      const o = (f * points + p) * 3;
-      const e = Math.hypot(a[o] - b[o], a[o + 1] - b[o + 1], a[o + 2] - b[o + 2]);
-      joint[f * points + p] = e;
-      sum += e;
-    }
-    frame[f] = sum / points;
-  }
-  return [joint, frame];
-}
-
-function percentile(values: Float32Array, q: number): number {
-  const sorted = Float32Array.from(values).sort();
-  return sorted.length ? sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))] : 0;
+/** The frame a #t=SECONDS or #frame=N address asks for (1-based frames as the time line shows them), or 0. */
+function addressedFrame(frameRate: number, frames: number): number {
+  const m = /^#(t|frame)=([0-9.]+)$/.exec(location.hash);
+  if (!m || !Number.isFinite(Number(m[2]))) return 0;
+  const f = m[1] === "t" ? Math.round(Number(m[2]) * frameRate) : Math.round(Number(m[2])) - 1;
+  return Math.max(0, Math.min(frames - 1, f));
 }
 
 function start(): void {
@@ -368,9 +391,14 @@ function start(): void {
   const stream = base64Bytes(data.stream);
   const tableFiles = data.tables.map(base64Bytes);
   const t0 = performance.now();
-  let decoded: Decoded;
+  let motion: IntervalDecoder;
+  let first = 0;
   try {
-    decoded = decode(stream, tableFiles);
+    const library = new TableLibrary();
+    for (const file of tableFiles) library.addFile(file);
+    motion = new IntervalDecoder(stream, library);
+    first = addressedFrame(motion.header.frameRateNum / motion.header.frameRateDen, motion.frames);
+    motion.ensure(first, "first");
   } catch (exc) {
     $("status").textContent = exc instanceof BitstreamError ? `cannot decode: ${exc.describe()}` : `cannot decode: ${exc}`;
     (window as any).mbmcPlayer = { error: String(exc) };
@@ -378,31 +406,26 @@ function start(): void {
   }
   const decodeMs = performance.now() - t0;
   marks.decoded = performance.now();
-  const facts = streamFacts(decoded, stream.length, tableFiles.reduce((n, t) => n + t.length, 0));
-  const joints = streamSkeleton(decoded.header) ?? data.reference?.joints ?? null;
+  const facts = streamFacts(motion, stream.length, tableFiles.reduce((n, t) => n + t.length, 0));
+  const joints = streamSkeleton(motion.header) ?? data.reference?.joints ?? null;
   const parents = joints ? pointParents(joints) : null;
-  const decodedPositions = joints ? forwardKinematics(joints, realValues(decoded), decoded.frames, decoded.dofs) : null;
   let referencePositions: Float32Array | null = null, referenceParents: number[] | null = null;
-  let jointErrors: Float32Array | null = null, frameErrors: Float32Array | null = null;
-  let errorScale = 1;
   if (data.reference) {
     const ref = data.reference;
     const bytes = base64Bytes(ref.values);
     const values = new Float64Array(new Float32Array(bytes.buffer, bytes.byteOffset, bytes.length / 4));
     referenceParents = pointParents(ref.joints);
     referencePositions = forwardKinematics(ref.joints, values, ref.frames, ref.dofs);
-    if (decodedPositions && parents && referenceParents.length === parents.length) {
-      const frames = Math.min(decoded.frames, ref.frames);
-      [jointErrors, frameErrors] = errors(decodedPositions, referencePositions, frames, parents.length);
-      errorScale = Math.max(percentile(jointErrors, 0.99), 1e-9);
-    }
   }
+  const compared = parents !== null && referenceParents !== null && referenceParents.length === parents.length;
+  const posed = new PosedMotion(motion, joints, parents?.length ?? 0, compared ? referencePositions : null,
+                                data.reference?.frames ?? 0);
+  posed.fill(motion.intervalOf(first));
   marks.kinematics = performance.now();
-  showFacts(facts, data.name, data.reference?.name ?? null, frameErrors, decoded.header.lengthUnit);
   if (!joints) $("status").textContent = "The stream has no skeleton: nothing to draw (the facts are below).";
-  else $("status").textContent = `decoded ${decoded.frames} frames in ${decodeMs.toFixed(1)} ms by the in-page TypeScript decoder`;
-  const player = new Player(decoded, facts, decodedPositions, referencePositions, parents, referenceParents,
-                            jointErrors, frameErrors, errorScale);
+  else $("status").textContent = `decoded frames ${motion.range(motion.intervalOf(first)).map((f) => f + 1).join("-")} `
+    + `in ${decodeMs.toFixed(1)} ms by the in-page TypeScript decoder; ${motion.points.length} random access interval(s)`;
+  const player = new Player(motion, posed, facts, referencePositions, parents, referenceParents, first);
   // Milliseconds from the start of navigation to the first pose drawn (read by tools/bench_web_decoder.py).
   player.readyMs = performance.now();
   player.decodeMs = decodeMs;
@@ -414,6 +437,30 @@ function start(): void {
     requestAnimationFrame(loop);
   };
   requestAnimationFrame(loop);
+  showFacts(facts, data.name, data.reference?.name ?? null);
+  decodeInBackground(player, () => showErrorSummary(posed.frameErrors, motion.header.lengthUnit));
+}
+
+/** Decode the intervals not shown yet, one per task so that drawing goes on; then `done`. */
+function decodeInBackground(player: Player, done: () => void): void {
+  const next = () => {
+    let i: number | null;
+    try {
+      i = player.decoded.decodeNext(player.frame);
+    } catch (exc) {
+      $("status").textContent = `cannot decode the whole stream: ${exc instanceof BitstreamError ? exc.describe() : exc}`;
+      return;
+    }
+    if (i === null) {
+      player.allDecoded = true;
+      done();
+      player.draw();
+      return;
+    }
+    player.posed.fill(i);
+    setTimeout(next, 0);
+  };
+  setTimeout(next, 0);
 }
 
 const SPEEDS = [0.1, 0.25, 0.5, 1, 2, 4];

@@ -21,9 +21,10 @@ from pathlib import Path
 from mbmc.ctc import report
 from mbmc.ctc.ablation import ABLATIONS, EXTRA, FULL, RAP_CURVE
 from mbmc.ctc.bdrate import bd_rate
-from mbmc.ctc.clips import clip_paths, mocap_dir
+from mbmc.ctc.clips import clip_paths
 from mbmc.ctc.run import results_with_bd, run_paths
 from mbmc.ctc.stamp import commit, machine
+from mbmc.ctc.tool import add_run_arguments, clip_folder
 from mbmc.errors import MbmcError
 from mbmc.io.atomic import write_text_atomic
 from mbmc.metrics import json_safe
@@ -73,14 +74,10 @@ def table(results: dict, settings: dict) -> str:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
-    p.add_argument("--clips", nargs="+", metavar="NAME", help="clip names (default: every CTC clip)")
-    p.add_argument("--out", default=str(REPO / "build" / "ctc"), help="output directory (default build/ctc)")
-    p.add_argument("--no-spec", action="store_true", help="do not rewrite the ablation region of Annex G")
+    add_run_arguments(p, "ablation", REPO / "build" / "ctc")
     args = p.parse_args(argv)
-    source = mocap_dir()
-    if not source.is_dir() or not any(source.glob("*.bvh")):
-        print(f"ablation: no motion-capture clips in {source}; nothing to do", file=sys.stderr)
+    source = clip_folder("ablation")
+    if source is None:
         return 0
     try:
         started = time.perf_counter()

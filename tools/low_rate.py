@@ -21,10 +21,11 @@ import time
 from pathlib import Path
 
 from mbmc.ctc import report
-from mbmc.ctc.clips import clip_paths, mocap_dir
+from mbmc.ctc.clips import clip_paths
 from mbmc.ctc.configs import ANCHOR, REGISTRY
 from mbmc.ctc.low_rate import RATES, run, table
 from mbmc.ctc.stamp import commit, machine
+from mbmc.ctc.tool import add_run_arguments, clip_folder
 from mbmc.errors import MbmcError
 from mbmc.io.atomic import write_text_atomic
 from mbmc.metrics import json_safe
@@ -60,14 +61,10 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--configs", nargs="+", default=list(DEFAULT_CONFIGS), metavar="NAME",
                    help=f"configurations beside the anchor (default: {' '.join(DEFAULT_CONFIGS)})")
-    p.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
-    p.add_argument("--clips", nargs="+", metavar="NAME", help="clip names (default: every CTC clip)")
-    p.add_argument("--out", default=str(REPO / "build" / "ctc"), help="output directory (default build/ctc)")
-    p.add_argument("--no-spec", action="store_true", help="do not rewrite the low-rate region of Annex G")
+    add_run_arguments(p, "low-rate", REPO / "build" / "ctc")
     args = p.parse_args(argv)
-    source = mocap_dir()
-    if not source.is_dir() or not any(source.glob("*.bvh")):
-        print(f"low_rate: no motion-capture clips in {source}; nothing to do", file=sys.stderr)
+    source = clip_folder("low_rate")
+    if source is None:
         return 0
     unknown = [n for n in args.configs if n not in REGISTRY]
     if unknown:

@@ -3,7 +3,7 @@
 
     python tools/seek_cost.py [CLIP.bvh] [--rap-interval 2] [--seeks 200] [--seed 1]
 
-Encodes the clip (default: the shared Bandai dance, 66 DOFs at 30 Hz, 63 s)
+Encodes the clip (default: the shared Bandai dance, 132 DOFs (44 joints) at 30 Hz, 63 s; twice the 66 DOFs of issue 17's goal)
 with the default encoder and ``--rap-interval``, then seeks to ``--seeks``
 frames drawn at random: each seek decodes frame t only (``Seeker.frames(t, t +
 1)``, the head decoded once for all seeks), and the tool reports the bytes read and frames decoded against the

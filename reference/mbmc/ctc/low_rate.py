@@ -21,6 +21,7 @@ from .bdrate import curve
 from .clips import load_clip
 from .configs import ANCHOR, REGISTRY, select
 from .measure import measure_clip
+from .run import run_paths
 
 RATES = (250.0, 500.0, 1000.0)
 ANCHOR_LADDER = tuple(2.0 ** (k / 2) for k in range(20, -9, -1))   # 1024 .. 1/16, coarse to fine
@@ -45,8 +46,8 @@ def configurations(names) -> list:
 
 
 def code_path(job: tuple) -> tuple[str, dict]:
-    """Worker: (clip path, configuration names) -> (clip name, measured points)."""
-    path, names = job
+    """Worker of run_paths: (clip path, configuration names, quick) -> (clip name, measured points)."""
+    path, names, _ = job
     clip = load_clip(Path(path))
     log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
     log(f"{clip.name} ({clip.duration:.1f} s coded)")
@@ -54,15 +55,8 @@ def code_path(job: tuple) -> tuple[str, dict]:
 
 
 def run(paths: list[Path], names, jobs: int = 1) -> dict:
-    """Measured points per clip, longest clip first across ``jobs`` processes, in the order given."""
-    work = sorted(((str(p), names) for p in paths), key=lambda j: -Path(j[0]).stat().st_size)
-    if jobs > 1:
-        import multiprocessing
-        with multiprocessing.get_context("spawn").Pool(jobs) as pool:
-            done = dict(pool.imap_unordered(code_path, work))
-    else:
-        done = dict(map(code_path, work))
-    return {Path(p).stem: done[Path(p).stem] for p in paths}
+    """Measured points per clip (the anchor on its ladder), in the order given."""
+    return run_paths(paths, names, jobs=jobs, worker=code_path)
 
 
 def table(clips: dict, names, rates=RATES) -> list[dict]:

@@ -23,17 +23,19 @@ def code_path(job: tuple) -> tuple[str, dict]:
     return clip.name, measure_clip(clip, select(names), quick=quick, log=_log)
 
 
-def run_paths(paths: list[Path], names=None, *, quick: bool = False, jobs: int = 1) -> dict:
+def run_paths(paths: list[Path], names=None, *, quick: bool = False, jobs: int = 1, worker=None) -> dict:
     """Results of every clip file, longest first across ``jobs`` processes, in
-    the order given. Configurations registered outside mbmc.ctc.configs exist
-    only in this process: run them with jobs=1."""
+    the order given; ``worker`` (a module-level function of the job (path, names,
+    quick), default code_path) measures one clip. Configurations registered
+    outside mbmc.ctc.configs exist only in this process: run them with jobs=1."""
+    worker = worker or code_path
     work = sorted(((str(p), names, quick) for p in paths), key=lambda j: -Path(j[0]).stat().st_size)
     if jobs > 1:
         import multiprocessing
         with multiprocessing.get_context("spawn").Pool(jobs) as pool:
-            done = dict(pool.imap_unordered(code_path, work))
+            done = dict(pool.imap_unordered(worker, work))
     else:
-        done = dict(map(code_path, work))
+        done = dict(map(worker, work))
     return {Path(p).stem: done[Path(p).stem] for p in paths}
 
 

@@ -35,15 +35,20 @@ def element_bits(stream: bytes, library) -> collections.Counter:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("clip")
+    parser.add_argument("clip", help="a BVH clip (it is encoded here)")
     parser.add_argument("--qp", type=int, default=62)
     parser.add_argument("--rap-interval", type=float, nargs="+", default=[0.0, 2.0])
     parser.add_argument("--top", type=int, default=12, help="elements to print per stream")
     args = parser.parse_args(argv)
     from mbmc.encoder.encode import encode
     from mbmc.encoder.params import EncoderParams
+    from mbmc.errors import MbmcError
     from mbmc.io.bvh import read_bvh
-    motion = read_bvh(args.clip)
+    try:
+        motion = read_bvh(args.clip)
+    except (MbmcError, OSError) as exc:   # a stream, a missing file: one line, not a traceback
+        print(f"bits_by_element: {exc}", file=sys.stderr)
+        return 2
     for interval in args.rap_interval:
         result = encode(motion, EncoderParams(frame_rate=30.0, qp=args.qp, rap_interval=interval))
         total = 8 * len(result.stream)

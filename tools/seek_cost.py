@@ -3,7 +3,9 @@
 
     python tools/seek_cost.py [CLIP.bvh] [--rap-interval 2] [--seeks 200] [--seed 1]
 
-Encodes the clip (default: the shared Bandai dance, 132 DOFs (44 joints) at 30 Hz, 63 s; twice the 66 DOFs of issue 17's goal)
+Encodes the clip (default: the shared Bandai dance, 132 DOFs: 22 joints of 6 channels, at 30 Hz, 63 s;
+``--rotations-only`` keeps the 66 rotation channels, the DOF count of issue 17's goal, as
+tools/bench_web_decoder.py does)
 with the default encoder and ``--rap-interval``, then seeks to ``--seeks``
 frames drawn at random: each seek decodes frame t only (``Seeker.frames(t, t +
 1)``, the head decoded once for all seeks), and the tool reports the bytes read and frames decoded against the
@@ -55,11 +57,16 @@ def main(argv=None) -> int:
     ap.add_argument("--rap-interval", type=float, default=2.0, metavar="S", help="seconds between points (default 2)")
     ap.add_argument("--seeks", type=int, default=200, help="random frames to seek to (default 200)")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--rotations-only", action="store_true",
+                    help="code only the rotation channels (66 DOFs for the Bandai skeleton)")
     args = ap.parse_args(argv)
     if not Path(args.clip).is_file():
         print(f"seek_cost: no clip {args.clip}", file=sys.stderr)
         return 2
     motion = read_bvh(args.clip)
+    if args.rotations_only:
+        from bench_web_decoder import rotations_only   # tools/, beside this script
+        motion = rotations_only(motion)
     print(f"{Path(args.clip).name}: {motion.num_frames} frames, {len(motion.dof_names)} DOFs; {machine()}",
           flush=True)
 

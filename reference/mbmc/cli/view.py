@@ -26,6 +26,9 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("view", help="write a self-contained HTML player for a stream",
                               description="Write one HTML file that decodes STREAM in the page with the "
                                           "TypeScript decoder and plays it in 3-D, offline from file://. "
+                                          "The page decodes one random access interval at a time, found "
+                                          "through the stream's index: open PAGE.html#t=SECONDS (or "
+                                          "#frame=N) to start at that time. "
                                           "Needs the built web/ package (cd web && npm ci && npm run build).")
     p.add_argument("stream", metavar="STREAM.mbmc")
     p.add_argument("--reference", metavar="CLIP.bvh",

@@ -254,10 +254,12 @@ class StreamDecoder:
         dec = RangeDecoder(reader.remaining_bytes(), unit_name=unit.name,
                            base_offset=unit.payload_offset + start)
         last = (self.seq.num_frames if self.seq.num_frames is not None else self.seq.level.MaxFrames) - 1
+        posture_entries = len(posture.entries) if posture else 0   # P and G of 9.8.1
+        gesture_entries = len(gesture.entries) if gesture else 0
         payload = decode_segment_payload(
-            dec, info, header["num_segments"], rap,
-            len(posture.entries) if posture else 0, len(gesture.entries) if gesture else 0,
-            last - first, self._trace_fn(unit, start, 8), group.transform)
+            dec, info, num_segments=header["num_segments"], has_initial=rap, posture_entries=posture_entries,
+            gesture_entries=gesture_entries, frames_left=last - first, trace=self._trace_fn(unit, start, 8),
+            transform_state=group.transform)
         if payload.initial_index is not None:
             group.start(first, list(posture.entries[payload.initial_index]))
         elif payload.initial_values is not None:

@@ -16,7 +16,8 @@ import pytest
 
 from mbmc.cli import main as cli_main
 from mbmc.io import bvh
-from mbmc.syntax.units import build_unit, split_units
+from mbmc.syntax.units import split_units
+from mbmc.writer.units import build_unit
 
 TINY_HIERARCHY = ("HIERARCHY\nROOT Hips\n{\n\tOFFSET 0 0 0\n"
                   "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"

@@ -8,9 +8,11 @@ from hypothesis import given, settings, strategies as st
 
 from mbmc.errors import BitstreamError
 from mbmc.syntax import dsl
-from mbmc.syntax.bits import BitReader, BitWriter
+from mbmc.writer.syntax import build_syntax
+from mbmc.syntax.bits import BitReader
+from mbmc.writer.bits import BitWriter
 from mbmc.syntax.dsl import NAME, Field, Syntax
-from mbmc.syntax.name_spelling import name_bits, piece_bytes, spell
+from mbmc.writer.name_spelling import name_bits, piece_bytes, spell
 from mbmc.syntax.name_words import LITERAL_PIECE, NAME_WORDS
 
 SETTINGS = settings(max_examples=100, deadline=None)
@@ -76,7 +78,7 @@ def test_spelling_round_trips_and_is_never_much_dearer(s):
     # one literal piece is always a spelling: count ue(1) 3 bits + 7 bits + the string
     assert name_bits(pieces) <= 10 + _string_bits(s)
     w = BitWriter()
-    dsl.build(ONE_NAME, {"n": s}, w)
+    build_syntax(ONE_NAME, {"n": s}, w)
     assert w.pos == name_bits(pieces)
     w.bits.extend([0] * (-w.pos % 8))
     assert dsl.parse(ONE_NAME, BitReader(w.to_bytes()), limits={})["n"] == s

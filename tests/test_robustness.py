@@ -43,13 +43,16 @@ from mbmc.encoder.stream_writer import (GroupLayout, StreamLayout, posture_table
 from mbmc.errors import BitstreamError, MbmcError
 from mbmc.motion.builtin import builtin_motion
 from mbmc.syntax import dsl
-from mbmc.syntax.bits import BitReader, BitWriter
+from mbmc.writer.syntax import build_syntax
+from mbmc.syntax.bits import BitReader
+from mbmc.writer.bits import BitWriter
 from mbmc.syntax.levels import LEVELS
 from mbmc.syntax.structures import (CONSTANT_LIMITS, GESTURE_TABLE, POSTURE_TABLE, SEGMENT_DATA_HEADER,
                                     SEQUENCE_HEADER, STREAM_SIGNATURE, UNIT_END_OF_STREAM,
                                     UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEGMENT_DATA,
                                     UNIT_SEQUENCE_HEADER, level_limits)
-from mbmc.syntax.units import build_unit, split_units
+from mbmc.syntax.units import split_units
+from mbmc.writer.units import build_unit
 
 CORPUS = Path(__file__).parent / "fuzz_corpus"
 # CPU seconds (about 10x what tracemalloc-traced decodes take here).
@@ -215,7 +218,7 @@ def small_header_values() -> dict:
 
 
 def segment_unit(group: int, first: int, num_segments: int, payload: bytes, level: int = 3) -> tuple[int, bytes]:
-    header = dsl.build(SEGMENT_DATA_HEADER, {"seg_group": group, "first_frame": first,
+    header = build_syntax(SEGMENT_DATA_HEADER, {"seg_group": group, "first_frame": first,
                                              "random_access": int(first == 0),
                                              "num_segments": num_segments}, limits=level_limits(level))
     return UNIT_SEGMENT_DATA, header.to_bytes() + payload

@@ -7,10 +7,13 @@ from hypothesis import given, settings, strategies as st
 
 from mbmc.errors import BitstreamError
 from mbmc.syntax import dsl
-from mbmc.syntax.bits import BitReader, BitWriter
+from mbmc.writer.syntax import build_syntax
+from mbmc.syntax.bits import BitReader
+from mbmc.writer.bits import BitWriter
 from mbmc.syntax.structures import (ALL_SYNTAX, CONSTANT_LIMITS, POSTURE_TABLE, SEQUENCE_HEADER,
                                     level_limits)
-from mbmc.syntax.units import build_unit, join_units, split_units, UnitReader
+from mbmc.syntax.units import split_units, UnitReader
+from mbmc.writer.units import build_unit, join_units
 
 SETTINGS = settings(max_examples=60, deadline=None)
 
@@ -112,7 +115,7 @@ def _project(got, want):
 @SETTINGS
 @given(sequence_headers())
 def test_sequence_header_build_parse_round_trip(h):
-    data = dsl.build(SEQUENCE_HEADER, h, limits=CONSTANT_LIMITS, level_lookup=level_limits).to_bytes()
+    data = build_syntax(SEQUENCE_HEADER, h, limits=CONSTANT_LIMITS, level_lookup=level_limits).to_bytes()
     parsed = dsl.parse(SEQUENCE_HEADER, BitReader(data), limits=CONSTANT_LIMITS, level_lookup=level_limits)
     assert _project(parsed, h) == h
 
@@ -127,7 +130,7 @@ def test_posture_table_round_trip(entries, k, data):
                      for j, m in enumerate(mins)],
          "entries": [{"values": [{"entry_value": r[j] - mins[j]} for j in range(k)]} for r in rows]}
     limits = level_limits(3)
-    data_bytes = dsl.build(POSTURE_TABLE, t, limits=limits).to_bytes()
+    data_bytes = build_syntax(POSTURE_TABLE, t, limits=limits).to_bytes()
     parsed = dsl.parse(POSTURE_TABLE, BitReader(data_bytes), limits=limits)
     got = [[parsed["column_min"][j] + e["entry_value"][j] for j in range(k)] for e in parsed["entries"]]
     assert got == rows

@@ -9,9 +9,9 @@ coverage per module, the uncovered lines and branches, and every syntax
 element with the smallest and largest value the package reaches beside its
 legal range (gathered from the traces).
 
-Encoder-only code that lives in normative modules is excluded from the
-measurement (listed in the report as EXCLUDED): the syntax writer
-(dsl.build, BitWriter) and the spec-table renderer.
+Code in normative modules that decoding never runs is excluded from the
+measurement (listed in the report as EXCLUDED): the spec-table renderer. The
+writers (BitWriter, build_syntax, build_unit) are in mbmc.writer, outside it.
 """
 
 from __future__ import annotations
@@ -28,19 +28,13 @@ sys.path.insert(0, str(REPO / "reference"))
 PKG = REPO / "reference" / "mbmc"
 NORMATIVE = (sorted((PKG / "decoder").glob("*.py")) + [PKG / "entropy" / n for n in
              ("range_decoder.py", "context.py", "binarization.py")] + sorted((PKG / "syntax").glob("*.py")))
-# Encoder-only code inside normative modules, excluded with the reason shown in the report.
+# Code inside normative modules that decoding never runs, excluded with the reason shown in the report.
 EXCLUDED = {
-    r"class BitWriter": "bits.py BitWriter: the encoder's bit writer",
-    r"def build\(": "dsl.build: writing syntax (encoder)",
-    r"def _build_body": "dsl._build_body: writing syntax (encoder)",
-    r"def _write_descriptor": "dsl._write_descriptor: writing syntax (encoder)",
     r"def render_rows": "dsl.render_rows: spec table rendering (tools/build_spec.py)",
     r"def _render_body": "dsl._render_body: spec table rendering",
     r"class Row\b": "dsl.Row: spec table rendering",
     r"def spec\(self\)": "descriptor .spec(): spec table rendering",
     r"def range_text": "Field.range_text: spec table rendering and messages",
-    r"def build_unit": "units.build_unit: writing units (encoder)",
-    r"def join_units": "units.join_units: writing streams (encoder)",
 }
 
 

@@ -23,8 +23,8 @@ removal, negation of ``if``/``while``/ternary conditions, and ``return 0``
 Not mutated, because they cannot change what a decoder outputs or which
 error class it reports: docstrings and f-strings, the arguments of ``raise``
 statements (messages and byte offsets), trace and error-reporting helpers,
-and the encoder-side writers that share the syntax modules (``BitWriter``,
-``dsl.build``, spec rendering, ``build_unit``).
+and the spec rendering that shares the syntax modules (the writers, ``BitWriter``,
+``build_syntax`` and ``build_unit``, are in ``mbmc.writer``, which is not mutated).
 
 Equivalence verdicts are data: ``conformance/mutation_verdicts.json`` holds
 one record per surviving mutant that a reviewer judged equivalent, keyed by
@@ -81,14 +81,14 @@ DEFAULT_MODULES = [
 ]
 
 # Functions and classes whose code only reports (messages, offsets, traces)
-# or only writes (the encoder side of the shared syntax modules).
+# or only renders the spec's syntax tables.
 SKIP_FUNCTIONS = {
     "error", "_error", "_fail", "_table_error", "_trace", "_trace_fn", "__repr__", "line",
     "position", "bytes_consumed", "overread", "spec", "range_text",
-    "build", "_build_body", "_write_descriptor", "_write_string_bytes", "_write_name", "render_rows", "_render_body", "build_unit", "join_units",
+    "render_rows", "_render_body",
     "unit_name", "_header_fields", "_header_bytes",
 }
-SKIP_CLASSES = {"BitWriter", "Row", "TraceEntry"}
+SKIP_CLASSES = {"Row", "TraceEntry"}
 
 BINOP_SWAPS = {
     ast.Add: [ast.Sub], ast.Sub: [ast.Add], ast.Mult: [ast.FloorDiv, ast.Add], ast.FloorDiv: [ast.Mult],

@@ -35,12 +35,12 @@ from mbmc.decoder.decoder import StreamDecoder
 from mbmc.decoder.segments import KIND_FALLBACK, KIND_GESTURE
 from mbmc.encoder.stream_writer import (CodedSegment, GroupLayout, StreamLayout, gesture_table_payload,
                                         posture_table_payload, segment_data_payload, sequence_header_payload)
-from mbmc.syntax import dsl
+from mbmc.writer.syntax import build_syntax
 from mbmc.syntax.levels import LEVELS, MODE_GESTURE
 from mbmc.syntax.structures import (GESTURE_TABLE_HEADER, POSTURE_TABLE_HEADER, STREAM_SIGNATURE,
                                     UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
                                     UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, level_limits)
-from mbmc.syntax.units import build_unit
+from mbmc.writer.units import build_unit
 
 LEVEL = 3
 COLUMN_BITS = 8
@@ -54,7 +54,7 @@ def table_payload(group: int, values: np.ndarray, *, gesture: bool) -> bytes:
     if gesture:
         header["entry_length"] = values.shape[1]
     syntax = GESTURE_TABLE_HEADER if gesture else POSTURE_TABLE_HEADER
-    bits = dsl.build(syntax, header, limits=level_limits(LEVEL)).bits
+    bits = build_syntax(syntax, header, limits=level_limits(LEVEL)).bits
     entry_bits = np.unpackbits(values.astype(np.uint8).reshape(-1))
     trailing = [1] + [0] * ((-(len(bits) + len(entry_bits) + 1)) % 8)
     all_bits = np.concatenate([np.array(bits, np.uint8), entry_bits, np.array(trailing, np.uint8)])

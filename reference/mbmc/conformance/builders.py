@@ -1,7 +1,7 @@
 """Stream assembly at the syntax level, for stress and invalid streams.
 
 Valid payloads are built with the same declarative syntax the decoder
-parses (:func:`mbmc.syntax.dsl.build`, which checks legal ranges) and the
+parses (:func:`mbmc.writer.syntax.build_syntax`, which checks legal ranges) and the
 encoder's low-level payload writers; invalid ones with :func:`unchecked`,
 a copy of a syntax structure without legal ranges, so a generator can write
 a value the encoder refuses.
@@ -14,10 +14,12 @@ from functools import lru_cache
 
 from ..encoder.stream_writer import parent_up, qp_deltas
 from ..syntax import dsl
+from ..writer.syntax import build_syntax
 from ..syntax.dsl import Field, If, Loop, Syntax
 from ..syntax.structures import (CONSTANT_LIMITS, MBMC_VERSION, SEQUENCE_HEADER, STREAM_SIGNATURE,
                                  level_limits)
-from ..syntax.units import build_unit, split_units
+from ..syntax.units import split_units
+from ..writer.units import build_unit
 
 Units = list[tuple[int, bytes]]
 
@@ -49,7 +51,7 @@ def build_payload(syntax: Syntax, values: dict, level: int | None, *, check: boo
         syntax = unchecked(syntax)
         limits = level_limits(3)   # loop bounds are data, not limits, when unchecked
     lookup = level_limits if check else (lambda _level: level_limits(3))
-    return dsl.build(syntax, values, limits=limits, level_lookup=lookup).to_bytes()
+    return build_syntax(syntax, values, limits=limits, level_lookup=lookup).to_bytes()
 
 
 def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: list[tuple[int, int]],

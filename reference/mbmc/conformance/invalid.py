@@ -20,13 +20,13 @@ from ..encoder.stream_writer import (CodedSegment, GroupLayout, gesture_table_pa
                                      segment_data_payload, table_ref_payload)
 from ..entropy.binarization import SvlcModel
 from ..entropy.range_encoder import RangeEncoder
-from ..syntax.bits import BitWriter
+from ..writer.bits import BitWriter
 from ..syntax.levels import LEVELS, SAMPLE_MAX, SAMPLE_MIN
 from ..syntax.name_words import NAME_WORDS
 from ..syntax.structures import (GESTURE_TABLE, POSTURE_TABLE, SEGMENT_DATA_HEADER, STREAM_SIGNATURE,
                                  UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEGMENT_DATA,
                                  UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
-from ..syntax.units import build_unit
+from ..writer.units import build_unit
 from .builders import build_payload, header_values, join, sequence_header, units_of
 from .stress import generate
 

@@ -109,7 +109,7 @@ def _encoder_case(recipe: dict) -> Built:
     from ..encoder.training import train_tables
     from ..motion.builtin import builtin_motion
     from ..syntax.structures import STREAM_SIGNATURE
-    from ..syntax.units import build_unit
+    from ..writer.units import build_unit
     params = EncoderParams(**recipe["params"])
     motion = builtin_motion(recipe["motion"], seconds=recipe["seconds"])
     if recipe.get("turn"):

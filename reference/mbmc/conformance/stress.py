@@ -62,7 +62,7 @@ from ..syntax.levels import (LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MO
                              SAMPLE_MAX, SAMPLE_MIN)
 from ..syntax.structures import (STREAM_SIGNATURE, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
-from ..syntax.units import build_unit
+from ..writer.units import build_unit
 from ..decoder.sequence import MAX_HYBRID_LAG_BITS, MAX_TRANSFORM_LAG_BITS, ancestry
 from ..decoder.transform import MAX_SCALED_COEFF, TransformSize, TransformState, QStep, dof_qp
 from .builders import header_values, join, sequence_header

@@ -19,7 +19,8 @@ from ..motion.skeleton import Skeleton
 from ..syntax.levels import LEVELS, MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, PROFILES
 from ..syntax.structures import (UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
-from ..syntax.units import build_unit, split_units
+from ..syntax.units import split_units
+from ..writer.units import build_unit
 from .index_writer import with_index
 from ..syntax.structures import STREAM_SIGNATURE
 from .angles import circular_centres

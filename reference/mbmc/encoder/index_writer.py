@@ -9,10 +9,11 @@ the index written once.
 from __future__ import annotations
 
 from ..seek import scanned_points
-from ..syntax import dsl
+from ..writer.syntax import build_syntax
 from ..syntax.levels import LEVELS
 from ..syntax.structures import INDEX, UNIT_INDEX, UNIT_SEGMENT_DATA, level_limits
-from ..syntax.units import build_unit, split_units
+from ..syntax.units import split_units
+from ..writer.units import build_unit
 
 
 def index_payload(points: list[tuple[int, int]], level: int) -> bytes:
@@ -22,7 +23,7 @@ def index_payload(points: list[tuple[int, int]], level: int) -> bytes:
     for f, o in points:
         rows.append({"point_frame_delta": f - frame, "point_offset_delta": o - offset})
         frame, offset = f, o
-    return dsl.build(INDEX, {"num_points": len(rows), "points": rows}, limits=level_limits(level)).to_bytes()
+    return build_syntax(INDEX, {"num_points": len(rows), "points": rows}, limits=level_limits(level)).to_bytes()
 
 
 def with_index(stream: bytes, level: int) -> bytes:

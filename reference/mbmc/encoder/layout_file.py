@@ -29,7 +29,7 @@ from ..syntax import dsl
 from ..syntax.bits import BitReader
 from ..syntax.levels import LEVELS, MODE_TRANSFORM
 from ..syntax.structures import LAYOUT, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, level_limits
-from ..syntax.units import build_unit
+from ..writer.units import build_unit
 from .dof_weights import dof_weights, median_defaults, qp_offsets
 from .stream_writer import (GroupLayout, StreamLayout, joint_values, layout_payload, offset_exponent_of,
                             sequence_header_payload)

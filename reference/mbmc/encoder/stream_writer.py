@@ -22,8 +22,8 @@ from ..entropy.binarization_encoder import encode_nonzero_svlc, encode_svlc, enc
 from ..entropy.context import Context
 from ..entropy.range_encoder import RangeEncoder
 from ..motion.skeleton import Skeleton
-from ..syntax import dsl
-from ..syntax.name_spelling import name_bits, spell
+from ..writer.syntax import build_syntax
+from ..writer.name_spelling import name_bits, spell
 from ..errors import ParameterError
 from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX
 from ..syntax.structures import (CHANNEL_TYPES, CONSTANT_LIMITS, GESTURE_TABLE, LAYOUT, MBMC_VERSION,
@@ -73,7 +73,7 @@ class CodedSegment:
 
 def _build(syntax, values: dict, level: int | None) -> bytes:
     limits = level_limits(level) if level else CONSTANT_LIMITS
-    return dsl.build(syntax, values, limits=limits, level_lookup=level_limits).to_bytes()
+    return build_syntax(syntax, values, limits=limits, level_lookup=level_limits).to_bytes()
 
 
 def _group_values(g: GroupLayout) -> dict:

@@ -17,7 +17,7 @@ from ..decoder.decoder import StreamDecoder, TableLibrary, load_table_library
 from ..errors import MbmcError, ParameterError, naming_file
 from ..syntax.levels import LEVELS
 from ..syntax.structures import STREAM_SIGNATURE, UNIT_GESTURE_TABLE, UNIT_POSTURE_TABLE, UNIT_SEQUENCE_HEADER
-from ..syntax.units import build_unit
+from ..writer.units import build_unit
 from .encode import build_layout, choose_level
 from .stream_writer import sequence_header_payload
 from .table_packing import gesture_table_payload, posture_table_payload

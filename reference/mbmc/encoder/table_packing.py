@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ParameterError
-from ..syntax import dsl
+from ..writer.syntax import build_syntax
 from ..syntax.structures import GESTURE_TABLE_HEADER, POSTURE_TABLE_HEADER, level_limits
 from .stream_writer import _columns
 
@@ -41,7 +41,7 @@ def gesture_table_payload(group_index: int, entries: np.ndarray, level: int) -> 
 
 def _payload(syntax, header: dict, cols: list[dict], coded: np.ndarray, level: int) -> bytes:
     limits = level_limits(level)
-    writer = dsl.build(syntax, header, limits=limits, level_lookup=level_limits)
+    writer = build_syntax(syntax, header, limits=limits, level_lookup=level_limits)
     rows = coded.shape[0]
     # The entries loop's own bound (max_count in syntax/structures.py).
     if rows * coded.shape[1] > limits["MaxTableSamples"]:

@@ -64,12 +64,6 @@ def unit_crc(header: bytes, payload: bytes) -> int:
     return zlib.crc32(payload, zlib.crc32(header)) & 0xFFFFFFFF
 
 
-def build_unit(unit_type: int, payload: bytes) -> bytes:
-    header = UnitHeader.build({"unit_type": unit_type, "unit_size": len(payload)})
-    return UnitLayout.build({"unit_type": unit_type, "payload": payload,
-                             "unit_crc": unit_crc(header, payload)})
-
-
 def _read_header(data: bytes, pos: int, stream_offset: int = 0,
                  path: str | None = None) -> tuple[int, int, int] | None:
     """(unit_type, unit_size, header length) or None when more bytes are needed;
@@ -178,7 +172,3 @@ def split_units(data: bytes, *, path: str | None = None) -> list[Unit]:
     units = list(reader.feed(data))
     reader.finish()
     return units
-
-
-def join_units(units: list[tuple[int, bytes]]) -> bytes:
-    return STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from .name_words import LITERAL_PIECE, NAME_WORDS
+from ..syntax.name_words import LITERAL_PIECE, NAME_WORDS
 
 PIECE_BITS = 7
 _WORDS = tuple((i, w.encode("utf-8")) for i, w in enumerate(NAME_WORDS))

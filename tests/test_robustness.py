@@ -43,7 +43,7 @@ from mbmc.encoder.stream_writer import (GroupLayout, StreamLayout, posture_table
 from mbmc.errors import BitstreamError, MbmcError
 from mbmc.motion.builtin import builtin_motion
 from mbmc.syntax import dsl
-from mbmc.writer.syntax import build_syntax
+from mbmc.writer.syntax import write_name, build_syntax
 from mbmc.syntax.bits import BitReader
 from mbmc.writer.bits import BitWriter
 from mbmc.syntax.levels import LEVELS
@@ -159,7 +159,7 @@ def _walk(body, w: BitWriter, frames: list[dict], limits: dict, stop: str | None
                 for b in raw:
                     w.u(8, b)
             elif desc is dsl.NAME:
-                dsl._write_name(w, value)          # the name code of 4.10.4, spelled in pieces
+                write_name(w, value)              # the name code of 4.10.4, spelled in pieces
             elif desc is dsl.UE:
                 w.ue(value)
             elif desc is dsl.SE:

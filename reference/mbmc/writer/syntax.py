@@ -64,7 +64,7 @@ def _write_descriptor(desc, writer: BitWriter, scope: Scope, value) -> None:
     elif desc is STRING:
         _write_string_bytes(writer, value.encode("utf-8"))
     elif desc is NAME:
-        _write_name(writer, value)
+        write_name(writer, value)
     elif isinstance(desc, BYTES):
         if len(value) != desc.count:
             raise ValueError(f"expected {desc.count} bytes")
@@ -82,7 +82,7 @@ def _write_string_bytes(writer: BitWriter, raw: bytes) -> None:
         writer.u(8, b)
 
 
-def _write_name(writer: BitWriter, value) -> None:
+def write_name(writer: BitWriter, value) -> None:
     """A str is spelled by name_spelling.spell and must fit; a tuple gives the pieces as they
     are (int: a word index, bytes: a literal), unchecked, so a test can write any name."""
     if isinstance(value, str):

@@ -10,7 +10,7 @@ def patch():
         while dec.decode_bit(model.prefix[k]) == 1:
             k = k + 1
             if k == binarization.UVLC_MAX_PREFIX:
-                raise dec.error("range", "uvlc prefix too long")
+                raise dec.error("uvlc prefix too long", "range")
         s = 0
         for i in range(k):
             s = 2 * s + dec.decode_bit(model.suffix[1][i])

@@ -77,7 +77,7 @@ def decode_segment_payload(dec: RangeDecoder, group, num_segments: int, has_init
         segment = _segment(dec, group, models, posture_entries, gesture_entries, s, trace)
         frames_left -= segment.lag
         if frames_left < 0:
-            raise dec.error("range", f"segment {s} runs past the last frame")
+            raise dec.error(f"segment {s} runs past the last frame", "range")
         out.segments.append(segment)
     return out
 
@@ -118,7 +118,7 @@ def _hybrid_coeffs(dec, group, models, lag, s, trace) -> tuple:
             step = group.coeff_steps[k][group.dof_kinds[j]]
             value = q * step
             if value > MAX_COEFF_MAGNITUDE or value < -MAX_COEFF_MAGNITUDE:
-                raise dec.error("range", f"coefficient {q} x step {step} exceeds 2^30")
+                raise dec.error(f"coefficient {q} x step {step} exceeds 2^30", "range")
             row.append(value)
         coeffs.append(tuple(row))
     return tuple(coeffs)
@@ -129,7 +129,7 @@ def _initial_value(dec, models, trace, j) -> int:
     value = decode_svlc(dec, models.initial)
     _trace(trace, dec, f"initial_value[{j}]", value)
     if not SAMPLE_MIN <= value <= SAMPLE_MAX:
-        raise dec.error("range", f"initial value {value} outside the sample range")
+        raise dec.error(f"initial value {value} outside the sample range", "range")
     return value
 
 
@@ -139,7 +139,7 @@ def _entry_index(dec, ctxs, nbits, num_entries, name, trace) -> int:
     index = decode_tree(dec, ctxs, nbits)
     _trace(trace, dec, name, index)
     if index >= num_entries:
-        raise dec.error("range", f"{name} {index} is not below the table size {num_entries}")
+        raise dec.error(f"{name} {index} is not below the table size {num_entries}", "range")
     return index
 
 

@@ -119,7 +119,7 @@ def dequantise(dec, level: int, qp: int) -> int:
     # 9.9.3 A coefficient level times its DOF's step, within 2^33
     value = level * QStep(qp)
     if value > MAX_SCALED_COEFF or value < -MAX_SCALED_COEFF:
-        raise dec.error("range", f"coefficient level {level} at qp {qp} exceeds 2^33")
+        raise dec.error(f"coefficient level {level} at qp {qp} exceeds 2^33", "range")
     return value
 
 
@@ -143,7 +143,7 @@ def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int,
         count = decode_uvlc(dec, state.count[CountContext(prev)])
         trace(f"segment[{s}].coeff_count[{j}]", count)
         if count > size:
-            raise dec.error("range", f"coeff_count {count} exceeds the transform size {size}")
+            raise dec.error(f"coeff_count {count} exceeds the transform size {size}", "range")
         levels = []
         for k in range(count):
             context = (LevelClass(k), MagnitudeClass(prev, k))

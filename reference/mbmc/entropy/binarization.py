@@ -85,7 +85,7 @@ def decode_uvlc(dec: RangeDecoder, model: UvlcModel) -> int:
     while dec.decode_bit(model.prefix[k]) == 1:
         k = k + 1
         if k == UVLC_MAX_PREFIX:
-            raise dec.error("range", f"uvlc prefix too long: {UVLC_MAX_PREFIX} one bits")
+            raise dec.error(f"uvlc prefix too long: {UVLC_MAX_PREFIX} one bits", "range")
     s = 0
     for i in range(k):
         s = 2 * s + dec.decode_bit(model.suffix[k][i])

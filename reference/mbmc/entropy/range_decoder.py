@@ -55,8 +55,8 @@ class RangeDecoder:
         for _ in range(INIT_BYTES):
             self.V = (self.V << 8) | self.read_byte()
         if self.V >= self.R:
-            raise self.error("syntax", "arithmetic decoder initial value V = 0xFFFFFFFF is not below "
-                                       "the range: the payload starts with FF FF FF FF")
+            raise self.error("arithmetic decoder initial value V = 0xFFFFFFFF is not below "
+                             "the range: the payload starts with FF FF FF FF", "syntax")
 
     @property
     def position(self) -> int:
@@ -80,9 +80,8 @@ class RangeDecoder:
         else:
             byte = 0
             if self.pos - len(self.payload) + 1 > MAX_OVERREAD:
-                raise self.error("truncated",
-                                 f"arithmetic-coded payload is truncated: more than {MAX_OVERREAD} bytes "
-                                 f"read past its end ({len(self.payload)} bytes)",
+                raise self.error(f"arithmetic-coded payload is truncated: more than {MAX_OVERREAD} bytes "
+                                 f"read past its end ({len(self.payload)} bytes)", "truncated",
                                  byte_offset=self.base_offset + len(self.payload))
         self.pos = self.pos + 1
         return byte
@@ -108,8 +107,8 @@ class RangeDecoder:
             bit = 1
             self.V = self.V - self.R
             if self.V >= self.R:  # decoder requirement V < R, see the module docstring
-                raise self.error("syntax", "arithmetic decoder value V reached the range R in a bypass "
-                                           "bit: the payload is corrupt")
+                raise self.error("arithmetic decoder value V reached the range R in a bypass "
+                                 "bit: the payload is corrupt", "syntax")
         else:
             bit = 0
         self.renormalise()
@@ -121,7 +120,7 @@ class RangeDecoder:
             self.R = (self.R << 8) & MASK32
             self.V = ((self.V << 8) | self.read_byte()) & MASK32
 
-    def error(self, error_class: str, message: str, *, byte_offset: int | None = None) -> BitstreamError:
+    def error(self, message: str, error_class: str, *, byte_offset: int | None = None) -> BitstreamError:
         # 9.3 Decoder state: where an error is reported (not part of the decoding process)
         if byte_offset is None:
             byte_offset = self.base_offset + self.bytes_consumed

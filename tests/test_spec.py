@@ -336,3 +336,15 @@ def test_a_good_mini_spec_builds(tmp_path):
     # build() itself must succeed and resolve the references.
     result = build_spec.build(d)
     assert 'href="#clause-1.1"' in result.html and 'href="#eq-ab"' in result.html
+
+
+def test_the_unit_layer_is_declared_with_construct_as_4_9_says():
+    # 4.9: the byte-aligned unit layer is construct; the payload syntax the project's DSL
+    import construct
+
+    from mbmc.syntax import dsl, units
+    text = (REPO / "spec" / "04.conventions.md").read_text()
+    assert "`mbmc.syntax.units.UnitHeader` and `UnitLayout`" in text
+    assert isinstance(units.UnitHeader, construct.Construct) and isinstance(units.UnitLayout, construct.Construct)
+    assert "`mbmc.syntax.dsl`: `Field`, `If`, `Loop`" in text
+    assert all(hasattr(dsl, name) for name in ("Field", "If", "Loop"))

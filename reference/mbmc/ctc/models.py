@@ -31,7 +31,6 @@ def model_training_clips(clip) -> list:
 
 def family_model(clip):
     """The tables of every mode for the clip's family (cached per training set)."""
-    from ..encoder.encode import encode  # noqa: F401 - the encoder's modules, loaded once
     from ..encoder.params import EncoderParams
     from ..encoder.prepare import prepare
     from ..encoder.training import train_tables

@@ -13,21 +13,17 @@ region of spec/annex.g.ctc.md. Progress goes to stderr, one line a point.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 
-from mbmc.ctc import report
 from mbmc.ctc.ablation import ABLATIONS, EXTRA, FULL, RAP_CURVE
 from mbmc.ctc.bdrate import bd_rate
 from mbmc.ctc.clips import clip_paths
 from mbmc.ctc.run import results_with_bd, run_paths
-from mbmc.ctc.stamp import commit, machine
-from mbmc.ctc.tool import add_run_arguments, clip_folder
+from mbmc.ctc.stamp import commit
+from mbmc.ctc.tool import add_run_arguments, clip_folder, run_settings, write_results, write_table
 from mbmc.errors import MbmcError
-from mbmc.io.atomic import write_text_atomic
-from mbmc.metrics import json_safe
 
 REPO = Path(__file__).resolve().parents[1]
 ANNEX = REPO / "spec" / "annex.g.ctc.md"
@@ -87,19 +83,11 @@ def main(argv=None) -> int:
     except MbmcError as exc:
         print(f"ablation: error: {exc}", file=sys.stderr)
         return 2
-    shown = " ".join(argv if argv is not None else sys.argv[1:])
-    settings = {"command": f"python tools/ablation.py {shown}".strip(), "commit": measured, "machine": machine(),
-                "elapsed_s": time.perf_counter() - started}
+    settings = run_settings("ablation", argv, measured, started)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    # the results first: a long run must survive a fault in the table below
-    write_text_atomic(out / "ablation.json", json.dumps(json_safe({**results, "settings": settings}), indent=1,
-                                                       default=str) + "\n")
-    text = table(results, settings)
-    write_text_atomic(out / "ablation.md", text)
-    if not args.clips and not args.no_spec:
-        report.update_annex(ANNEX, text, markers=MARKERS)
-    print(text)
+    write_results(out, "ablation", {**results, "settings": settings})
+    write_table(out, "ablation", table(results, settings),
+                annex=ANNEX if not args.clips and not args.no_spec else None, markers=MARKERS)
     return 0
 
 

@@ -26,24 +26,22 @@ instants, as in the CTC. Writes build/ctc/generalisation.{json,md} and, unless
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import statistics
 import sys
 import time
 from pathlib import Path
 
-from mbmc.ctc import report
 from mbmc.ctc.clips import clip_paths, corpus_dir, load_clip, mocap_dir
 from mbmc.ctc.configs import mbmc_coded
-from mbmc.ctc.stamp import commit, machine
+from mbmc.ctc.stamp import commit
+from mbmc.ctc.tool import run_settings, write_results, write_table
 from mbmc.encoder.encode import encode
 from mbmc.encoder.params import EncoderParams
 from mbmc.encoder.prepare import prepare
 from mbmc.encoder.table_file import table_file_bytes
 from mbmc.encoder.training import train_tables
 from mbmc.errors import MbmcError
-from mbmc.io.atomic import write_text_atomic
 from mbmc.io.bvh import read_bvh
 from mbmc.metrics import evaluate
 
@@ -160,17 +158,11 @@ def main(argv=None) -> int:
     except MbmcError as exc:
         print(f"generalisation: error: {exc}", file=sys.stderr)
         return 2
-    shown = " ".join(argv if argv is not None else sys.argv[1:])
-    settings = {"command": f"python tools/generalisation.py {shown}".strip(), "commit": measured,
-                "machine": machine(), "elapsed_s": time.perf_counter() - started}
+    settings = run_settings("generalisation", argv, measured, started)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(out / "generalisation.json", json.dumps({"rows": rows, "settings": settings}, indent=1) + "\n")
-    text = markdown(rows, settings)
-    write_text_atomic(out / "generalisation.md", text)
-    if not args.no_spec:
-        report.update_annex(ANNEX, text, markers=MARKERS)
-    print(text)
+    write_results(out, "generalisation", {"rows": rows, "settings": settings})
+    write_table(out, "generalisation", markdown(rows, settings), annex=None if args.no_spec else ANNEX,
+                markers=MARKERS)
     return 0
 
 

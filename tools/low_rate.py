@@ -15,20 +15,16 @@ spec/annex.g.ctc.md. Progress goes to stderr, one line a point.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
 
-from mbmc.ctc import report
 from mbmc.ctc.clips import clip_paths
 from mbmc.ctc.configs import ANCHOR, REGISTRY
 from mbmc.ctc.low_rate import RATES, run, table
-from mbmc.ctc.stamp import commit, machine
-from mbmc.ctc.tool import add_run_arguments, clip_folder
+from mbmc.ctc.stamp import commit
+from mbmc.ctc.tool import add_run_arguments, clip_folder, run_settings, write_results, write_table
 from mbmc.errors import MbmcError
-from mbmc.io.atomic import write_text_atomic
-from mbmc.metrics import json_safe
 
 REPO = Path(__file__).resolve().parents[1]
 ANNEX = REPO / "spec" / "annex.g.ctc.md"
@@ -77,19 +73,12 @@ def main(argv=None) -> int:
     except MbmcError as exc:
         print(f"low_rate: error: {exc}", file=sys.stderr)
         return 2
-    shown = " ".join(argv if argv is not None else sys.argv[1:])
-    settings = {"command": f"python tools/low_rate.py {shown}".strip(), "commit": measured, "machine": machine(),
-                "elapsed_s": time.perf_counter() - started, "rates": list(RATES)}
+    settings = run_settings("low_rate", argv, measured, started, rates=list(RATES))
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     rows = table(clips, args.configs)
-    write_text_atomic(out / "low_rate.json", json.dumps(json_safe({"clips": clips, "rows": rows,
-                                                                   "settings": settings}), indent=1) + "\n")
-    text = markdown(rows, args.configs, settings)
-    write_text_atomic(out / "low_rate.md", text)
-    if not args.clips and not args.no_spec:
-        report.update_annex(ANNEX, text, markers=MARKERS)
-    print(text)
+    write_results(out, "low_rate", {"clips": clips, "rows": rows, "settings": settings})
+    write_table(out, "low_rate", markdown(rows, args.configs, settings),
+                annex=ANNEX if not args.clips and not args.no_spec else None, markers=MARKERS)
     return 0
 
 

@@ -24,3 +24,31 @@ def clip_folder(tool: str) -> Path | None:
         print(f"{tool}: no motion-capture clips in {source}; nothing to do", file=sys.stderr)
         return None
     return source
+
+
+def run_settings(tool: str, argv, measured: str, started: float, **extra) -> dict:
+    """What a report says about its run: the command as typed, the commit, the machine, the time."""
+    import time
+    from .stamp import machine
+    shown = " ".join(argv if argv is not None else sys.argv[1:])
+    return {"command": f"python tools/{tool}.py {shown}".strip(), "commit": measured, "machine": machine(),
+            "elapsed_s": time.perf_counter() - started, **extra}
+
+
+def write_results(out: Path, name: str, results: dict) -> None:
+    """OUT/NAME.json, written before the table so that a long run survives a fault in it."""
+    import json
+    from ..io.atomic import write_text_atomic
+    from ..metrics import json_safe
+    out.mkdir(parents=True, exist_ok=True)
+    write_text_atomic(out / f"{name}.json", json.dumps(json_safe(results), indent=1, default=str) + "\n")
+
+
+def write_table(out: Path, name: str, text: str, *, annex: Path | None = None, markers=None) -> None:
+    """OUT/NAME.md, the region of ``annex`` between ``markers`` when given, and the text on stdout."""
+    from ..io.atomic import write_text_atomic
+    from .report import update_annex
+    write_text_atomic(out / f"{name}.md", text)
+    if annex is not None:
+        update_annex(annex, text, markers=markers)
+    print(text)

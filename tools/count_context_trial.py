@@ -25,7 +25,7 @@ from mbmc.ctc.configs import family_layout_ref
 from mbmc.decoder.transform import CountClass
 from mbmc.encoder.encode import encode
 from mbmc.encoder.params import EncoderParams
-from mbmc.errors import MbmcError
+from mbmc.ctc.tool import one_line_errors
 
 DEFAULT_CLIPS = ("bandai_dance_short_normal", "bandai_wave_right_hand_normal", "manipnet_cup1_right_hand")
 NO_PREVIOUS = 5   # the class of 9.9.1 for a DOF with no previous segment
@@ -58,24 +58,21 @@ def count_contexts(segments) -> dict[str, list]:
     return out
 
 
+@one_line_errors("count_context_trial")
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("clips", nargs="*", default=list(DEFAULT_CLIPS), metavar="CLIP_NAME")
     ap.add_argument("--qp", type=int, default=52)
     args = ap.parse_args(argv)
-    try:
-        for path in clip_paths(args.clips):
-            clip = load_clip(path)
-            result = encode(clip.motion, EncoderParams(mode="transform", qp=args.qp, layout=family_layout_ref(clip)))
-            stream_bits = 8 * len(result.stream)
-            rows = {name: entropy_bits(pairs) for name, pairs in count_contexts(result.coded[0].segments).items()}
-            base = rows["own"]
-            print(f"{clip.name} qp {args.qp}: stream {stream_bits} bits; coeff_count " + "; ".join(
-                f"{name} {bits:.0f} bits ({100 * (bits - base) / stream_bits:+.2f}% of the stream)"
-                for name, bits in rows.items()))
-    except MbmcError as exc:
-        print(f"count_context_trial: {exc}", file=sys.stderr)
-        return 2
+    for path in clip_paths(args.clips):
+        clip = load_clip(path)
+        result = encode(clip.motion, EncoderParams(mode="transform", qp=args.qp, layout=family_layout_ref(clip)))
+        stream_bits = 8 * len(result.stream)
+        rows = {name: entropy_bits(pairs) for name, pairs in count_contexts(result.coded[0].segments).items()}
+        base = rows["own"]
+        print(f"{clip.name} qp {args.qp}: stream {stream_bits} bits; coeff_count " + "; ".join(
+            f"{name} {bits:.0f} bits ({100 * (bits - base) / stream_bits:+.2f}% of the stream)"
+            for name, bits in rows.items()))
     return 0
 
 

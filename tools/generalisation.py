@@ -32,15 +32,15 @@ import sys
 import time
 from pathlib import Path
 
-from mbmc.ctc.clips import clip_paths, corpus_dir, load_clip, mocap_dir
+from mbmc.ctc.clips import clip_paths, corpus_clips, corpus_dir, load_clip, mocap_dir
 from mbmc.ctc.configs import mbmc_coded
+from mbmc.ctc.models import train_model
 from mbmc.ctc.stamp import commit
 from mbmc.ctc.tool import run_settings, write_results, write_table
 from mbmc.encoder.encode import encode
 from mbmc.encoder.params import EncoderParams
 from mbmc.encoder.prepare import prepare
 from mbmc.encoder.table_file import table_file_bytes
-from mbmc.encoder.training import train_tables
 from mbmc.errors import MbmcError
 from mbmc.io.bvh import read_bvh
 from mbmc.metrics import evaluate
@@ -115,7 +115,7 @@ def main(argv=None) -> int:
     p.add_argument("--out", default=str(REPO / "build" / "ctc"), help="output directory (default build/ctc)")
     p.add_argument("--no-spec", action="store_true", help="do not rewrite the region of Annex G")
     args = p.parse_args(argv)
-    corpus = sorted(corpus_dir().joinpath("bandai").glob("d[12]_*.bvh"))
+    corpus = [q for q in corpus_clips("bandai") if NAME.match(q.stem)]
     shared = [q for q in clip_paths(source=mocap_dir()) if q.stem.startswith("bandai")] if mocap_dir().is_dir() else []
     if not corpus:
         print(f"generalisation: no Bandai corpus in {corpus_dir() / 'bandai'}; nothing to do", file=sys.stderr)
@@ -124,12 +124,12 @@ def main(argv=None) -> int:
         started = time.perf_counter()
         measured = commit(REPO)
         prepared = {q: prepare(read_bvh(q)) for q in corpus}
-        params = EncoderParams(mode="gesture")
+        params = EncoderParams(mode="gesture")   # as train_model trains: for the model file's size
         modes = [params.mode_of(n) for n in prepared[corpus[0]].group_names]
 
         def trained(training):
             t = time.perf_counter()
-            model = train_tables([prepared[q] for q in training], params, modes)
+            model = train_model([prepared[q] for q in training])
             return model, time.perf_counter() - t
 
         full, full_s = trained(corpus)

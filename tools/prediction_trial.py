@@ -54,6 +54,7 @@ from mbmc.ctc.bdrate import bd_rate
 from mbmc.ctc.clips import clip_paths, load_clip
 from mbmc.ctc.configs import TRANSFORM_QP, family_layout_ref
 from mbmc.ctc.stamp import commit, machine
+from mbmc.ctc.tool import one_line_errors
 from mbmc.decoder.transform import QStep
 from mbmc.encoder import transform_coder
 from mbmc.encoder.encode import encode
@@ -101,6 +102,7 @@ class Codebooks:
         self.turn = np.array([360.0 / step_value(s) if k == 0 else 0.0
                               for s, k in zip(train[0].steps, train[0].kinds)])
         self.weights = 1.0 / np.array([QStep(WEIGHT_QP + o) for o in layout.qp_offsets], dtype=np.float64)
+        self.frames = len(x)
         x = near_turn(np.median(x, 0)[None], x, self.turn)[::2]
         if variant == "groups":
             coded = prepare(clip.motion)
@@ -109,7 +111,6 @@ class Codebooks:
             self.groups = [np.arange(ROOT_DOFS, x.shape[1])]
         self.books = [kmeans(x[:, d], self.weights[d], entries) for d in self.groups]
         self.entries, self.candidates, self.margin = entries, candidates, margin
-        self.frames = len(x) * 2
         self.choices: list[bool] = []
         self.mu = 0.0
 
@@ -195,6 +196,7 @@ def point(clip, qp: int, rap_interval: float, books: Codebooks | None, variant: 
             "predicted_share": used}
 
 
+@one_line_errors("prediction_trial", code=1)
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -207,31 +209,27 @@ def main() -> int:
     ap.add_argument("--clips", nargs="*", help="clip names (default: every bandai clip)")
     ap.add_argument("--json", help="write the points to this file")
     args = ap.parse_args()
-    try:
-        paths = [p for p in clip_paths(args.clips) if p.stem.startswith("bandai")]
-        if not paths:
-            raise MbmcError("the trial runs on Bandai clips only (its root is six DOFs)")
-        out, rates = {"machine": machine(), "commit": commit(REPO), "settings": vars(args), "clips": {}}, []
-        for path in paths:
-            clip = load_clip(path)
-            start = time.monotonic()
-            books = Codebooks(clip, args.variant, args.entries, args.candidates, args.margin)
-            print(f"{clip.name}: codebooks from {books.frames} frames in {time.monotonic() - start:.0f} s",
-                  file=sys.stderr, flush=True)
-            plain = [point(clip, qp, args.rap_interval, None, args.variant) for qp in QPS]
-            tried = [point(clip, qp, args.rap_interval, books, args.variant) for qp in QPS]
-            bd = bd_rate(plain, tried, "joint").percent
-            rates.append(bd)
-            out["clips"][clip.name] = {"plain": plain, "trial": tried, "bd_rate_percent": bd}
-            print(f"{clip.name}: BD-rate {bd:+.1f}% (joint RMS) against no prediction; predicted share "
-                  + " ".join(f"qp{p['qp']}:{p['predicted_share']:.2f}" for p in tried), flush=True)
-        print(f"mean BD-rate over {len(rates)} clips: {np.mean(rates):+.1f}%")
-        if args.json:
-            with open(args.json, "w") as f:
-                json.dump(out, f, indent=1)
-    except MbmcError as exc:
-        print(f"prediction_trial: {exc}", file=sys.stderr)
-        return 1
+    paths = [p for p in clip_paths(args.clips) if p.stem.startswith("bandai")]
+    if not paths:
+        raise MbmcError("the trial runs on Bandai clips only (its root is six DOFs)")
+    out, rates = {"machine": machine(), "commit": commit(REPO), "settings": vars(args), "clips": {}}, []
+    for path in paths:
+        clip = load_clip(path)
+        start = time.monotonic()
+        books = Codebooks(clip, args.variant, args.entries, args.candidates, args.margin)
+        print(f"{clip.name}: codebooks from {books.frames} frames in {time.monotonic() - start:.0f} s",
+              file=sys.stderr, flush=True)
+        plain = [point(clip, qp, args.rap_interval, None, args.variant) for qp in QPS]
+        tried = [point(clip, qp, args.rap_interval, books, args.variant) for qp in QPS]
+        bd = bd_rate(plain, tried, "joint").percent
+        rates.append(bd)
+        out["clips"][clip.name] = {"plain": plain, "trial": tried, "bd_rate_percent": bd}
+        print(f"{clip.name}: BD-rate {bd:+.1f}% (joint RMS) against no prediction; predicted share "
+              + " ".join(f"qp{p['qp']}:{p['predicted_share']:.2f}" for p in tried), flush=True)
+    print(f"mean BD-rate over {len(rates)} clips: {np.mean(rates):+.1f}%")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(out, f, indent=1)
     return 0
 
 

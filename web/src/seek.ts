@@ -16,7 +16,8 @@ export interface AccessPoint {
 
 const TOP = LEVELS[3];
 
-function units(data: Uint8Array): Unit[] {
+/** Every unit of a stream, from their headers (the payloads are not decoded). */
+export function units(data: Uint8Array): Unit[] {
   const reader = new UnitReader();
   reader.push(data);
   const out: Unit[] = [];
@@ -24,9 +25,8 @@ function units(data: Uint8Array): Unit[] {
   return out;
 }
 
-/** Every random access point of a stream, frame 0 first. */
-export function accessPoints(data: Uint8Array): AccessPoint[] {
-  const all = units(data);
+/** Every random access point of a stream, frame 0 first; `all`: units(data), when the caller has it. */
+export function accessPoints(data: Uint8Array, all: Unit[] = units(data)): AccessPoint[] {
   const first = all.find((u) => u.unitType === UNIT_SEGMENT_DATA);
   const index = all.find((u) => u.unitType === UNIT_INDEX && first !== undefined && u.offset < first.offset);
   if (first !== undefined && index !== undefined) {

@@ -127,17 +127,22 @@ def clip_paths(names=None, source: Path | None = None) -> list[Path]:
     return [available[n] for n in names]
 
 
+def corpus_clips(family: str, corpus: Path | None = None) -> list[Path]:
+    """The family's clips in the corpus (``corpus`` or corpus_dir()), in path order; none
+    for a family without a corpus."""
+    _, folder, pattern = FAMILIES.get(family, (None, None, None))
+    return sorted((corpus or corpus_dir()).joinpath(folder).glob(pattern)) if folder else []
+
+
 def training_clips(test_clip: Path, family: str | None = None, *, source: Path | None = None,
                    corpus: Path | None = None) -> list[Path]:
     """The training files for ``test_clip``: its family's corpus clips and the
     other test clips of its family, without any file equal to it."""
     test_clip = Path(test_clip)
     family = family or family_of(test_clip.stem)
-    pattern, corpus_folder, corpus_pattern = FAMILIES.get(family, (None, None, None))
     source = source or test_clip.parent
     candidates = [p for p in sorted(source.glob("*.bvh")) if family_of(p.stem) == family]
-    if corpus_folder:
-        candidates += sorted((corpus or corpus_dir()).joinpath(corpus_folder).glob(corpus_pattern))
+    candidates += corpus_clips(family, corpus)
     own = _sha256(test_clip)
     hashes = _manifest_hashes(candidates)
     return [p for p in candidates if p.resolve() != test_clip.resolve() and hashes.get(p, _sha256(p)) != own]

@@ -12,7 +12,7 @@ bytes are the one-time side cost.
 
 from __future__ import annotations
 
-from .clips import FAMILIES, corpus_dir
+from .clips import corpus_clips
 from .configs import mbmc_coded, register
 
 # Posture segmentation distance d of eq. (8-1), degrees, and the gesture threshold e
@@ -24,16 +24,20 @@ _MODELS: dict[tuple, object] = {}
 
 def model_training_clips(clip) -> list:
     """The family's corpus clips, or the clip's training clips when the family has no corpus."""
-    _, folder, pattern = FAMILIES.get(clip.family, (None, None, None))
-    corpus = sorted(corpus_dir().joinpath(folder).glob(pattern)) if folder else []
-    return corpus or clip.training_clips()
+    return corpus_clips(clip.family) or clip.training_clips()
+
+
+def train_model(prepared: list):
+    """The tables of every mode (`mbmc train --mode gesture`, default sizes) from prepared clips."""
+    from ..encoder.params import EncoderParams
+    from ..encoder.training import train_tables
+    params = EncoderParams(mode="gesture")
+    return train_tables(prepared, params, [params.mode_of(n) for n in prepared[0].group_names])
 
 
 def family_model(clip):
     """The tables of every mode for the clip's family (cached per training set)."""
-    from ..encoder.params import EncoderParams
     from ..encoder.prepare import prepare
-    from ..encoder.training import train_tables
     from ..errors import ParameterError
     from ..io.bvh import read_bvh
     paths = model_training_clips(clip)
@@ -41,10 +45,7 @@ def family_model(clip):
         raise ParameterError(f"{clip.name}: no training clips for a family model")
     key = tuple(str(p) for p in paths)
     if key not in _MODELS:
-        params = EncoderParams(mode="gesture")
-        prepared = [prepare(read_bvh(p)) for p in paths]
-        modes = [params.mode_of(n) for n in prepared[0].group_names]
-        _MODELS[key] = train_tables(prepared, params, modes)
+        _MODELS[key] = train_model([prepare(read_bvh(p)) for p in paths])
     return _MODELS[key]
 
 

@@ -52,3 +52,20 @@ def write_table(out: Path, name: str, text: str, *, annex: Path | None = None, m
     if annex is not None:
         update_annex(annex, text, markers=markers)
     print(text)
+
+
+def one_line_errors(tool: str, code: int = 2):
+    """Decorator of a tool's main(): an MbmcError becomes one line on stderr and exit ``code``."""
+    import functools
+    from ..errors import MbmcError
+
+    def wrap(main):
+        @functools.wraps(main)
+        def run(*args, **kwargs) -> int:
+            try:
+                return main(*args, **kwargs)
+            except MbmcError as exc:
+                print(f"{tool}: {exc}", file=sys.stderr)
+                return code
+        return run
+    return wrap

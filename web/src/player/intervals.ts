@@ -5,11 +5,11 @@
 // interval of segment data, not the stream up to that frame. The player decodes
 // the interval it shows first and the others in the background.
 
-import { MbmcDecoder, type UnitInfo } from "../index.js";
+import { decode, MbmcDecoder, type UnitInfo } from "../index.js";
 import type { TableLibrary } from "../decoder/table_library.js";
 import type { SequenceInfo } from "../decoder/sequence.js";
-import { accessPoints, type AccessPoint } from "../seek.js";
-import { UnitReader, unitName, type Unit } from "../syntax/units.js";
+import { accessPoints, units, type AccessPoint } from "../seek.js";
+import { unitName, type Unit } from "../syntax/units.js";
 
 const CHUNK = 4096;   // bytes fed to the decoder at a time while an interval is decoded
 
@@ -26,8 +26,9 @@ export class IntervalDecoder {
   private readonly decoded: boolean[];
 
   constructor(private readonly data: Uint8Array, private readonly tables: TableLibrary) {
-    this.units = unitList(data);
-    this.points = accessPoints(data);
+    const found = units(data);
+    this.units = unitInfo(found, data.length);
+    this.points = accessPoints(data, found);
     const head = new MbmcDecoder(tables);
     head.feed(data.subarray(0, this.points.length ? this.points[0].offset : data.length));
     if (head.header === null) throw new Error("the stream has no sequence header before its segment data");
@@ -35,7 +36,7 @@ export class IntervalDecoder {
     this.dofs = this.header.dofNames.length;
     if (this.header.numFrames === null || this.points.length === 0) {
       // a live stream does not say how long it is: decode it whole, as one interval
-      const whole = this.wholeStream();
+      const whole = decode(data, tables).samples;
       this.frames = whole.length / this.dofs;
       this.points = [{ frame: 0, offset: 0 }];
       this.samples = whole;
@@ -111,23 +112,10 @@ export class IntervalDecoder {
     this.decoded[i] = true;
     this.log.push([i, reason]);
   }
-
-  private wholeStream(): Int32Array {
-    const dec = new MbmcDecoder(this.tables);
-    const a = dec.feed(this.data), b = dec.finish();
-    const out = new Int32Array(a.length + b.length);
-    out.set(a);
-    out.set(b, a.length);
-    return out;
-  }
 }
 
-/** The units of the stream, from their headers alone (for the facts beside the player). */
-function unitList(data: Uint8Array): UnitInfo[] {
-  const reader = new UnitReader();
-  reader.push(data);
-  const found: Unit[] = [];
-  for (let u = reader.next(); u !== null; u = reader.next()) found.push(u);
+/** The units of the stream with their sizes, from their headers alone (for the facts beside the player). */
+function unitInfo(found: Unit[], end: number): UnitInfo[] {
   return found.map((u, k) => ({ type: u.unitType, name: unitName(u.unitType), offset: u.offset,
-    size: (k + 1 < found.length ? found[k + 1].offset : data.length) - u.offset }));
+    size: (k + 1 < found.length ? found[k + 1].offset : end) - u.offset }));
 }

@@ -10,7 +10,7 @@ the headings (``### 8.4.4 Hermite segment reconstruction``) because the
 reference decoder cites them in comments; the build checks that they run in
 sequence. Directives the build expands:
 
-``{{syntax:NAME}}``          syntax table of mbmc.syntax.structures (NAME = Syntax.name)
+``{{syntax:NAME}}``          syntax table of mbmc.syntax.structures or mbmc.syntax.segment_syntax (NAME = its name)
 ``{{code:DOTTED.NAME}}``     source text of a function, method or class, read with inspect.getsource
 ``{{docstring:MODULE}}``     a module's docstring, quoted (the output formats of mbmc.io.raw / mbmc.io.exr)
 ``{{table:NAME}}``           a table generated from the code (see GENERATED_TABLES)
@@ -243,12 +243,14 @@ def html_table(table_id: str, caption: str, header: list[str], rows: list[list[s
 
 
 def syntax_rows(name: str):
-    from mbmc.syntax import dsl
+    """The rows of a syntax table: a clause 6 structure, or an arithmetic-coded one of 9.8 / 9.9."""
+    from mbmc.syntax import dsl, segment_syntax
     from mbmc.syntax.structures import ALL_SYNTAX
     for syntax in ALL_SYNTAX:
         if syntax.name == name:
             return syntax, dsl.render_rows(syntax)
-    raise KeyError(name)
+    syntax = segment_syntax.structure(name)
+    return syntax, segment_syntax.render_rows(syntax)
 
 
 def render_syntax(name: str, caption: str, anchor: str) -> str:

@@ -38,8 +38,11 @@ class TraceEntry:
     value: object
 
     def line(self) -> str:
-        # E.4 One trace line: unit index, unit type name, bit offset, name = value
+        # E.4 One trace line: unit index, unit type name, bit offset, name = value; bytes in hex,
+        # a string with its backslashes, line feeds and carriage returns escaped (one line each)
         value = self.value.hex() if isinstance(self.value, bytes) else self.value
+        if isinstance(value, str):
+            value = value.replace("\\", "\\\\").replace("\n", "\\n").replace("\r", "\\r")
         return f"{self.unit_index:5d} {self.unit:<16} {self.bit_offset:10d}  {self.name} = {value}"
 
 

@@ -70,6 +70,10 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
         parser.add_argument("--split", type=float, default=d.split, metavar="MU",
                             help=f"transform: split blocks in halves (to 8 frames) where D + MU R is lower, "
                                  f"0 for fixed --block blocks (default {d.split:g})")
+        parser.add_argument("--skeleton-rd", type=float, default=d.skeleton_rd, metavar="MU",
+                            help=f"transform: code the skeleton's offsets as precisely as D + MU R chooses "
+                                 f"(a named layout's value where a delta does not pay), 0 for the exact "
+                                 f"offsets (default {d.skeleton_rd:g})")
         parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
                             help=f"seconds between random access points (every mode), 0 for frame 0 only "
                                  f"(default {d.rap_interval:g})")
@@ -99,7 +103,7 @@ def encoder_params(args: argparse.Namespace):
                        ("blend", "blend_length"), ("level", "level"), ("live", "live"),
                        ("unit_frames", "unit_frames"), ("reference_tables", "reference_tables"),
                        ("qp", "qp"), ("block", "block"), ("rap_interval", "rap_interval"),
-                       ("rdoq", "rdoq"), ("split", "split")):
+                       ("rdoq", "rdoq"), ("split", "split"), ("skeleton_rd", "skeleton_rd")):
         if hasattr(args, name):
             setattr(p, attr, getattr(args, name))
     if getattr(args, "group_modes", ""):

@@ -85,8 +85,8 @@ ENCODER_CASES = [
                                       "uniform DOF steps", "contiguous group"], "wave", 3.0,
          layout_from=["walk", "dance"], mode="transform", qp=36),
     _enc("enc_transform_layout_offsets", ["layout named by hash, the clip's bones 7% longer (offset deltas)",
-                                          "end-site deltas"], "wave", 2.0,
-         layout_from=["walk", "dance"], bones=1.07, mode="transform", qp=44),
+                                          "end-site deltas", "exact offsets (--skeleton-rd 0)"], "wave", 2.0,
+         layout_from=["walk", "dance"], bones=1.07, mode="transform", qp=44, skeleton_rd=0),
     _enc("enc_transform_live", ["live transform stream", "random access every 0.5 s"], "dance", 3.0,
          mode="transform", qp=40, live=True, unit_frames=10, rap_interval=0.5, block=16),
 ]

@@ -34,8 +34,9 @@ MAX_OFFSET = 64
 OFFSET_SCALE = 3.5
 
 
-def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps) -> np.ndarray:
-    """w_d per DOF in (length unit / sample)^2, averaged over up to POSES of the given poses."""
+def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps, dofs=None) -> np.ndarray:
+    """w_d per DOF in (length unit / sample)^2, averaged over up to POSES of the given poses;
+    with ``dofs``, of those DOFs only (the others get WEIGHT_FLOOR)."""
     poses = np.asarray(poses, dtype=np.float64)
     pick = np.unique(np.linspace(0, len(poses) - 1, min(POSES, len(poses))).round().astype(int))
     base = poses[pick]
@@ -43,7 +44,7 @@ def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps) -> np.ndarray:
     delta = np.where(skeleton.dof_is_rotation, 0.5, 1.0)  # degrees, length units (FK is linear in the latter)
     reference = forward_kinematics(skeleton, base, include_end_sites=True)
     weights = np.zeros(skeleton.num_dofs)
-    for d in range(skeleton.num_dofs):
+    for d in range(skeleton.num_dofs) if dofs is None else dofs:
         moved = base.copy()
         moved[:, d] += delta[d]
         shift = forward_kinematics(skeleton, moved, include_end_sites=True) - reference

@@ -33,6 +33,7 @@ from .stream_writer import (GroupLayout, StreamLayout, gesture_table_payload, po
                             segment_data_payload, sequence_header_payload, table_ref_payload)
 from .tableset import LayoutSignature, TableSet
 from .training import train_tables
+from .skeleton_precision import coded_skeleton
 from .transform_coder import TransformCoded, code_transform_group, qstep8_of
 from .transform_units import layout_fields, transform_units
 
@@ -128,6 +129,8 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         tables.signature.check(signature, "the tables")
         _check_tables_cover(tables, prepared, modes)
     layout = build_layout(prepared, params, modes, 1)
+    if modes == [MODE_TRANSFORM]:
+        layout = coded_skeleton(layout, prepared, params)   # C.11: offsets as precise as the rate pays for
     layout.level = choose_level(prepared, layout, tables, params)
     # The coding decisions do not depend on the level, only the unit packing does.
     coded = [_code_group(prepared, params, layout, tables, g) for g in range(len(layout.groups))]

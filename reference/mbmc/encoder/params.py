@@ -63,6 +63,7 @@ class EncoderParams:
     deadzone: float = 0.12
     rdoq: float = DEFAULT_MU    # > 0: RDOQ with this lambda / step^2 (encoder.rdoq); 0: the dead zone
     split: float = DEFAULT_MU   # > 0: blocks split in halves (down to 8 frames) where D + split * R is lower
+    skeleton_rd: float = DEFAULT_MU   # > 0: offsets as precise as D + skeleton_rd * R chooses (skeleton_precision); 0: exact
     #: Seconds between random access points (transform groups); 0: only at frame 0.
     rap_interval: float = DEFAULT_RAP_INTERVAL
     #: File streams: an index unit listing the random access points after frame 0 (6.9).
@@ -96,6 +97,7 @@ class EncoderParams:
             (0 <= self.deadzone < 0.5, f"dead zone must be in [0, 0.5), got {self.deadzone}"),
             (self.rdoq >= 0 and self.split >= 0, f"--rdoq and --split must be >= 0, got {self.rdoq}, {self.split}"),
             (self.rap_interval >= 0, f"--rap-interval must be >= 0 seconds, got {self.rap_interval}"),
+            (self.skeleton_rd >= 0, f"--skeleton-rd must be >= 0, got {self.skeleton_rd}"),
         ]
         for ok, msg in checks:
             if not ok:

@@ -61,6 +61,7 @@ class StreamLayout:
     dof_defaults: list[int] | None = None     # per DOF (7.3.2); None: all 0
     layout_hash: bytes | None = None          # set: the layout is referenced, not carried
     layout_joints: tuple | None = None        # the named layout's skeleton (6.3.4 fields), if any
+    offset_exponent: int | None = None        # 7.3.4; None: offset_exponent_of(skeleton, dof_steps)
 
 
 @dataclass(frozen=True)
@@ -121,7 +122,9 @@ def layout_values(layout: StreamLayout) -> dict:
             m, e = next(iter(by_kind.get(kind, {(1, 0)})))
             values[f"{prefix}_step_mantissa"], values[f"{prefix}_step_exponent"] = m, e
     if layout.skeleton is not None:
-        exponent = offset_exponent_of(layout.skeleton, layout.dof_steps)
+        exponent = layout.offset_exponent
+        if exponent is None:
+            exponent = offset_exponent_of(layout.skeleton, layout.dof_steps)
         values["offset_exponent"] = exponent
         values["num_joints"] = layout.skeleton.num_joints
         channels = [len(j.channels) for j in layout.skeleton.joints]

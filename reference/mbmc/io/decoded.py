@@ -30,13 +30,17 @@ def skeleton_of(seq) -> Skeleton:
     if seq.skeleton is None:
         raise ParameterError("the stream carries no skeleton, so it cannot be written as BVH; "
                              "write .exr or .raw instead")
-    scale = 10.0 ** seq.header["offset_exponent"]
+    exponent = seq.header["offset_exponent"]
+
+    def length(v: int) -> float:
+        # v x 10^e as the nearest double to the decimal: a division by 10^-e, so that
+        # 12 at 10^-1 and 1200 at 10^-3 both print as 1.2 in a BVH file
+        return v / 10 ** -exponent if exponent < 0 else float(v * 10 ** exponent)
+
     joints = []
     for j in seq.skeleton:
-        end = (j["end_site_x"] * scale, j["end_site_y"] * scale, j["end_site_z"] * scale) \
-            if j["end_site_present"] else None
-        joints.append(Joint(j["joint_name"], j["joint_parent"],
-                            (j["offset_x"] * scale, j["offset_y"] * scale, j["offset_z"] * scale),
+        end = tuple(length(j[f"end_site_{a}"]) for a in "xyz") if j["end_site_present"] else None
+        joints.append(Joint(j["joint_name"], j["joint_parent"], tuple(length(j[f"offset_{a}"]) for a in "xyz"),
                             [CHANNEL_TYPES[c] for c in j["channel_type"]], end))
     return Skeleton(joints)
 

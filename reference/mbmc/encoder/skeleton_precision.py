@@ -1,0 +1,132 @@
+"""How precisely a transform stream codes its skeleton's offsets (informative, Annex C.11).
+
+Bone lengths are header bits that do not shrink with the rate: at 10^-3 length
+units an offset coordinate costs about 10-35 bits, and a Bandai skeleton
+carried inline is about 70 of the header's 240 bytes, which is 240 bit/s on
+a 2.3 s clip. The decoder poses its output on the offsets the stream codes
+(7.3.4, 7.3.5), and the joint error is measured on them, so an encoder may
+code them less precisely where the rate cannot pay for the precision. It
+decides as it decides levels (encoder.rdoq): least D + lambda R, with D the
+squared joint displacement summed over the points and frames, and lambda the
+one the levels use, carried into joint units by the weight of the DOF that
+moves the joints most (dof_weights), at the stream's base qp.
+
+- A header that carries the skeleton (no layout named): one offset_exponent
+  for all offsets, from the finest the DOF steps ask for (offset_exponent_of)
+  to 10^0; each candidate's D by forward kinematics of the clip's poses on
+  the rounded skeleton, its R by writing the header.
+- A header that names a layout: each offset coordinate either as the clip's
+  (a delta from the layout's, 6.3.5) or as the layout's (a delta of 0, one
+  bit). Moving the offset of joint n by d moves n and every point below it by
+  the same vector (rigidly rotated) in every frame: D = frames x points x |d|^2;
+  the offset of a joint whose position channels replace it (a root) moves
+  nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..decoder.transform import QSTEP_BITS, QStep
+from ..motion.fk import forward_kinematics
+from ..syntax.levels import LEVELS
+from .code_lengths import se_bit
+from .dof_weights import POSES, dof_weights
+from .stream_writer import joint_values, offset_exponent_of, sequence_header_payload
+
+COARSEST_EXPONENT = 0   # 1 length unit (1 cm on Bandai): coarser saves little and moves joints far
+
+
+def joint_lambda(prepared, qp: int, mu: float) -> float:
+    """lambda in squared length units per bit: mu x (the base qp's step)^2 x the weight of the
+    DOF that moves the joints most, which DofQpOffset 0 gives (dof_weights.qp_offsets): one of
+    the root's, since the root moves every point."""
+    skeleton = prepared.motion.skeleton
+    root = list(range(len(skeleton.joints[0].channels))) or None
+    weights = dof_weights(skeleton, prepared.motion.values, prepared.steps, dofs=root)
+    step = QStep(qp) / (1 << QSTEP_BITS)            # samples per level at DofQpOffset 0
+    return mu * step * step * float(weights.max())
+
+
+def _poses(prepared) -> np.ndarray:
+    values = prepared.motion.values
+    pick = np.unique(np.linspace(0, len(values) - 1, min(POSES, len(values))).round().astype(int))
+    return values[pick]
+
+
+def rounded(skeleton, exponent: int):
+    """The skeleton with every offset and end site rounded to a multiple of 10^exponent."""
+    unit = 10.0 ** exponent
+
+    def r(v):
+        return tuple(round(x / unit) * unit for x in v)
+    joints = [replace(j, offset=r(j.offset), end_site=None if j.end_site is None else r(j.end_site))
+              for j in skeleton.joints]
+    return replace(skeleton, joints=joints)
+
+
+def inline_choice(layout, prepared, lam: float):
+    """The StreamLayout with the offset_exponent (and rounded skeleton) of least D + lam R."""
+    skeleton, frames = layout.skeleton, prepared.num_frames
+    poses = _poses(prepared)
+    exact = forward_kinematics(skeleton, poses, include_end_sites=True)
+    best = None
+    for e in range(offset_exponent_of(skeleton, layout.dof_steps), COARSEST_EXPONENT + 1):
+        candidate = replace(layout, skeleton=rounded(skeleton, e), offset_exponent=e)
+        moved = forward_kinematics(candidate.skeleton, poses, include_end_sites=True) - exact
+        distortion = frames * float(np.mean(np.sum(moved ** 2, axis=(1, 2))))
+        header = sequence_header_payload(replace(candidate, level=max(LEVELS)))   # the level is a u(8)
+        cost = distortion + lam * 8 * len(header)
+        if best is None or cost < best[0]:
+            best = (cost, candidate)
+    return best[1]
+
+
+def points_below(skeleton) -> list[int]:
+    """Per joint, the FK points (joints and end sites) at or below it."""
+    count = [1 + (j.end_site is not None) for j in skeleton.joints]
+    for i in range(len(count) - 1, 0, -1):
+        count[skeleton.joints[i].parent] += count[i]
+    return count
+
+
+def delta_choice(layout, prepared, lam: float):
+    """The StreamLayout whose skeleton takes the named layout's value for every offset
+    coordinate whose delta costs more, lam R, than the displacement it saves."""
+    skeleton, frames = layout.skeleton, prepared.num_frames
+    exponent = offset_exponent_of(skeleton, layout.dof_steps)   # the layout's too: same steps
+    unit = 10.0 ** exponent
+    below = points_below(skeleton)
+    joints = []
+    for n, (joint, ref) in enumerate(zip(skeleton.joints, layout.layout_joints)):
+        coded = joint_values(joint, exponent)
+        replaced = any(c.endswith("position") for c in joint.channels)   # FK uses the channels, not the offset
+        offset = _chosen(coded, ref, "offset", 0 if replaced else frames * below[n], lam, unit)
+        end_site = joint.end_site
+        if joint.end_site is not None and ref["end_site_present"]:
+            end_site = _chosen(coded, ref, "end_site", frames, lam, unit)
+        joints.append(replace(joint, offset=offset, end_site=end_site))
+    return replace(layout, skeleton=replace(skeleton, joints=joints))
+
+
+def _chosen(coded: dict, ref: dict, name: str, points_frames: float, lam: float, unit: float) -> tuple:
+    out = []
+    for a in "xyz":
+        mine, theirs = coded[f"{name}_{a}"], ref[f"{name}_{a}"]
+        delta = mine - theirs
+        saved_bits = se_bit(delta) - se_bit(0)
+        keep = points_frames * (delta * unit) ** 2 > lam * saved_bits
+        out.append((mine if keep else theirs) * unit)
+    return tuple(out)
+
+
+def coded_skeleton(layout, prepared, params):
+    """The layout with the skeleton its header codes: exact offsets when params.skeleton_rd is 0."""
+    if params.skeleton_rd <= 0 or layout.skeleton is None:
+        return layout
+    lam = joint_lambda(prepared, params.qp, params.skeleton_rd)
+    if layout.layout_hash is not None:
+        return delta_choice(layout, prepared, lam) if layout.layout_joints else layout
+    return inline_choice(layout, prepared, lam)

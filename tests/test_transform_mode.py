@@ -276,3 +276,27 @@ def test_the_splice_base_counts_the_qp_offsets_it_predicts():
     qp.choose(0, None)
     # own name: 10 - 30 = -20, then 10, 10 (se bits 11, 9, 9); from joint 0: 0, 0, 0 (1 bit each)
     assert _qp_bits(qp, 1, None) == 11 + 9 + 9 and _qp_bits(qp, 1, 0) == 3
+
+
+def test_a_layout_name_must_pick_out_one_layout_of_the_library(tmp_path):
+    # 8.1.3: layout_hash is the first 8 bytes of the layout's SHA-256; the library's layout
+    # units whose names begin with it are looked for, other unit types are not considered
+    from mbmc.decoder.decoder import load_table_library
+    from mbmc.syntax.structures import LAYOUT_HASH_BYTES, UNIT_LAYOUT, UNIT_POSTURE_TABLE
+    path = tmp_path / "layout.mbmc"
+    path.write_bytes(layout_file_bytes(family_layout([prepare(builtin_motion("dance"))])))
+    ref = read_layout([path])
+    named = encode(builtin_motion("walk"), EncoderParams(mode="transform", qp=30, layout=ref))
+    assert LAYOUT_HASH_BYTES == 8
+    seq = decode_stream(named.stream, library=load_table_library([path])).seq
+    assert seq.header["layout_hash"] == ref.digest[:8]
+    # a forged second entry whose name shares the 8 bytes: of another type it is ignored ...
+    library = load_table_library([path])
+    twin = ref.digest[:8] + bytes(24)
+    library.tables[twin] = (UNIT_POSTURE_TABLE, b"\x00")
+    assert np.array_equal(decode_stream(named.stream, library=library).samples(), named.reconstruction)
+    # ... as a layout the name no longer picks out one
+    library.tables[twin] = (UNIT_LAYOUT, ref.payload)
+    with pytest.raises(BitstreamError) as info:
+        decode_stream(named.stream, library=library)
+    assert info.value.error_class == "missing_table" and "names 2 layouts" in str(info.value)

@@ -185,12 +185,14 @@ class StreamDecoder:
                                unit_name(unit_type), self._trace_fn(unit))
         (self.posture_tables if posture else self.gesture_tables)[g] = table
 
-    def _referenced_layout(self, unit: Unit, digest: bytes, limits: dict) -> dict:
-        # 8.1.3 A layout named by the SHA-256 of a layout unit's payload in the library
-        found = self.library.tables.get(digest)
-        if found is None or found[0] != UNIT_LAYOUT:
-            raise self._error(unit, f"referenced layout {digest.hex()[:16]}... is not available", "missing_table")
-        reader = BitReader(found[1], unit="layout", base_offset=0)
+    def _referenced_layout(self, unit: Unit, name: bytes, limits: dict) -> dict:
+        # 8.1.3 The one layout unit of the library whose SHA-256 begins with layout_hash
+        found = [payload for digest, (unit_type, payload) in self.library.tables.items()
+                 if unit_type == UNIT_LAYOUT and digest.startswith(name)]
+        if len(found) != 1:
+            what = "is not available" if not found else f"names {len(found)} layouts of the library"
+            raise self._error(unit, f"referenced layout {name.hex()} {what}", "missing_table")
+        reader = BitReader(found[0], unit="layout", base_offset=0)
         values = dsl.parse(LAYOUT, reader, limits=limits)
         if reader.bits_left:
             raise self._error(unit, "the referenced layout has bytes after its syntax", "syntax")

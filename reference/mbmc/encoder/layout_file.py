@@ -28,7 +28,8 @@ from ..errors import MbmcError, ParameterError
 from ..syntax import dsl
 from ..syntax.bits import BitReader
 from ..syntax.levels import LEVELS, MODE_TRANSFORM
-from ..syntax.structures import LAYOUT, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER, level_limits
+from ..syntax.structures import (LAYOUT, LAYOUT_HASH_BYTES, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER,
+                                 level_limits)
 from ..writer.units import build_unit
 from .dof_weights import dof_weights, median_defaults, qp_offsets
 from .stream_writer import (GroupLayout, StreamLayout, joint_values, layout_payload, offset_exponent_of,
@@ -48,6 +49,11 @@ class LayoutRef:
     @property
     def digest(self) -> bytes:
         return table_hash(self.payload)
+
+    @property
+    def name(self) -> bytes:
+        """What a stream's layout_hash holds (8.1.3): the first bytes of the digest."""
+        return self.digest[:LAYOUT_HASH_BYTES]
 
     def check_matches(self, prepared) -> None:
         names = tuple(prepared.motion.dof_names)

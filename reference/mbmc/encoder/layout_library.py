@@ -53,7 +53,8 @@ def find_layout(prepared):
 
 
 def install(layout_bytes: bytes, digest: bytes) -> Path:
-    """Write a layout file into the library, named by the first 16 hex digits of its hash."""
+    """Write a layout file into the library, named by the first 16 hex digits of its hash:
+    the layout_hash by which streams name it (8.1.3)."""
     from ..io.atomic import write_bytes_atomic
     path = library_dir() / f"layout_{digest.hex()[:16]}.mbmc"
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -24,7 +24,7 @@ def layout_fields(prepared, params) -> dict:
         ref = params.layout
         ref.check_matches(prepared)
         return {"dof_qp_offsets": list(ref.qp_offsets), "dof_defaults": list(ref.defaults),
-                "layout_hash": ref.digest, "layout_joints": ref.joints}
+                "layout_hash": ref.name, "layout_joints": ref.joints}
     skeleton = prepared.motion.skeleton
     constant = np.all(prepared.samples == prepared.samples[:1], axis=0)
     ideal = qp_offsets(dof_weights(skeleton, prepared.motion.values, prepared.steps))

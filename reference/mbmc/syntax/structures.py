@@ -12,6 +12,9 @@ from .levels import LEVELS, SAMPLE_MAX, SAMPLE_MIN
 
 STREAM_SIGNATURE = b"MBMC"
 MBMC_VERSION = 1
+# 8.1.3 A stream names a layout by the first 8 bytes (64 bits) of its SHA-256: every stream
+# of a family pays for the name, and 64 bits tell apart the layouts of any library.
+LAYOUT_HASH_BYTES = 8
 
 # 6.1 unit_type values
 UNIT_SEQUENCE_HEADER = 0x01
@@ -65,7 +68,8 @@ _HEAD = (
     )),
     Field("layout_ref_present", U(1)),
     If("layout_ref_present", (
-        Field("layout_hash", BYTES(32)),
+        # 8.1.3 the first LAYOUT_HASH_BYTES bytes of the layout unit's SHA-256
+        Field("layout_hash", BYTES(LAYOUT_HASH_BYTES)),
     )),
 )
 

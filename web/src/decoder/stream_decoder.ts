@@ -134,12 +134,13 @@ export class StreamDecoder {
   }
 
   private referencedLayout(unit: Unit, hash: Uint8Array, L: Level): LayoutSyntax {
-    // 8.1.3 A layout named by the SHA-256 of a layout unit's payload in the library
-    const found = this.library.get(hash);
-    if (found === undefined || found.unitType !== UNIT_LAYOUT) {
-      throw this.error(unit, `referenced layout ${TableLibrary.hashName(hash).slice(0, 16)}... is not available`, "missing_table");
+    // 8.1.3 The one layout unit of the library whose SHA-256 begins with layout_hash
+    const found = this.library.layoutsNamed(hash);
+    if (found.length !== 1) {
+      const what = found.length === 0 ? "is not available" : `names ${found.length} layouts of the library`;
+      throw this.error(unit, `referenced layout ${TableLibrary.hashName(hash)} ${what}`, "missing_table");
     }
-    const r = new BitReader(found.payload, "layout", 0);
+    const r = new BitReader(found[0].payload, "layout", 0);
     const layout = parseLayout(r, L);
     r.trailingBits();
     if (r.bitsLeft) throw this.error(unit, "the referenced layout has bytes after its syntax", "syntax");

@@ -36,6 +36,12 @@ export class TableLibrary {
     return this.tables.get(hex(hash));
   }
 
+  /** 8.1.3 The layout units whose SHA-256 begins with ``name`` (a stream's layout_hash). */
+  layoutsNamed(name: Uint8Array): LibraryTable[] {
+    const prefix = hex(name);
+    return [...this.tables].filter(([full, t]) => t.unitType === UNIT_LAYOUT && full.startsWith(prefix)).map(([, t]) => t);
+  }
+
   get size(): number {
     return this.tables.size;
   }

@@ -6,6 +6,8 @@ import type { BitReader } from "./bits.js";
 import { se, u, ue } from "./fields.js";
 
 export const MBMC_VERSION = 1;
+// 8.1.3 A stream names a layout by the first 8 bytes of the layout unit's SHA-256
+export const LAYOUT_HASH_BYTES = 8;
 const S32_MIN = -(2 ** 31);
 const S32_MAX = 2 ** 31 - 1;
 
@@ -152,7 +154,7 @@ export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver)
   const frame_count_present = u(r, 1, "frame_count_present");
   const num_frames = frame_count_present ? ue(r, "num_frames", 2, L.MaxFrames, "level") : null;
   const layout_ref_present = u(r, 1, "layout_ref_present");
-  const layout_hash = layout_ref_present ? r.bytes(32, "layout_hash") : null;
+  const layout_hash = layout_ref_present ? r.bytes(LAYOUT_HASH_BYTES, "layout_hash") : null;
   const layout = layout_hash ? resolveLayout(layout_hash, L) : parseLayout(r, L);
   // 6.3.5 offset deltas: the clip's skeleton differs from the named layout's in its offsets
   let offset_deltas: OffsetDeltaSyntax[] | null = null;

@@ -75,17 +75,17 @@ class GroupSubsetDecoder(StreamDecoder):
     def _check_skew(self, unit) -> None:
         coded = [g.next_frame for g in self._groups() if g.next_frame > 0 or not self.join]
         if coded and max(coded) - min(coded) > self.seq.level.MaxGroupSkew:
-            raise self._error(unit, f"group frames differ by {max(coded) - min(coded)}, more than "
-                                    f"MaxGroupSkew {self.seq.level.MaxGroupSkew}", "level")
+            raise self._error(f"group frames differ by {max(coded) - min(coded)}, more than "
+                              f"MaxGroupSkew {self.seq.level.MaxGroupSkew}", unit, "level")
 
     def _end_of_stream(self, unit) -> None:
         if unit.payload:
-            raise self._error(unit, "end_of_stream payload is not empty", "syntax")
+            raise self._error("end_of_stream payload is not empty", unit, "syntax")
         for g in self._groups():
             g.finish()
         ends = {g.next_frame for g in self._groups()}
         if len(ends) != 1 or 0 in ends or (self.seq.num_frames is not None and ends != {self.seq.num_frames}):
-            raise self._error(unit, f"the chosen groups end at frames {sorted(e - 1 for e in ends)}", "syntax")
+            raise self._error(f"the chosen groups end at frames {sorted(e - 1 for e in ends)}", unit, "syntax")
         self.ended = True
 
     def _take_frames(self):

@@ -128,9 +128,9 @@ class StreamDecoder:
     def _decode_unit(self, unit: Unit) -> None:
         # 8.1.1 Unit order: sequence header first, nothing after end_of_stream
         if self.ended:
-            raise self._error(unit, "unit after end_of_stream", "syntax")
+            raise self._error("unit after end_of_stream", unit, "syntax")
         if self.seq is None and unit.unit_type != UNIT_SEQUENCE_HEADER:
-            raise self._error(unit, "the first unit is not a sequence_header", "syntax")
+            raise self._error("the first unit is not a sequence_header", unit, "syntax")
         handler = {
             UNIT_SEQUENCE_HEADER: self._sequence_header,
             UNIT_POSTURE_TABLE: self._table,
@@ -159,7 +159,7 @@ class StreamDecoder:
     def _sequence_header(self, unit: Unit) -> None:
         # 8.1.3 Sequence header: its own fields, the layout (inline or named by hash), the groups
         if self.seq is not None:
-            raise self._error(unit, "a second sequence_header", "syntax")
+            raise self._error("a second sequence_header", unit, "syntax")
         reader = BitReader(unit.payload, unit=unit.name, base_offset=unit.payload_offset)
         trace = self._trace_fn(unit)
         values = dsl.parse(SEQUENCE_HEADER_HEAD, reader, limits=CONSTANT_LIMITS, level_lookup=level_limits,
@@ -191,11 +191,11 @@ class StreamDecoder:
                  if unit_type == UNIT_LAYOUT and digest.startswith(name)]
         if len(found) != 1:
             what = "is not available" if not found else f"names {len(found)} layouts of the library"
-            raise self._error(unit, f"referenced layout {name.hex()} {what}", "missing_table")
+            raise self._error(f"referenced layout {name.hex()} {what}", unit, "missing_table")
         reader = BitReader(found[0], unit="layout", base_offset=0)
         values = dsl.parse(LAYOUT, reader, limits=limits)
         if reader.bits_left:
-            raise self._error(unit, "the referenced layout has bytes after its syntax", "syntax")
+            raise self._error("the referenced layout has bytes after its syntax", unit, "syntax")
         del values["_limits"]
         return values
 
@@ -209,16 +209,16 @@ class StreamDecoder:
         self._expect_end(reader, unit)
         found = self.library.tables.get(values["ref_hash"])
         if found is None or found[0] != values["ref_unit_type"]:
-            raise self._error(unit, f"referenced table {values['ref_hash'].hex()[:16]}... is not available",
+            raise self._error(f"referenced table {values['ref_hash'].hex()[:16]}... is not available", unit,
                               "missing_table")
         self._table(unit, found[0], found[1])
 
     def _index_unit(self, unit: Unit) -> None:
         # 8.1.7 The index: at most one, before the first segment_data unit
         if self.last_segment is not None:
-            raise self._error(unit, "an index unit after the first segment_data unit", "syntax")
+            raise self._error("an index unit after the first segment_data unit", unit, "syntax")
         if self.index is not None:
-            raise self._error(unit, "a second index unit", "syntax")
+            raise self._error("a second index unit", unit, "syntax")
         values, reader = self._parse(INDEX, unit)
         self._expect_end(reader, unit)
         self.index = IndexCheck.of(values, len(self.groups))
@@ -233,14 +233,14 @@ class StreamDecoder:
         if problem is None and unit.unit_type == UNIT_END_OF_STREAM:
             problem = self.index.end()
         if problem is not None:
-            raise self._error(unit, problem, "syntax")
+            raise self._error(problem, unit, "syntax")
 
     def _segment_data(self, unit: Unit) -> None:
         # 8.1.5 Segment data
         header, reader = self._parse(SEGMENT_DATA_HEADER, unit)
         g = header["seg_group"]
         if g >= len(self.groups):
-            raise self._error(unit, f"seg_group {g} but the sequence has {len(self.groups)} groups", "range")
+            raise self._error(f"seg_group {g} but the sequence has {len(self.groups)} groups", unit, "range")
         group = self.groups[g]
         info = group.group
         rap = header["random_access"] == 1
@@ -250,9 +250,9 @@ class StreamDecoder:
         posture = self.posture_tables.get(g)
         gesture = self.gesture_tables.get(g)
         if info.mode not in (MODE_HYBRID, MODE_TRANSFORM) and posture is None:
-            raise self._error(unit, f"group {g} has no posture table", "missing_table")
+            raise self._error(f"group {g} has no posture table", unit, "missing_table")
         if info.mode == MODE_GESTURE and gesture is None:
-            raise self._error(unit, f"group {g} has no gesture table", "missing_table")
+            raise self._error(f"group {g} has no gesture table", unit, "missing_table")
         if rap:
             group.random_access(first)
         start = reader.pos // 8
@@ -280,22 +280,22 @@ class StreamDecoder:
         g = group.group.index
         if group.next_frame == 0:
             if not rap:
-                raise self._error(unit, f"the first unit of group {g} is not a random access point", "syntax")
+                raise self._error(f"the first unit of group {g} is not a random access point", unit, "syntax")
             if first != 0 and not self.join:
-                raise self._error(unit, f"the first unit of group {g} starts at frame {first}, not 0", "syntax")
+                raise self._error(f"the first unit of group {g} starts at frame {first}, not 0", unit, "syntax")
             if first != 0:
                 self._join_at(unit, first)
             return
         if first != group.next_frame - 1:
-            raise self._error(unit, f"first_frame {first} does not continue group {g} "
-                                    f"(expected {group.next_frame - 1})", "syntax")
+            raise self._error(f"first_frame {first} does not continue group {g} "
+                              f"(expected {group.next_frame - 1})", unit, "syntax")
 
     def _join_at(self, unit: Unit, first: int) -> None:
         # 8.1.5 Starting at a random access point: every group starts at its frame,
         # and output begins with the frame after it
         if self.frames_out not in (0, first + 1):
-            raise self._error(unit, f"groups start at different random access points ({first} and "
-                                    f"{self.frames_out - 1})", "syntax")
+            raise self._error(f"groups start at different random access points ({first} and "
+                              f"{self.frames_out - 1})", unit, "syntax")
         self.frames_out = first + 1
 
     def _check_skew(self, unit: Unit) -> None:
@@ -305,23 +305,23 @@ class StreamDecoder:
         if not coded:
             return
         if max(coded) - min(coded) > self.seq.level.MaxGroupSkew:
-            raise self._error(unit, f"group frames differ by {max(coded) - min(coded)}, more than "
-                                    f"MaxGroupSkew {self.seq.level.MaxGroupSkew}", "level")
+            raise self._error(f"group frames differ by {max(coded) - min(coded)}, more than "
+                              f"MaxGroupSkew {self.seq.level.MaxGroupSkew}", unit, "level")
 
     def _end_of_stream(self, unit: Unit) -> None:
         # 8.1.6 End of stream: finish every group; all end at the same frame
         values, reader = self._parse(END_OF_STREAM, unit)
         if reader.bits_left:
-            raise self._error(unit, "end_of_stream payload is not empty", "syntax")
+            raise self._error("end_of_stream payload is not empty", unit, "syntax")
         ends = set()
         for group in self.groups:
             group.finish()
             ends.add(group.next_frame)
         if len(ends) != 1 or 0 in ends:
-            raise self._error(unit, f"groups end at different frames: {sorted(e - 1 for e in ends)}", "syntax")
+            raise self._error(f"groups end at different frames: {sorted(e - 1 for e in ends)}", unit, "syntax")
         frames = ends.pop()
         if self.seq.num_frames is not None and frames != self.seq.num_frames:
-            raise self._error(unit, f"groups end at frame {frames - 1}, num_frames is {self.seq.num_frames}",
+            raise self._error(f"groups end at frame {frames - 1}, num_frames is {self.seq.num_frames}", unit,
                               "syntax")
         self.ended = True
 
@@ -346,9 +346,9 @@ class StreamDecoder:
     # -- helpers ---------------------------------------------------------
     def _expect_end(self, reader: BitReader, unit: Unit) -> None:
         if reader.bits_left:
-            raise self._error(unit, f"{reader.bits_left // 8} bytes after the end of the syntax", "syntax")
+            raise self._error(f"{reader.bits_left // 8} bytes after the end of the syntax", unit, "syntax")
 
-    def _error(self, unit: Unit, message: str, error_class: str) -> BitstreamError:
+    def _error(self, message: str, unit: Unit, error_class: str) -> BitstreamError:
         return BitstreamError(message, error_class=error_class, path=self.path,
                               byte_offset=unit.offset, unit=unit.name)
 

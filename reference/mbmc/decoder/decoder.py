@@ -190,8 +190,8 @@ class StreamDecoder:
         found = [payload for digest, (unit_type, payload) in self.library.tables.items()
                  if unit_type == UNIT_LAYOUT and digest.startswith(name)]
         if len(found) != 1:
-            what = "is not available" if not found else f"names {len(found)} layouts of the library"
-            raise self._error(f"referenced layout {name.hex()} {what}", unit, "missing_table")
+            raise self._error(f"referenced layout {name.hex()} " + (f"names {len(found)} layouts of the library"
+                              if found else "is not available"), unit, "missing_table")
         reader = BitReader(found[0], unit="layout", base_offset=0)
         values = dsl.parse(LAYOUT, reader, limits=limits)
         if reader.bits_left:

@@ -267,3 +267,18 @@ def test_a_family_layout_is_never_trained_on_the_clip_it_codes(tmp_path, monkeyp
         seen[name] = configs.family_layout_ref(clip)
     assert trained_on == [2, 2]                      # one layout per training set, none reused
     assert seen["cmu_131_b"].digest != seen["cmu_131_c"].digest
+
+
+def test_ctc_compare_gives_the_bd_rate_of_a_change(tmp_path):
+    # a change that halves every point's rate at the same quality is -50% (hand-derived),
+    # and a clip only one run holds is left out
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("ctc_compare", Path(__file__).parents[1] / "tools" / "ctc_compare.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    points = [{"bps": r, "bits": r, "joint_rms_cm": e} for r, e in ((300, 9.0), (800, 4.0), (2000, 1.5), (6000, 0.4))]
+    before = {"clips": {"a": {"configs": {"x": {"points": points}}}}}
+    after = {"clips": {"a": {"configs": {"x": {"points": [dict(p, bps=p["bps"] / 2) for p in points]}}},
+                       "b": {"configs": {"x": {"points": points}}}}}
+    [(clip, percent, _)] = tool.compare(before, after, "x", "joint")
+    assert clip == "a" and percent == pytest.approx(-50.0, abs=1e-6)

@@ -136,3 +136,22 @@ def test_an_inline_skeleton_is_rounded_only_where_the_rate_is_low():
     unit = 10.0 ** seq.header["offset_exponent"]
     for mine, theirs in zip(joints, skeleton_of(seq).joints):
         assert np.allclose(theirs.offset, np.round(np.divide(mine.offset, unit)) * unit, atol=1e-9)
+
+
+def test_only_the_axes_a_position_channel_replaces_are_free():
+    # a joint with an Xposition channel only: FK takes x from the channel, y and z from the
+    # OFFSET, so even with a tiny lambda an x delta is dropped and a y delta of 2 units kept
+    from types import SimpleNamespace
+    from mbmc.encoder.skeleton_precision import delta_choice
+    from mbmc.encoder.stream_writer import StreamLayout, joint_values
+    skeleton = _tiny()
+    skeleton.joints[3] = replace(skeleton.joints[3], channels=["Xposition", *skeleton.joints[3].channels])
+    moved = list(skeleton.joints)
+    moved[3] = replace(moved[3], offset=(7.0, 2.0, 0.0))     # the layout's is (5, 0, 0)
+    clip = Skeleton(moved)
+    layout = StreamLayout(profile=2, level=1, frame_rate_num=30, frame_rate_den=1, num_frames=100,
+                          length_unit="cm", dof_names=clip.dof_names, dof_kinds=[0] * clip.num_dofs,
+                          dof_steps=[(1, -2)] * clip.num_dofs, groups=[], skeleton=clip,
+                          layout_joints=tuple(joint_values(j, -3) for j in skeleton.joints))
+    chosen = delta_choice(layout, SimpleNamespace(num_frames=100), lam=1e-6)
+    assert chosen.skeleton.joints[3].offset == pytest.approx((5.0, 2.0, 0.0))

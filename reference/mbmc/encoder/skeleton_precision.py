@@ -19,8 +19,8 @@ moves the joints most (dof_weights), at the stream's base qp.
   (a delta from the layout's, 6.3.5) or as the layout's (a delta of 0, one
   bit). Moving the offset of joint n by d moves n and every point below it by
   the same vector (rigidly rotated) in every frame: D = frames x points x |d|^2;
-  the offset of a joint whose position channels replace it (a root) moves
-  nothing.
+  offset along an axis that a position channel of the joint replaces (a
+  root's, and every Bandai joint's) moves nothing.
 """
 
 from __future__ import annotations
@@ -102,22 +102,24 @@ def delta_choice(layout, prepared, lam: float):
     joints = []
     for n, (joint, ref) in enumerate(zip(skeleton.joints, layout.layout_joints)):
         coded = joint_values(joint, exponent)
-        replaced = any(c.endswith("position") for c in joint.channels)   # FK uses the channels, not the offset
-        offset = _chosen(coded, ref, "offset", 0 if replaced else frames * below[n], lam, unit)
+        replaced = {c[0].lower() for c in joint.channels if c.endswith("position")}   # FK takes these axes from the channels
+        weight = {a: 0 if a in replaced else frames * below[n] for a in "xyz"}
+        offset = _chosen(coded, ref, "offset", weight, lam, unit)
         end_site = joint.end_site
         if joint.end_site is not None and ref["end_site_present"]:
-            end_site = _chosen(coded, ref, "end_site", frames, lam, unit)
+            end_site = _chosen(coded, ref, "end_site", dict.fromkeys("xyz", frames), lam, unit)
         joints.append(replace(joint, offset=offset, end_site=end_site))
     return replace(layout, skeleton=replace(skeleton, joints=joints))
 
 
-def _chosen(coded: dict, ref: dict, name: str, points_frames: float, lam: float, unit: float) -> tuple:
+def _chosen(coded: dict, ref: dict, name: str, weight: dict, lam: float, unit: float) -> tuple:
+    """Per axis the clip's value or the layout's; ``weight``: frames x points a unit of it moves."""
     out = []
     for a in "xyz":
         mine, theirs = coded[f"{name}_{a}"], ref[f"{name}_{a}"]
         delta = mine - theirs
         saved_bits = se_bit(delta) - se_bit(0)
-        keep = points_frames * (delta * unit) ** 2 > lam * saved_bits
+        keep = weight[a] * (delta * unit) ** 2 > lam * saved_bits
         out.append((mine if keep else theirs) * unit)
     return tuple(out)
 

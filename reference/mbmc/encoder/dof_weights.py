@@ -34,12 +34,17 @@ MAX_OFFSET = 64
 OFFSET_SCALE = 3.5
 
 
+def sample_poses(poses: np.ndarray) -> np.ndarray:
+    """Up to POSES of the given poses, evenly spread over them (first and last included)."""
+    poses = np.asarray(poses, dtype=np.float64)
+    pick = np.unique(np.linspace(0, len(poses) - 1, min(POSES, len(poses))).round().astype(int))
+    return poses[pick]
+
+
 def dof_weights(skeleton: Skeleton, poses: np.ndarray, steps, dofs=None) -> np.ndarray:
     """w_d per DOF in (length unit / sample)^2, averaged over up to POSES of the given poses;
     with ``dofs``, of those DOFs only (the others get WEIGHT_FLOOR)."""
-    poses = np.asarray(poses, dtype=np.float64)
-    pick = np.unique(np.linspace(0, len(poses) - 1, min(POSES, len(poses))).round().astype(int))
-    base = poses[pick]
+    base = sample_poses(poses)
     step = np.array([step_value(s) for s in steps])
     delta = np.where(skeleton.dof_is_rotation, 0.5, 1.0)  # degrees, length units (FK is linear in the latter)
     reference = forward_kinematics(skeleton, base, include_end_sites=True)

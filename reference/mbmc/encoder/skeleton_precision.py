@@ -33,7 +33,7 @@ from ..decoder.transform import QSTEP_BITS, QStep
 from ..motion.fk import forward_kinematics
 from ..syntax.levels import LEVELS
 from .code_lengths import se_bit
-from .dof_weights import POSES, dof_weights
+from .dof_weights import dof_weights, sample_poses
 from .stream_writer import joint_values, offset_exponent_of, sequence_header_payload
 
 COARSEST_EXPONENT = 0   # 1 length unit (1 cm on Bandai): coarser saves little and moves joints far
@@ -50,12 +50,6 @@ def joint_lambda(prepared, qp: int, mu: float) -> float:
     return mu * step * step * float(weights.max())
 
 
-def _poses(prepared) -> np.ndarray:
-    values = prepared.motion.values
-    pick = np.unique(np.linspace(0, len(values) - 1, min(POSES, len(values))).round().astype(int))
-    return values[pick]
-
-
 def rounded(skeleton, exponent: int):
     """The skeleton with every offset and end site rounded to a multiple of 10^exponent."""
     unit = 10.0 ** exponent
@@ -70,7 +64,7 @@ def rounded(skeleton, exponent: int):
 def inline_choice(layout, prepared, lam: float):
     """The StreamLayout with the offset_exponent (and rounded skeleton) of least D + lam R."""
     skeleton, frames = layout.skeleton, prepared.num_frames
-    poses = _poses(prepared)
+    poses = sample_poses(prepared.motion.values)
     exact = forward_kinematics(skeleton, poses, include_end_sites=True)
     best = None
     for e in range(offset_exponent_of(skeleton, layout.dof_steps), COARSEST_EXPONENT + 1):

@@ -20,6 +20,8 @@ ABLATIONS = {
     "abl_rap_2s": ("10 s between random access points (2 s instead)", {"rap_interval": 2.0}, True),
     "abl_no_context_init": ("trained initial context states (Table B.4 emptied: every context fresh)",
                             {"fresh_contexts": True}, True),
+    "abl_exact_skeleton": ("skeleton precision by rate-distortion (every offset delta coded, C.12.2)",
+                           {"skeleton_rd": 0.0}, True),
     "transform": ("the family layout by hash (layout carried in the header)", None, True),
 }
 #: The random-access interval curve (issue 17): interval in seconds -> configuration; 0: frame 0 only.

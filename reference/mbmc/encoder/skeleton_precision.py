@@ -90,7 +90,7 @@ def delta_choice(layout, prepared, lam: float):
     """The StreamLayout whose skeleton takes the named layout's value for every offset
     coordinate whose delta costs more, lam R, than the displacement it saves."""
     skeleton, frames = layout.skeleton, prepared.num_frames
-    exponent = offset_exponent_of(skeleton, layout.dof_steps)   # the layout's too: same steps
+    exponent = layout.coded_offset_exponent()   # the named layout's too: same steps
     unit = 10.0 ** exponent
     below = points_below(skeleton)
     joints = []

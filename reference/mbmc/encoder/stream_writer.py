@@ -63,6 +63,12 @@ class StreamLayout:
     layout_joints: tuple | None = None        # the named layout's skeleton (6.3.4 fields), if any
     offset_exponent: int | None = None        # 7.3.4; None: offset_exponent_of(skeleton, dof_steps)
 
+    def coded_offset_exponent(self) -> int:
+        """The offset_exponent the header codes the offsets (and offset deltas) at."""
+        if self.offset_exponent is not None:
+            return self.offset_exponent
+        return offset_exponent_of(self.skeleton, self.dof_steps)
+
 
 @dataclass(frozen=True)
 class CodedSegment:
@@ -122,9 +128,7 @@ def layout_values(layout: StreamLayout) -> dict:
             m, e = next(iter(by_kind.get(kind, {(1, 0)})))
             values[f"{prefix}_step_mantissa"], values[f"{prefix}_step_exponent"] = m, e
     if layout.skeleton is not None:
-        exponent = layout.offset_exponent
-        if exponent is None:
-            exponent = offset_exponent_of(layout.skeleton, layout.dof_steps)
+        exponent = layout.coded_offset_exponent()
         values["offset_exponent"] = exponent
         values["num_joints"] = layout.skeleton.num_joints
         channels = [len(j.channels) for j in layout.skeleton.joints]
@@ -304,7 +308,7 @@ def offset_delta_values(layout: StreamLayout) -> dict:
     if not layout.layout_joints or layout.skeleton is None:
         return {}
     deltas, moved = [], False
-    exponent = offset_exponent_of(layout.skeleton, layout.dof_steps)   # the layout's: same steps
+    exponent = layout.coded_offset_exponent()   # the named layout's: same steps
     for ref, joint in zip(layout.layout_joints, (joint_values(j, exponent) for j in layout.skeleton.joints)):
         names = ("offset", "end_site") if ref["end_site_present"] else ("offset",)
         delta = {f"{n}_delta_{a}": joint[f"{n}_{a}"] - ref[f"{n}_{a}"] for n in names for a in "xyz"}

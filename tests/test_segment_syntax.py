@@ -34,10 +34,14 @@ class Ended(Exception):
     """The trace of the unit ended before the table did (a unit that fails)."""
 
 
+MAX_LTP_DISTANCE = 256   # 9.9.4, as the text gives it
+
+
 @dataclasses.dataclass
 class Walk:
     lines: list[tuple[str, int]]
     env: dict
+    available: int = 0       # 9.9.4 AvailableFrames of the group: frames coded since its random access point
     pos: int = 0
 
     def body(self, body, prefix: str) -> None:
@@ -45,7 +49,10 @@ class Walk:
             if isinstance(element, ss.Coded):
                 self.element(element, prefix)
             elif isinstance(element, ss.Call):
+                self.env["AvailableFrames"] = self.available
                 self.body(ss.structure(element.name).body, prefix)
+                if element.name == "segment" and self.env["group_mode"] == 3:
+                    self.available = min(self.available + self.env["lag_minus1"] + 1, MAX_LTP_DISTANCE)
             elif isinstance(element, ss.For):
                 for i in range(self.eval(element.count)):
                     self.env[element.index] = i
@@ -97,6 +104,7 @@ def trace_units(case: Path):
 def walk_case(case: Path, syntax=ss.SEGMENT_DATA) -> tuple[int, int]:
     """Walk every segment_data unit of the case; (units walked to their end, units ended early)."""
     groups: dict[int, dict] = {}
+    available: dict[int, int] = {}
     complete = early = 0
     for unit, kind, lines in trace_units(case):
         if kind == "sequence_header":
@@ -113,12 +121,14 @@ def walk_case(case: Path, syntax=ss.SEGMENT_DATA) -> tuple[int, int]:
         if header["seg_group"] not in groups:   # no such group: the unit fails after its header (8.1.5)
             assert not body, f"{case.name} unit {unit}: elements of a group the header does not have"
             continue
-        walk = Walk(body, {**groups[header["seg_group"]], **header})
+        g = header["seg_group"]
+        walk = Walk(body, {**groups[g], **header}, 0 if header["random_access"] else available.get(g, 0))
         try:
             walk.body(syntax.body, "")
         except Ended:
             early += 1
             continue
+        available[g] = walk.available
         assert walk.pos == len(body), f"{case.name} unit {unit}: trace goes on after the table ends: {body[walk.pos]}"
         complete += 1
     return complete, early
@@ -172,6 +182,6 @@ def test_a_table_that_differs_from_the_decoder_is_caught(monkeypatch):
     swapped = dataclasses.replace(segment, body=(segment.body[0], ss.Choice(
         (*segment.body[1].branches[:-1], (None, (swapped_loops,))))))
     for wrong, case in ((no_flag, "enc_gesture_walk"), (swapped, "enc_hybrid_dance")):
-        monkeypatch.setattr(ss, "SEGMENT_SYNTAX", (ss.SEGMENT_DATA, wrong, ss.TRANSFORM_COEFFS))
+        monkeypatch.setattr(ss, "SEGMENT_SYNTAX", (ss.SEGMENT_DATA, wrong, ss.TRANSFORM_PREDICTION, ss.TRANSFORM_COEFFS))
         with pytest.raises(AssertionError, match="the table's next element"):
             walk_case(PACKAGE / case)

@@ -155,10 +155,16 @@ def qstep(qp):
     return (8 + qp % 8) * 2 ** (qp // 8)
 
 
-def transform_value(p, C, i, N):
-    # eq:transform-sample: p plus the N-point inverse transform of C at frame i, shift 14 + 3 = 17
+def transform_value(p, C, i, N, P):
+    # eq:transform-sample: p plus the prediction P_i plus the N-point inverse transform of C at
+    # frame i, shift 14 + 3 = 17
     basis = constant_tables.TRANSFORM_BASIS[N]
-    return clip3(SMIN, SMAX, p + round2(sum(C[k] * basis[k][i] for k in range(len(C))), 17))
+    return clip3(SMIN, SMAX, p + P[i] + round2(sum(C[k] * basis[k][i] for k in range(len(C))), 17))
+
+
+def ltp_value(h, f, T, i):
+    # eq:ltp: P_i = h[f - T + 1 + i] - h[f - T], and 0 for T = 0
+    return 0 if T == 0 else h[f - T + 1 + i] - h[f - T]
 
 
 def adapt(p, n, bit):
@@ -328,11 +334,24 @@ def test_qstep(qp):
 
 
 @SETTINGS
-@given(samples, st.lists(st.integers(-(1 << 33), 1 << 33), max_size=32), st.integers(1, 32))
-def test_transform_sample(p, C, r):
+@given(samples, st.lists(st.integers(-(1 << 33), 1 << 33), max_size=32), st.integers(1, 32),
+       st.lists(st.integers(SMIN - SMAX, SMAX - SMIN), min_size=32, max_size=32))
+def test_transform_sample(p, C, r, P):
     N = transform.TransformSize(r)
     C = C[:N]
-    assert transform.transform_dof(p, tuple(C), r) == [transform_value(p, C, i, N) for i in range(r)]
+    assert transform.transform_dof(p, tuple(C), r, P) == [transform_value(p, C, i, N, P) for i in range(r)]
+
+
+@SETTINGS
+@given(st.lists(samples, min_size=2, max_size=transform.MAX_LTP_DISTANCE + 1), st.data())
+def test_ltp(h, data):
+    f = len(h) - 1
+    T = data.draw(st.integers(0, f))
+    r = data.draw(st.integers(1, max(T, 1)))
+    if T:
+        r = min(r, T)
+    got = transform.ltp_prediction([[v] for v in h], T, r, 1)
+    assert got == [[ltp_value(h, f, T, i) for i in range(r)]]
 
 
 @SETTINGS
@@ -377,7 +396,7 @@ TRANSCRIBED = {
     "hermite-basis": test_hermite, "hermite": test_hermite, "window-index": test_window, "window": test_window,
     "mix": test_mix, "warp-index": test_warp, "warp": test_warp, "gesture": test_gesture,
     "fallback": test_fallback, "idct": test_idct, "hybrid": test_hybrid, "adapt": test_adapt,
-    "rcos": test_rcos, "dct-basis": test_dct_basis, "dst-basis": test_dst_basis, "qstep": test_qstep, "transform-sample": test_transform_sample,
+    "rcos": test_rcos, "dct-basis": test_dct_basis, "dst-basis": test_dst_basis, "qstep": test_qstep, "transform-sample": test_transform_sample, "ltp": test_ltp,
 }
 # Annexes C and D are informative: their equations describe the encoder and the metrics,
 # which no decoder function computes.

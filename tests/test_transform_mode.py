@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 from mbmc.decoder.decoder import StreamDecoder, TableLibrary, decode_stream
-from mbmc.decoder.transform import CountClass, LevelClass, QStep, TransformSize, transform_dof
+from mbmc.decoder.transform import (CountClass, LevelClass, QStep, TransformSize, ltp_prediction, transform_dof,
+                                    transform_segment)
+from mbmc.syntax.levels import SAMPLE_MAX
 from mbmc.encoder.encode import encode
 from mbmc.encoder.layout_file import family_layout, layout_file_bytes, read_layout
 from mbmc.encoder.params import EncoderParams
@@ -43,12 +45,29 @@ def test_first_basis_function_hand_derived():
     # -> 3736, 7021, 9459, 10757. Level 3 at qp 0: c = 24 (2^-3 samples); 24 x those / 2^17 =
     # 0.68, 1.29, 1.73, 1.97, Round2 -> 1, 1, 2, 2: the block leaves p gently, as a
     # residual predicted from p does.
-    assert transform_dof(100, (24,), 3) == [101, 101, 102]
+    assert transform_dof(100, (24,), 3, [0] * 3) == [101, 101, 102]
     # -0.68, -1.29, -1.73, -1.97 -> -1, -1, -2, -2
-    assert transform_dof(100, (-24,), 4) == [99, 99, 98, 98]
+    assert transform_dof(100, (-24,), 4, [0] * 4) == [99, 99, 98, 98]
     # k = 1: 2^14 sqrt(4/9) sin(3 pi (i + 1) / 9) = 9459.0, 9459.0, 0, -9459.0; 16 x 9459 / 2^17
     # = 1.15 -> 1, and exactly p where the basis is 0
-    assert transform_dof(100, (0, 16), 4) == [101, 101, 100, 99]
+    assert transform_dof(100, (0, 16), 4, [0] * 4) == [101, 101, 100, 99]
+
+
+def test_long_term_prediction_hand_derived():
+    # 8.8.4: frames a .. f of one DOF are 10, 20, 40, 70, 75 (f = 4, last sample 75). With T = 3
+    # and lag 2 the segment follows the motion from frame f - 3 = 1 (20) to frames 2 and 3 (40,
+    # 70): +20, +50 from the last sample, 95 and 125; a level adds its basis on top (the case
+    # above: +1, +1).
+    history = [[10], [20], [40], [70], [75]]
+    assert ltp_prediction(history, 3, 2, 1) == [[20, 50]]
+    assert transform_segment([75], ((),), 2, history, 3) == [[95], [125]]
+    assert transform_segment([75], ((24,),), 2, history, 3) == [[96], [126]]
+    # T = 2, lag 2: from frame 2 (40) to frames 3 and 4 (70, 75): +30, +35
+    assert transform_segment([75], ((),), 2, history, 2) == [[105], [110]]
+    # T = 0 is no prediction: the last sample held
+    assert transform_segment([75], ((),), 2, history, 0) == [[75], [75]]
+    # the sum is clipped to the sample range as every sample is (8.8.3)
+    assert transform_dof(SAMPLE_MAX - 1, (), 2, [5, -3]) == [SAMPLE_MAX, SAMPLE_MAX - 4]
 
 
 @pytest.mark.parametrize("name", ["walk", "dance"])
@@ -300,3 +319,32 @@ def test_a_layout_name_must_pick_out_one_layout_of_the_library(tmp_path):
     with pytest.raises(BitstreamError) as info:
         decode_stream(named.stream, library=library)
     assert info.value.error_class == "missing_table" and "names 2 layouts" in str(info.value)
+
+
+def test_long_term_prediction_case_decodes_as_derived():
+    # the package's st_transform_ltp (conformance.invalid.transform_ltp) against the frames
+    # derived by hand in its comment and in test_long_term_prediction_hand_derived
+    from mbmc.conformance.invalid import transform_ltp
+    from mbmc.decoder.decoder import decode_stream
+    samples = decode_stream(transform_ltp()).samples()
+    assert samples[:, 0].tolist() == [100, 101, 101, 102, 103, 103, 104, 104]
+    assert samples[:, 1].tolist() == [0] * 8
+
+
+def test_the_encoder_predicts_a_periodic_motion_and_the_decoder_follows():
+    # a sine of period 24 frames: after the first period every block can copy the one before,
+    # so long-term prediction is chosen, costs fewer bytes at the same qp, and the decoder's
+    # output equals the encoder's closed loop
+    from mbmc.motion.motion import Motion
+    base = builtin_motion("walk")
+    frames = 240
+    t = np.arange(frames)[:, None]
+    values = np.repeat(base.values[:1], frames, axis=0).copy()
+    values[:, 3:] += 30.0 * np.sin(2 * np.pi * t / 24 + np.arange(values.shape[1] - 3)[None] * 0.3)
+    motion = Motion(base.skeleton, base.frame_rate, values, base.length_unit)
+    on = encode(motion, EncoderParams(mode="transform", qp=30, frame_rate=None, rap_interval=0))
+    off = encode(motion, EncoderParams(mode="transform", qp=30, frame_rate=None, rap_interval=0, ltp=False))
+    assert np.array_equal(on.encoder_reconstruction, on.reconstruction)
+    predicted = [s.distance for c in on.coded for s in c.segments if s.distance]
+    assert predicted and all(d % 24 == 0 for d in predicted)
+    assert len(on.stream) < 0.8 * len(off.stream)

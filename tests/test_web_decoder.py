@@ -23,7 +23,7 @@ from mbmc.decoder.conventions import Round2, RoundDiv, WrapDiff
 from mbmc.decoder.gesture import warp_sample
 from mbmc.decoder.hybrid import inverse_dct
 from mbmc.decoder.posture import end_slope, hermite_segment, key_slope
-from mbmc.decoder.transform import (MAX_SCALED_COEFF, CountClass, LevelClass, QStep, TransformSize, dof_qp,
+from mbmc.decoder.transform import (MAX_LTP_DISTANCE, MAX_SCALED_COEFF, CountClass, LevelClass, QStep, TransformSize, dof_qp,
                                     transform_segment)
 from mbmc.decoder.window import mix, window_weight
 
@@ -174,20 +174,44 @@ def _transform_block(draw):
                       st.sampled_from([-MAX_SCALED_COEFF, MAX_SCALED_COEFF, 0, -1]))
     prev = draw(st.lists(st.one_of(samples, extreme_samples), min_size=k, max_size=k))
     coeffs = [draw(st.lists(coeff, min_size=0, max_size=size)) for _ in range(k)]
-    return prev, coeffs, lag
+    # the group's samples since its random access point, the last of them prev (8.8.4), and a
+    # distance T: 0, or lag .. the frames before the last one
+    earlier = draw(st.lists(st.lists(st.one_of(samples, extreme_samples), min_size=k, max_size=k), max_size=40))
+    history = [*earlier, prev]
+    distance = draw(st.sampled_from([0, *range(lag, len(history))]))
+    return prev, coeffs, lag, history, distance
+
+
+@needs_web
+@settings(max_examples=10, deadline=None)
+@given(st.lists(st.integers(1, 300), min_size=1, max_size=12))
+def test_history_keeps_the_last_ltp_samples(chunks):
+    # 8.8.4: the TypeScript ring of MaxLtpDistance + 1 samples against a plain list, across its
+    # wrap (it moves its contents when full, every MaxLtpDistance + 1 frames or so)
+    pushes, frames = [], []
+    for n in chunks:
+        pushes.append(list(range(len(frames), len(frames) + n)))
+        frames += pushes[-1]
+    backs = list(range(min(len(frames), MAX_LTP_DISTANCE + 1)))
+    assert _oracle([["history", [pushes, backs]]]) == [[frames[-1 - b] for b in backs]]
 
 
 @needs_web
 @settings(max_examples=15, deadline=None)
 @given(st.lists(st.composite(lambda draw: _transform_block(draw))(), min_size=1, max_size=20))
-@example([([0], [[-MAX_SCALED_COEFF] * 32], 32), ([0], [[MAX_SCALED_COEFF, -MAX_SCALED_COEFF] * 16], 32),
-          ([-SAMPLE], [[-MAX_SCALED_COEFF] * 4], 3), ([SAMPLE - 1], [[-1, -1, -1, -1, -1, -1, -1, -1]], 5),
-          # sums just below a negative half: Round2 by 17 shall floor the exact integer
-          ([0, 7], [[-(2 ** 16) - 1], [-(3 * 2 ** 16) + 1, 2 ** 33 - 3]], 4)])
+@example([([0], [[-MAX_SCALED_COEFF] * 32], 32, [[0]], 0),
+           ([0], [[MAX_SCALED_COEFF, -MAX_SCALED_COEFF] * 16], 32, [[0]], 0),
+           ([-SAMPLE], [[-MAX_SCALED_COEFF] * 4], 3, [[-SAMPLE]], 0),
+           ([SAMPLE - 1], [[-1, -1, -1, -1, -1, -1, -1, -1]], 5, [[SAMPLE - 1]], 0),
+           # sums just below a negative half: Round2 by 17 shall floor the exact integer
+           ([0, 7], [[-(2 ** 16) - 1], [-(3 * 2 ** 16) + 1, 2 ** 33 - 3]], 4, [[0, 7]], 0),
+           # a prediction that swings the whole sample range, clipped at both ends (8.8.3, 8.8.4)
+           ([SAMPLE - 1], [[MAX_SCALED_COEFF]], 2, [[-SAMPLE], [SAMPLE - 1], [-SAMPLE], [SAMPLE - 1]], 2),
+           ([-SAMPLE], [[-MAX_SCALED_COEFF]], 1, [[SAMPLE - 1], [-SAMPLE], [-SAMPLE]], 2)])
 def test_transform_matches_the_reference_up_to_2_52(blocks):
     # 8.8.3: the inverse DCT sum of up to 32 terms of 2^33 x 2^14 approaches 2^52; 8.8.1, 8.8.2, 9.9.1
-    cases = [["transform_segment", [prev, coeffs, lag]] for prev, coeffs, lag in blocks]
-    want = [transform_segment(prev, coeffs, lag) for prev, coeffs, lag in blocks]
+    cases = [["transform_segment", list(block)] for block in blocks]
+    want = [transform_segment(*block) for block in blocks]
     cases += [["TransformSize", [r]] for r in range(1, 33)] + [["QStep", [qp]] for qp in range(128)]
     want += [TransformSize(r) for r in range(1, 33)] + [QStep(qp) for qp in range(128)]
     cases += [["dof_qp", [b, o]] for b in (0, 5, 64, 127) for o in (-64, -6, 0, 64)]

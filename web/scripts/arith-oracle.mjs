@@ -12,10 +12,19 @@ const out = cases.map(([name, args]) => {
     return Array.from(out);
   }
   if (name === "transform_segment") {
-    const [prev, coeffs, lag] = args;
+    const [prev, coeffs, lag, frames, distance] = args;
     const res = new Int32Array(lag * prev.length);
-    t.transformSegment(Int32Array.from(prev), coeffs.map((c) => Float64Array.from(c)), lag, res, 0);
+    const history = new t.History(prev.length);
+    for (const frame of frames) history.push(Int32Array.from(frame), 0, 1);
+    t.transformSegment(Int32Array.from(prev), coeffs.map((c) => Float64Array.from(c)), lag, res, 0, history, distance);
     return Array.from({ length: lag }, (_, i) => Array.from(res.subarray(i * prev.length, (i + 1) * prev.length)));
+  }
+  if (name === "history") {
+    // pushes of [n frames of one sample] each, then the sample `back` frames before the last
+    const [pushes, backs] = args;
+    const history = new t.History(1);
+    for (const chunk of pushes) history.push(Int32Array.from(chunk), 0, chunk.length);
+    return backs.map((back) => history.at(back, 0));
   }
   if (name === "warp_sample") return t.warpSample(Int32Array.from(args[0]), args[1], args[2]);
   if (name === "inverse_dct") {

@@ -74,6 +74,9 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
                             help=f"transform: code the skeleton's offsets as precisely as D + MU R chooses "
                                  f"(a named layout's value where a delta does not pay), 0 for the exact "
                                  f"offsets (default {d.skeleton_rd:g})")
+        parser.add_argument("--no-ltp", action="store_true",
+                            help="transform: predict no block from the group's own past motion (by default "
+                                 "a block may copy the motion of T frames back, T chosen by D + mu R, 8.8.4)")
         parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
                             help=f"seconds between random access points (every mode), 0 for frame 0 only "
                                  f"(default {d.rap_interval:g})")
@@ -112,6 +115,8 @@ def encoder_params(args: argparse.Namespace):
         p.include_skeleton = False
     if getattr(args, "no_index", False):
         p.index = False
+    if getattr(args, "no_ltp", False):
+        p.ltp = False
     if getattr(args, "layout", None) not in (None, "auto", "none"):
         from ..encoder.layout_file import read_layout
         p.layout = read_layout([args.layout])

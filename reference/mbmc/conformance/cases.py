@@ -259,6 +259,11 @@ INVALID_CASES = [
     _inv("transform_coeff_check_after_levels", "truncated",
          "a level past 2^33 / QStep, then the payload ends inside the same DOF's levels: "
          "the 2^33 check follows the DOF's last level (9.9.3)"),
+    _inv("transform_ltp_distance_over_available", "range",
+         "a long-term prediction distance past the frames coded since the random access point (9.9.4)"),
+    _inv("transform_ltp_distance_below_lag", "range", "a long-term prediction distance below the lag (9.9.4)"),
+    _inv("transform_ltp_distance_over_max", "range",
+         "a long-term prediction distance of MaxLtpDistance + 1 after more frames than that (9.9.4)"),
     _inv("uvlc_prefix_24_level", "range", "a transform level's uvlc prefix of 24 one bits (9.7), the value behind "
          "it a legal coefficient"),
     _inv("level_num_dofs", "level", "num_dofs = MaxDofs + 1"),
@@ -466,6 +471,14 @@ STRESS_CASES.append(Case("st_transform_coeff_2_33", "stress",
 STRESS_CASES.append(Case("st_transform_coeff_minus_2_33", "stress",
                          ("a transform coefficient of exactly -2^33 (level x QStep), the most negative legal",),
                          {"generator": "invalid", "mutation": "transform_coeff_minus_2_33"}))
+STRESS_CASES.append(Case("st_transform_ltp", "stress",
+                         ("long-term prediction from the random access point's initial sample, then a distance "
+                          "coded as a difference from the previous one (8.8.4, 9.9.4)",),
+                         {"generator": "invalid", "mutation": "transform_ltp"}))
+STRESS_CASES.append(Case("st_transform_ltp_distance_max", "stress",
+                         ("a long-term prediction distance of exactly MaxLtpDistance (8.8.4): the history holds "
+                          "MaxLtpDistance + 1 samples",),
+                         {"generator": "invalid", "mutation": "transform_ltp_distance_max"}))
 STRESS_CASES.append(Case("st_transform_qp_clipped_127", "stress",
                          ("base_qp 120 with DOF qp offsets +10 and -10: qp clipped to 127, and 110 (8.8.1)",),
                          {"generator": "invalid", "mutation": "transform_qp_clipped_127"}))

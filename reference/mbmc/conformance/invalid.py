@@ -1409,10 +1409,66 @@ def uvlc_prefix_24_level():
         stream_writer.encode_nonzero_svlc = plain
 
 
+def _ltp_stream(segments, qp: int = 0, initial=(100, 0), lag_bits: int = 2) -> bytes:
+    """One transform group of 2 DOFs (defaults 0): the initial levels, then one segment per
+    (lag, levels per DOF, distance T), in one unit."""
+    from ..decoder.segments import KIND_TRANSFORM
+    from ..decoder.transform import TransformState
+    layout = GroupLayout("g0", 3, [0, 1], lag_bits, 0, [], qp, [0, 0])
+    hv = header_values(profile=2, level=1, dof_kinds=[0, 0], dof_steps=[(1, -2)] * 2,
+                       groups=[{"name": "g0", "mode": 3, "dofs": [0, 1], "lag_bits": lag_bits, "base_qp": qp}],
+                       num_frames=1 + sum(lag for lag, _, _ in segments), qp_offsets=[0, 0])
+    coded = [CodedSegment(KIND_TRANSFORM, lag, 0, levels, distance) for lag, levels, distance in segments]
+    payload = segment_data_payload(0, layout, 0, 1, coded, 0, 0, initial_values=list(initial),
+                                   transform_state=TransformState(2))
+    return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
+                 (UNIT_END_OF_STREAM, b"")])
+
+
+def transform_ltp():
+    # valid (8.8.4, 9.9.4): DOF 0 starts at 100 (qp 0: a level is a sample) and its first segment,
+    # lag 3, level 3, makes 101, 101, 102 (tests/test_transform_mode.py derives them). The next,
+    # lag 2, copies T = 3 frames back (every frame coded so far: its base is the initial sample):
+    # +1, +1 -> 103, 103; the third, T = 2 (a difference of -1 from the previous T): from frame 3
+    # (102) to frames 4, 5 (103, 103) -> 104, 104. DOF 1 stays at 0
+    return _ltp_stream([(3, ((3,), ()), 0), (2, ((), ()), 3), (2, ((), ()), 2)])
+
+
+def transform_ltp_distance_over_available():
+    # invalid [range]: after a first segment of lag 3, T = 4 reaches before the random access point (9.9.4)
+    return _ltp_stream([(3, ((3,), ()), 0), (2, ((), ()), 4)])
+
+
+def transform_ltp_distance_below_lag():
+    # invalid [range]: T = 1 for a segment of lag 2 would read its own first frame (9.9.4)
+    return _ltp_stream([(3, ((3,), ()), 0), (2, ((), ()), 1)])
+
+
+def _ltp_long(distance: int) -> bytes:
+    # nine segments of 32 frames, each with its own levels (so that every frame differs), then one
+    # of lag 32 predicted from ``distance`` frames back
+    blocks = [(32, ((1 + i % 3, -1), (i % 2 + 1,)), 0) for i in range(9)]
+    return _ltp_stream(blocks + [(32, ((), ()), distance)], qp=16, lag_bits=5)
+
+
+def transform_ltp_distance_max():
+    # valid: after 288 frames T = 256 = MaxLtpDistance, the farthest back (8.8.4): a decoder
+    # that keeps only 256 samples has lost frame f - 256
+    return _ltp_long(256)
+
+
+def transform_ltp_distance_over_max():
+    # invalid [range]: after 288 frames T = 257, within the frames coded but past MaxLtpDistance:
+    # AvailableFrames is at most 256 (9.9.4)
+    return _ltp_long(257)
+
+
 MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33,
                                              transform_coeff_check_after_levels,
                                              transform_coeff_minus_2_33, transform_qp_clipped_127,
-                                             uvlc_prefix_24_level)})
+                                             uvlc_prefix_24_level, transform_ltp,
+                                             transform_ltp_distance_over_available, transform_ltp_distance_below_lag,
+                                             transform_ltp_distance_max, transform_ltp_distance_over_max)})
 
 
 # -- 6.3.5 offset deltas (a layout named by hash, another actor's bones) -------------------

@@ -64,7 +64,7 @@ from ..syntax.structures import (STREAM_SIGNATURE, UNIT_END_OF_STREAM, UNIT_GEST
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..writer.units import build_unit
 from ..decoder.sequence import MAX_HYBRID_LAG_BITS, MAX_TRANSFORM_LAG_BITS, ancestry
-from ..decoder.transform import MAX_SCALED_COEFF, TransformSize, TransformState, QStep, dof_qp
+from ..decoder.transform import MAX_LTP_DISTANCE, MAX_SCALED_COEFF, TransformSize, TransformState, QStep, dof_qp
 from .builders import header_values, join, sequence_header
 
 # Bytes kept free below MaxUnitSize for a unit's fixed parts.
@@ -410,9 +410,14 @@ class _Generator:
         t = g.tables[epoch]
         p_n = len(t["posture"]) if "posture" in t else 0
         g_n = len(t["gesture"]) if "gesture" in t else 0
-        segments = [self._segment(g, lag, p_n, g_n) for lag in lags]
-        initial_index = initial_values = None
         rap = first or self.opt("random_access", "first") == "every"
+        # 9.9.4: the frames a long-term prediction may reach back, as the decoder counts them
+        available = 0 if rap or g.transform_state is None else g.transform_state.available
+        segments = []
+        for lag in lags:
+            segments.append(self._segment(g, lag, p_n, g_n, available))
+            available = min(available + lag, MAX_LTP_DISTANCE)
+        initial_index = initial_values = None
         if rap:
             if g.mode == MODE_TRANSFORM:
                 initial_values = [self._level(q) for q in g.qps]
@@ -443,7 +448,7 @@ class _Generator:
             return n - 1
         return self.rng.randrange(n)
 
-    def _segment(self, g: _Group, lag: int, p_n: int, g_n: int) -> CodedSegment:
+    def _segment(self, g: _Group, lag: int, p_n: int, g_n: int, available: int = 0) -> CodedSegment:
         if g.mode == MODE_POSTURE:
             return CodedSegment(KIND_POSTURE, lag, self._index(p_n))
         if g.mode == MODE_GESTURE:
@@ -456,7 +461,10 @@ class _Generator:
             size = TransformSize(lag)
             counts = [self.rng.choice([0, size, self.rng.randint(0, size)]) for _ in g.dofs]
             rows = tuple(self._trimmed([self._level(q) for _ in range(c)]) for c, q in zip(counts, g.qps))
-            return CodedSegment(KIND_TRANSFORM, lag, levels=rows)
+            distance = 0
+            if available >= lag and self.rng.random() < 0.5:   # 8.8.4: the nearest, the farthest, any
+                distance = self.rng.choice([lag, available, self.rng.randint(lag, available)])
+            return CodedSegment(KIND_TRANSFORM, lag, levels=rows, distance=distance)
         count = min(len(g.coeff_steps), lag + 1)
         rows = tuple(tuple(self._coeff(g.coeff_steps[k][kind]) for k in range(count)) for kind in g.kinds)
         return CodedSegment(KIND_HYBRID, lag, levels=rows)

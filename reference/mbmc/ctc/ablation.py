@@ -22,6 +22,7 @@ ABLATIONS = {
                             {"fresh_contexts": True}, True),
     "abl_exact_skeleton": ("skeleton precision by rate-distortion (every offset delta coded, C.12.2)",
                            {"skeleton_rd": 0.0}, True),
+    "abl_no_ltp": ("long-term prediction (8.8.4: no block copies the group's past motion)", {"ltp": False}, True),
     "transform": ("the family layout by hash (layout carried in the header)", None, True),
 }
 #: The random-access interval curve (issue 17): interval in seconds -> configuration; 0: frame 0 only.

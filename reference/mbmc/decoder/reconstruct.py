@@ -10,6 +10,8 @@ other modes reconstruct each segment as soon as it is parsed.
 
 from __future__ import annotations
 
+from collections import deque
+
 from ..syntax.levels import MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX, SAMPLE_MIN
 from .conventions import Clip3, WrapDiff
 from .frames import sample_array
@@ -17,7 +19,7 @@ from .gesture import fallback_segment, gesture_segment
 from .hybrid import hybrid_segment
 from .posture import end_slope, hermite_segment, key_slope
 from .segments import KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE, KIND_TRANSFORM
-from .transform import TransformState, transform_segment
+from .transform import MAX_LTP_DISTANCE, TransformState, transform_segment
 
 
 class GroupReconstruction:
@@ -32,6 +34,8 @@ class GroupReconstruction:
         self.keys: list[tuple[int, list[int]]] = []
         self.pending_slope: list[int] | None = None
         self.transform: TransformState | None = None  # transform mode: contexts across units
+        # Transform mode: the last MaxLtpDistance + 1 samples since the random access point (8.8.4)
+        self.history: deque = deque(maxlen=MAX_LTP_DISTANCE + 1)
         self.finished = False
 
     def random_access(self, first_frame: int) -> None:
@@ -47,6 +51,7 @@ class GroupReconstruction:
         self.pending_slope = None
         if self.group.mode == MODE_TRANSFORM:
             self.transform = TransformState(len(self.group.dofs))
+            self.history.clear()
 
     def start(self, first_frame: int, values: list[int]) -> None:
         # 8.2.1 Initial sample at first_frame: frame 0 is output; at a later random
@@ -56,6 +61,8 @@ class GroupReconstruction:
             self._append([values])
         self.last = values
         self.next_frame = first_frame + 1
+        if self.group.mode == MODE_TRANSFORM:
+            self.history.append(values)
         if self.group.mode == MODE_POSTURE:
             self.keys = [(first_frame, values)]
 
@@ -71,7 +78,9 @@ class GroupReconstruction:
             self._emit(fallback_segment(posture_table.entries[segment.index], self.last, lag,
                                         self.group.turns))
         elif segment.kind == KIND_TRANSFORM:
-            self._emit(transform_segment(self.last, segment.coeffs, lag))
+            rows = transform_segment(self.last, segment.coeffs, lag, self.history, segment.distance)
+            self.history.extend(rows)
+            self._emit(rows)
         else:
             self._emit(hybrid_segment(self.last, [list(c) for c in segment.coeffs], lag,
                                       self.group.blend_length))

@@ -15,7 +15,7 @@ from ..entropy.context import Context
 from ..entropy.range_decoder import RangeDecoder
 from ..syntax.levels import MODE_GESTURE, MODE_HYBRID, MODE_POSTURE, MODE_TRANSFORM, SAMPLE_MAX, SAMPLE_MIN
 from .conventions import CeilLog2
-from .transform import decode_initial_values, decode_transform_coeffs
+from .transform import decode_initial_values, decode_transform_segment
 
 # 9.8 Segment kinds
 KIND_POSTURE = 0    # a posture key (posture mode)
@@ -32,7 +32,8 @@ class Segment:
     kind: int
     lag: int
     index: int = 0                       # table entry (posture, gesture, fallback)
-    coeffs: tuple[tuple[int, ...], ...] = ()  # dequantised coefficients per DOF (hybrid)
+    coeffs: tuple[tuple[int, ...], ...] = ()  # dequantised coefficients per DOF (hybrid, transform)
+    distance: int = 0                    # transform: the long-term prediction's distance T (0: none)
 
 
 @dataclass
@@ -101,8 +102,8 @@ def _segment(dec, group, models, posture_entries, gesture_entries, s, trace) -> 
                              f"segment[{s}].gesture_index", trace)
         return Segment(KIND_GESTURE, lag, index)
     if group.mode == MODE_TRANSFORM:
-        coeffs = decode_transform_coeffs(dec, models.transform, group, lag, s, _tracer(trace, dec))
-        return Segment(KIND_TRANSFORM, lag, coeffs=coeffs)
+        distance, coeffs = decode_transform_segment(dec, models.transform, group, lag, s, _tracer(trace, dec))
+        return Segment(KIND_TRANSFORM, lag, coeffs=coeffs, distance=distance)
     return Segment(KIND_HYBRID, lag, coeffs=_hybrid_coeffs(dec, group, models, lag, s, trace))
 
 

@@ -16,11 +16,19 @@ segment to segment and from unit to unit of the group, and start again at a
 random access point (8.1.5): the contexts in the trained states of Table B.4
 (so a random access point does not pay for learning them again), each DOF
 with no previous segment, a case with contexts of its own.
+
+A segment may also name a distance T (8.8.4, 9.9.4): each DOF then follows
+the motion of the T frames back, from its last sample, and the coefficients
+code what differs. Walking, running and other repeated motion copies its own
+past at the period; the prediction reaches back at most MaxLtpDistance frames
+and never past the random access point, so a decoder that starts there has
+every frame it needs.
 """
 
 from __future__ import annotations
 
 from ..entropy.binarization import SvlcModel, UvlcModel, decode_nonzero_svlc, decode_svlc, decode_uvlc
+from ..entropy.context import Context
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .constant_tables import BASIS_BITS, TRANSFORM_BASIS
 from .conventions import Clip3, Round2
@@ -34,6 +42,9 @@ LEVEL_CLASSES = 10                 # 9.9.1: contexts of coeff_level, by coeffici
 MAGNITUDE_CLASSES = 4              # 9.9.1: ... and by the same coefficient of the previous segment (3: none)
 INITIAL_CLASSES = 2                # 9.9.1: contexts of initial_level, by dof_kind (rotation, translation)
 NO_PREVIOUS = None                 # 9.9.1: a DOF's previous segment after a random access point
+MAX_LTP_DISTANCE = 256             # 8.8.4: the farthest back a long-term prediction reaches, in frames
+INITIAL_LTP_DISTANCE = 32          # 9.9.4: the distance a random access point predicts the first one from
+LTP_FLAG_CONTEXTS = 2              # 9.9.1: contexts of ltp_flag, by the group's previous ltp_flag
 
 
 def TransformSize(lag: int) -> int:
@@ -98,6 +109,12 @@ class TransformState:
         self.last = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
         self.prev_levels: list[list[int] | None] = [NO_PREVIOUS] * num_dofs
         initialise_contexts(transform_models(self))
+        # 9.9.4 Long-term prediction: fresh contexts, no frames to reach back to
+        self.ltp_flag = [Context() for _ in range(LTP_FLAG_CONTEXTS)]
+        self.ltp_distance = SvlcModel()
+        self.prev_ltp_flag = 0
+        self.prev_distance = INITIAL_LTP_DISTANCE
+        self.available = 0   # frames coded since the random access point, at most MAX_LTP_DISTANCE
 
 
 def transform_models(state: TransformState) -> list[UvlcModel]:
@@ -134,6 +151,34 @@ def decode_initial_values(dec, state: TransformState, group, trace) -> list[int]
     return out
 
 
+def decode_transform_segment(dec, state: TransformState, group, lag: int, s: int, trace) -> tuple[int, tuple]:
+    # 9.9.3 A transform segment: its long-term prediction, then its coefficients
+    distance = decode_ltp(dec, state, lag, s, trace)
+    coeffs = decode_transform_coeffs(dec, state, group, lag, s, trace)
+    state.available = min(state.available + lag, MAX_LTP_DISTANCE)
+    return distance, coeffs
+
+
+def decode_ltp(dec, state: TransformState, lag: int, s: int, trace) -> int:
+    # 9.9.4 Long-term prediction: where the group has coded lag frames since its random access
+    # point, a flag; when set, the distance as a difference from the group's previous distance
+    if state.available < lag:
+        return 0
+    flag = dec.decode_bit(state.ltp_flag[state.prev_ltp_flag])
+    trace(f"segment[{s}].ltp_flag", flag)
+    state.prev_ltp_flag = flag
+    if not flag:
+        return 0
+    delta = decode_svlc(dec, state.ltp_distance)
+    trace(f"segment[{s}].ltp_distance_delta", delta)
+    distance = state.prev_distance + delta
+    if not lag <= distance <= state.available:
+        raise dec.error(f"long-term prediction distance {distance} outside {lag}..{state.available} "
+                        f"(the lag, the frames coded since the random access point)", "range")
+    state.prev_distance = distance
+    return distance
+
+
 def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int, trace) -> tuple:
     # 9.9.3 Transform coefficients: per DOF a count, then that many levels, dequantised
     size = TransformSize(lag)
@@ -158,21 +203,30 @@ def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int,
     return tuple(coeffs)
 
 
-def transform_dof(prev: int, coeffs: tuple, lag: int) -> list[int]:
-    # 8.8.3 One DOF of a transform segment: the last sample plus the inverse DCT, frames 0 .. lag - 1
-    if not coeffs:   # no levels: every frame is the last sample, already in the sample range
-        return [prev] * lag
+def transform_dof(prev: int, coeffs: tuple, lag: int, pred: list[int]) -> list[int]:
+    # 8.8.3 One DOF of a transform segment: the last sample plus its prediction (8.8.4) plus
+    # the inverse DST-VII, frames 0 .. lag - 1
     basis = TRANSFORM_BASIS[TransformSize(lag)]
     out = []
     for i in range(lag):
         acc = 0
         for k in range(len(coeffs)):
             acc += coeffs[k] * basis[k][i]
-        out.append(Clip3(SAMPLE_MIN, SAMPLE_MAX, prev + Round2(acc, BASIS_BITS + QSTEP_BITS)))
+        out.append(Clip3(SAMPLE_MIN, SAMPLE_MAX, prev + pred[i] + Round2(acc, BASIS_BITS + QSTEP_BITS)))
     return out
 
 
-def transform_segment(prev: list[int], coeffs: tuple, lag: int) -> list[list[int]]:
+def ltp_prediction(history, distance: int, lag: int, num_dofs: int) -> list[list[int]]:
+    # 8.8.4 Long-term prediction of DOF j at frame i of the segment: how far the DOF moved from
+    # frame f - T to frame f - T + 1 + i, f the frame of the last sample (history[-1]); 0 for T = 0
+    if distance == 0:
+        return [[0] * lag for _ in range(num_dofs)]
+    base = history[-1 - distance]
+    return [[history[i - distance][j] - base[j] for i in range(lag)] for j in range(num_dofs)]
+
+
+def transform_segment(prev: list[int], coeffs: tuple, lag: int, history, distance: int) -> list[list[int]]:
     # 8.8.3 Transform segment: lag frames of every DOF of the group
-    columns = [transform_dof(prev[j], coeffs[j], lag) for j in range(len(prev))]
+    pred = ltp_prediction(history, distance, lag, len(prev))
+    columns = [transform_dof(prev[j], coeffs[j], lag, pred[j]) for j in range(len(prev))]
     return [[columns[j][i] for j in range(len(prev))] for i in range(lag)]

@@ -252,7 +252,7 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
         qps = [dof_qp(group.base_qp, layout.dof_qp_offsets[d]) for d in dofs]
         defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
         return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
-                                    raps, params.deadzone, params.rdoq, params.split)
+                                    raps, params.deadzone, params.rdoq, params.split, ltp=params.ltp)
     starts = (0, *raps)
     ends = (*raps, prepared.num_frames - 1)
     return [(a, *_code_interval(prepared, params, group, tables, a, b)) for a, b in zip(starts, ends)]

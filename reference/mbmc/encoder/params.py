@@ -64,6 +64,8 @@ class EncoderParams:
     rdoq: float = DEFAULT_MU    # > 0: RDOQ with this lambda / step^2 (encoder.rdoq); 0: the dead zone
     split: float = DEFAULT_MU   # > 0: blocks split in halves (down to 8 frames) where D + split * R is lower
     skeleton_rd: float = DEFAULT_MU   # > 0: offsets as precise as D + skeleton_rd * R chooses (skeleton_precision); 0: exact
+    #: Transform: blocks may be predicted from the group's own past motion (long-term prediction, 8.8.4).
+    ltp: bool = True
     #: Seconds between random access points (transform groups); 0: only at frame 0.
     rap_interval: float = DEFAULT_RAP_INTERVAL
     #: File streams: an index unit listing the random access points after frame 0 (6.9).

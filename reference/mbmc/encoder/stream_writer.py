@@ -16,7 +16,7 @@ import numpy as np
 
 from ..decoder.conventions import CeilLog2
 from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, KIND_TRANSFORM
-from ..decoder.transform import CountContext, LevelClass, MagnitudeClass, TransformState
+from ..decoder.transform import MAX_LTP_DISTANCE, CountContext, LevelClass, MagnitudeClass, TransformState
 from ..entropy.binarization import SvlcModel, new_tree_contexts
 from ..entropy.binarization_encoder import encode_nonzero_svlc, encode_svlc, encode_tree, encode_uvlc
 from ..entropy.context import Context
@@ -75,7 +75,8 @@ class CodedSegment:
     kind: int
     lag: int
     index: int = 0
-    levels: tuple[tuple[int, ...], ...] = ()  # hybrid: quantised coefficients per DOF
+    levels: tuple[tuple[int, ...], ...] = ()  # hybrid, transform: quantised coefficients per DOF
+    distance: int = 0                         # transform: long-term prediction distance (0: none)
 
 
 def _build(syntax, values: dict, level: int | None) -> bytes:
@@ -279,13 +280,30 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
                 encode_tree(enc, gesture_ctx, gesture_bits, s.index)
         elif group.mode == MODE_TRANSFORM:
             assert s.kind == KIND_TRANSFORM
-            write_transform_levels(enc, transform_state, s.levels)
+            write_transform_segment(enc, transform_state, s)
         else:
             assert s.kind == KIND_HYBRID
             for row in s.levels:
                 for k, q in enumerate(row):
                     encode_svlc(enc, coeff_models[k], int(q))
     return header + enc.finish()
+
+
+def write_transform_segment(enc: RangeEncoder, state: TransformState, segment: CodedSegment) -> None:
+    """9.9.3 mirrored: the long-term prediction (9.9.4), then the levels; the distance must
+    be 0 where the decoder reads no flag (fewer than lag frames since the random access point)."""
+    if state.available >= segment.lag:
+        flag = int(segment.distance > 0)
+        enc.encode_bit(state.ltp_flag[state.prev_ltp_flag], flag)
+        state.prev_ltp_flag = flag
+        if flag:
+            encode_svlc(enc, state.ltp_distance, segment.distance - state.prev_distance)
+            state.prev_distance = segment.distance
+    elif segment.distance:
+        raise ParameterError(f"a long-term prediction at {state.available} frames after a random access "
+                             f"point, below the lag {segment.lag}")
+    write_transform_levels(enc, state, segment.levels)
+    state.available = min(state.available + segment.lag, MAX_LTP_DISTANCE)
 
 
 def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> None:

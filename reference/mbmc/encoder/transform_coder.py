@@ -12,6 +12,14 @@ roundings and clips as :func:`mbmc.decoder.transform.transform_dof`;
 Random access points restart the prediction from the DOF defaults, so a
 decoder can start there; they cost the initial levels and a fresh set of
 contexts, which is what ``--rap-interval`` trades.
+
+Long-term prediction (8.8.4, Annex C.12): where the group has coded a
+block's length since its random access point, each block also tries the
+distances T whose copied motion leaves the smallest residual (a proxy: the
+residual's energy in steps, before the transform) and keeps the one of least
+D + mu R, or none. The distances are searched in the encoder's own
+reconstruction since the random access point, exactly the frames the
+decoder will hold.
 """
 
 from __future__ import annotations
@@ -22,13 +30,14 @@ import numpy as np
 
 from ..decoder.constant_tables import BASIS_BITS, TRANSFORM_BASIS
 from ..decoder.segments import KIND_TRANSFORM
-from ..decoder.transform import QSTEP_BITS, QStep, TransformSize
+from ..decoder.transform import INITIAL_LTP_DISTANCE, MAX_LTP_DISTANCE, QSTEP_BITS, QStep, TransformSize
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .rdoq import rd_levels
 from .stream_writer import CodedSegment
 
 DEFAULT_BLOCK = 32
 DEFAULT_DEADZONE = 0.12   # rounding offset 0.5 - DEADZONE (0.12 measured 0.4-0.7 % BD-rate better than 0.22 and 0.30)
+LTP_CANDIDATES = 3        # distances coded in full per block, the best by the residual-energy proxy
 
 
 @dataclass
@@ -82,32 +91,116 @@ def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzon
 def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.ndarray,
                          block: int = DEFAULT_BLOCK, rap_frames: tuple[int, ...] = (),
                          deadzone: float = DEFAULT_DEADZONE, mu: float = 0.0, split_mu: float = 0.0,
-                         min_block: int = 8) -> TransformCoded:
+                         min_block: int = 8, ltp: bool = True) -> TransformCoded:
     """Code a group's (frames, K) samples; random access points at frame 0 and ``rap_frames``."""
     frames = samples.shape[0]
     samples = samples.astype(np.int64)
     raps = sorted({0, *[f for f in rap_frames if 0 < f < frames - 1]})
     recon = np.empty_like(samples)
     initial, segments = [], []
+    coder = _BlockCoder(samples, qstep8, deadzone, mu, split_mu or mu, min_block if split_mu > 0 else block, ltp)
     for i, start in enumerate(raps):
         end = raps[i + 1] if i + 1 < len(raps) else frames - 1
         levels, prev = quantise_initial(samples[start], defaults, qstep8)
         initial.append((start, levels))
         if start == 0:
             recon[0] = prev
+        coder.random_access(start, end, prev)
         frame = start
         while frame < end:
             lag = min(block, end - frame)
-            if split_mu > 0:
-                _, blocks = best_split(samples, frame, lag, prev, qstep8, deadzone, mu, split_mu, min_block)
-            else:
-                blocks = [(lag, *code_block(samples[frame + 1:frame + 1 + lag], prev, qstep8, deadzone, mu))]
-            for lag_i, rows, out in blocks:
-                recon[frame + 1:frame + 1 + lag_i] = out
-                prev = out[-1]
-                segments.append(CodedSegment(KIND_TRANSFORM, lag_i, levels=rows))
-                frame += lag_i
+            _, blocks = coder.best_split(frame, lag)
+            for coded in blocks:
+                coder.commit(frame, coded)
+                recon[frame + 1:frame + 1 + coded.lag] = coded.out
+                segments.append(CodedSegment(KIND_TRANSFORM, coded.lag, levels=coded.rows, distance=coded.distance))
+                frame += coded.lag
     return TransformCoded(initial, segments, recon)
+
+
+@dataclass
+class _Block:
+    lag: int
+    rows: tuple
+    out: np.ndarray
+    distance: int = 0
+
+
+class _BlockCoder:
+    """The closed loop of one group: the decoder's samples since the random access point
+    (``hist[0]`` its initial sample), from which blocks are predicted and split."""
+
+    def __init__(self, samples, qstep8, deadzone, mu, split_mu, min_block, ltp):
+        self.samples, self.qstep8, self.deadzone, self.mu = samples, qstep8, deadzone, mu
+        self.split_mu, self.min_block, self.ltp = split_mu, min_block, ltp
+        self.step = qstep8 / 8.0
+
+    def random_access(self, start: int, end: int, prev: np.ndarray) -> None:
+        self.start = start
+        self.hist = np.empty((end - start + 1, self.samples.shape[1]), dtype=np.int64)
+        self.hist[0] = prev
+        self.prev_distance = INITIAL_LTP_DISTANCE   # 9.9.4: the decoder's, at the random access point
+
+    def commit(self, frame: int, coded: _Block) -> None:
+        pos = frame - self.start
+        self.hist[pos + 1:pos + 1 + coded.lag] = coded.out
+        if coded.distance:
+            self.prev_distance = coded.distance
+
+    def best_split(self, frame: int, lag: int) -> tuple[float, list[_Block]]:
+        """(cost, blocks): one block of ``lag`` frames, or its two halves (each split again),
+        whichever costs less."""
+        whole, coded = self.best_block(frame, lag)
+        if lag < 2 * self.min_block or lag & (lag - 1):
+            return whole, [coded]
+        half, saved = lag // 2, self.prev_distance
+        c1, b1 = self.best_split(frame, half)
+        f = frame
+        for b in b1:              # provisional: the second half predicts from these samples
+            self.commit(f, b)
+            f += b.lag
+        c2, b2 = self.best_split(frame + half, half)
+        self.prev_distance = saved   # the caller commits the blocks it keeps
+        if c1 + c2 < whole:
+            return c1 + c2, b1 + b2
+        return whole, [coded]
+
+    def best_block(self, frame: int, lag: int) -> tuple[float, _Block]:
+        """The block without prediction, or predicted from the best of the candidate distances."""
+        pos = frame - self.start
+        prev = self.hist[pos]
+        target = self.samples[frame + 1:frame + 1 + lag]
+        rows, out = code_block(target, prev, self.qstep8, self.deadzone, self.mu)
+        best = (block_cost(target, out, rows, self.qstep8, self.split_mu), _Block(lag, rows, out))
+        available = min(pos, MAX_LTP_DISTANCE)
+        if not self.ltp or available < lag:
+            return best
+        for distance, pred in self.candidates(pos, lag, target - prev, available):
+            r2, o2 = code_block(target - pred, prev, self.qstep8, self.deadzone, self.mu)
+            o2 = np.clip(o2 + pred, SAMPLE_MIN, SAMPLE_MAX)
+            cost = block_cost(target, o2, r2, self.qstep8, self.split_mu) + \
+                self.split_mu * distance_bits(distance - self.prev_distance)
+            if cost < best[0]:
+                best = (cost, _Block(lag, r2, o2, distance))
+        return best
+
+    def candidates(self, pos: int, lag: int, moved: np.ndarray, available: int):
+        """(T, prediction) of the LTP_CANDIDATES distances lag .. available whose copied motion
+        (8.8.4) is nearest ``moved``, the block's motion from its last sample, in steps."""
+        # windows[s] = hist[s .. s + lag], s = pos - T: the frame T back and the lag after it
+        first = pos - available
+        windows = np.lib.stride_tricks.sliding_window_view(self.hist[first:pos + 1], lag + 1, axis=0)
+        windows = windows[:available - lag + 1]                       # s = first .. pos - lag
+        preds = windows[:, :, 1:] - windows[:, :, :1]                 # (S, K, lag)
+        err = ((moved.T[None] - preds) / self.step[None, :, None]) ** 2
+        order = np.argsort(err.sum(axis=(1, 2)), kind="stable")[:LTP_CANDIDATES]
+        return [(pos - (first + int(s)), preds[s].T) for s in order]
+
+
+def distance_bits(delta: int) -> float:
+    """Model bits of a predicted block's own syntax: the flag and the svlc of the distance's
+    difference from the previous one."""
+    return 1.0 + 1.0 + 2.0 * float(np.log2(1 + abs(delta)))
 
 
 def qstep8_of(qps) -> np.ndarray:
@@ -128,19 +221,3 @@ def block_cost(target, out, rows, qstep8, split_mu: float) -> float:
         if row:
             r += float(np.sum(level_bits(np.abs(np.array(row)))))
     return d + split_mu * r
-
-
-def best_split(samples, frame, lag, prev, qstep8, deadzone, mu, split_mu, min_block):
-    """(cost, [(lag, rows, out), ...]): one block of ``lag`` frames, or its two halves
-    (each split again), whichever costs less."""
-    target = samples[frame + 1:frame + 1 + lag]
-    rows, out = code_block(target, prev, qstep8, deadzone, mu)
-    whole = block_cost(target, out, rows, qstep8, split_mu)
-    if lag < 2 * min_block or lag & (lag - 1):
-        return whole, [(lag, rows, out)]
-    half = lag // 2
-    c1, b1 = best_split(samples, frame, half, prev, qstep8, deadzone, mu, split_mu, min_block)
-    c2, b2 = best_split(samples, frame + half, half, b1[-1][2][-1], qstep8, deadzone, mu, split_mu, min_block)
-    if c1 + c2 < whole:
-        return c1 + c2, b1 + b2
-    return whole, [(lag, rows, out)]

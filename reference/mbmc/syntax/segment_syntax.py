@@ -13,8 +13,10 @@ interpreted while decoding: each element's context and binarization is a
 process of clause 9 whose code the spec prints beside the table, and an
 interpreter would only hide it. Conditions and loop counts are expressions
 over the group's header fields (``group_mode``, ``group_num_dofs``,
-``num_coeffs``), the unit's (``random_access``, ``num_segments``) and the
-elements decoded before them, written as the table shows them.
+``num_coeffs``), the unit's (``random_access``, ``num_segments``), the
+elements decoded before them and, for a transform group, AvailableFrames
+(9.9.4: the frames coded since the group's random access point, at most
+MaxLtpDistance), written as the table shows them.
 """
 
 from __future__ import annotations
@@ -101,7 +103,7 @@ SEGMENT = ArithSyntax("segment", "9.8.3", (
                 )),
             )),
         )),
-        ("group_mode == 3", (Call("transform_coeffs"),)),
+        ("group_mode == 3", (Call("transform_prediction"), Call("transform_coeffs"))),
         (None, (
             For("j", "group_num_dofs", (
                 For("k", "Min( num_coeffs, lag_minus1 + 2 )", (
@@ -128,7 +130,16 @@ TRANSFORM_COEFFS = ArithSyntax("transform_coeffs", "9.9.3", (
     )),
 ))
 
-SEGMENT_SYNTAX = (SEGMENT_DATA, SEGMENT, TRANSFORM_COEFFS)
+TRANSFORM_PREDICTION = ArithSyntax("transform_prediction", "9.9.4", (
+    Choice((("AvailableFrames >= lag_minus1 + 1", (
+        Coded("ltp_flag", "bit (ltp_flag[c])"),
+        Choice((("ltp_flag", (
+            Coded("ltp_distance_delta", "svlc (ltp_distance)", "see [[clause:9.9.4]]", "range"),
+        )),)),
+    )),)),
+))
+
+SEGMENT_SYNTAX = (SEGMENT_DATA, SEGMENT, TRANSFORM_PREDICTION, TRANSFORM_COEFFS)
 
 
 def structure(name: str) -> ArithSyntax:

@@ -12,7 +12,7 @@ import { fallbackSegment, gestureSegment } from "./gesture.js";
 import { hybridSegment } from "./hybrid.js";
 import { endSlope, hermiteSegment, keySlope } from "./posture.js";
 import { KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE, KIND_TRANSFORM, type Segment } from "./segments.js";
-import { TransformState, transformSegment } from "./transform.js";
+import { History, TransformState, transformSegment } from "./transform.js";
 import type { GroupInfo } from "./sequence.js";
 import type { GestureTable, PostureTable } from "./tables.js";
 
@@ -31,12 +31,14 @@ export class GroupReconstruction {
   private keys: Key[] = [];           // posture mode: at most three keys
   private pendingSlope: Float64Array | null = null;
   transform: TransformState | null = null; // transform mode: contexts across units (9.9.1)
+  private readonly history: History | null;  // transform mode: the samples a prediction reads (8.8.4)
   private readonly K: number;
 
   constructor(readonly group: GroupInfo) {
     // 8.2 Group state, set when the sequence header is decoded
     this.K = group.dofs.length;
     this.buf = new Int32Array(this.K * 256);
+    this.history = group.mode === MODE_TRANSFORM ? new History(this.K) : null;
   }
 
   /** Room for n more frames at the end of ready; returns the offset of the first. */
@@ -66,7 +68,10 @@ export class GroupReconstruction {
     else this.readyStart = firstFrame > 0 ? firstFrame + 1 : 0; // a decoder starting here (8.1.5)
     this.keys = [];
     this.pendingSlope = null;
-    if (this.group.mode === MODE_TRANSFORM) this.transform = new TransformState(this.K);
+    if (this.group.mode === MODE_TRANSFORM) {
+      this.transform = new TransformState(this.K);
+      this.history!.clear();
+    }
   }
 
   start(firstFrame: number, values: Int32Array): void {
@@ -80,6 +85,7 @@ export class GroupReconstruction {
     this.last = values.slice();
     this.nextFrame = firstFrame + 1;
     if (this.group.mode === MODE_POSTURE) this.keys = [{ frame: firstFrame, values }];
+    this.history?.push(values, 0, 1);
   }
 
   addSegment(segment: Segment, posture: PostureTable | undefined, gesture: GestureTable | undefined): void {
@@ -94,7 +100,8 @@ export class GroupReconstruction {
       } else if (segment.kind === KIND_FALLBACK) {
         fallbackSegment(posture!.entries[segment.index], this.last!, lag, this.group.turns, this.buf, base);
       } else if (segment.kind === KIND_TRANSFORM) {
-        transformSegment(this.last!, segment.coeffs, lag, this.buf, base);
+        transformSegment(this.last!, segment.coeffs, lag, this.buf, base, this.history, segment.distance);
+        this.history!.push(this.buf, base, lag);
       } else {
         hybridSegment(this.last!, segment.coeffs, lag, this.group.blendLength, this.buf, base);
       }

@@ -6,7 +6,7 @@ import { decodeSvlc, decodeTree, newTreeContexts, UvlcModel } from "../entropy/b
 import { Context } from "../entropy/context.js";
 import type { RangeDecoder } from "../entropy/range_decoder.js";
 import type { GroupInfo } from "./sequence.js";
-import { decodeInitialValues, decodeTransformCoeffs, type TransformState } from "./transform.js";
+import { decodeInitialValues, decodeTransformSegment, type TransformState } from "./transform.js";
 
 // 9.8 Segment kinds
 export const KIND_POSTURE = 0;
@@ -22,6 +22,7 @@ export interface Segment {
   lag: number;
   index: number;              // table entry (posture, gesture, fallback)
   coeffs: Float64Array[];     // dequantised coefficients per DOF (hybrid, transform)
+  distance: number;           // transform: the long-term prediction's distance T (0: none)
 }
 
 export interface SegmentPayload {
@@ -84,20 +85,21 @@ function decodeSegment(dec: RangeDecoder, group: GroupInfo, models: Models, post
   const lag = decodeTree(dec, models.lag, group.lagBits) + 1;
   if (group.mode === MODE_POSTURE) {
     const index = entryIndex(dec, models.postureIndex, models.postureBits, postureEntries, `segment[${s}].posture_index`);
-    return { kind: KIND_POSTURE, lag, index, coeffs: [] };
+    return { kind: KIND_POSTURE, lag, index, coeffs: [], distance: 0 };
   }
   if (group.mode === MODE_GESTURE) {
     if (dec.decodeBit(models.kind)) {
       const index = entryIndex(dec, models.postureIndex, models.postureBits, postureEntries, `segment[${s}].posture_index`);
-      return { kind: KIND_FALLBACK, lag, index, coeffs: [] };
+      return { kind: KIND_FALLBACK, lag, index, coeffs: [], distance: 0 };
     }
     const index = entryIndex(dec, models.gestureIndex, models.gestureBits, gestureEntries, `segment[${s}].gesture_index`);
-    return { kind: KIND_GESTURE, lag, index, coeffs: [] };
+    return { kind: KIND_GESTURE, lag, index, coeffs: [], distance: 0 };
   }
   if (group.mode === MODE_TRANSFORM) {
-    return { kind: KIND_TRANSFORM, lag, index: 0, coeffs: decodeTransformCoeffs(dec, transform!, group.qps, lag) };
+    const { distance, coeffs } = decodeTransformSegment(dec, transform!, group.qps, lag);
+    return { kind: KIND_TRANSFORM, lag, index: 0, coeffs, distance };
   }
-  return { kind: KIND_HYBRID, lag, index: 0, coeffs: hybridCoeffs(dec, group, models, lag) };
+  return { kind: KIND_HYBRID, lag, index: 0, coeffs: hybridCoeffs(dec, group, models, lag), distance: 0 };
 }
 
 function hybridCoeffs(dec: RangeDecoder, group: GroupInfo, models: Models, lag: number): Float64Array[] {

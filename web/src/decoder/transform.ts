@@ -4,7 +4,9 @@
 // dequantised coefficients; a DOF's last level is never 0 and is a nonzero svlc with
 // contexts of its own. The contexts and each DOF's previous levels persist
 // from segment to segment and unit to unit of the group, and start again at a
-// random access point (8.1.5).
+// random access point (8.1.5). A segment may name a distance T (8.8.4, 9.9.4): each
+// DOF then follows the motion it made T frames earlier, from its last sample, and the
+// coefficients code what differs; T never reaches past the random access point.
 //
 // Integers: |level x QStep| <= 2^33 and |basis| < 2^14, so the sum of at most 32
 // products stays below 2^52: exact in doubles. Round2 divides by a power of two
@@ -12,7 +14,7 @@
 
 import { Clip3, Round2 } from "../conventions.js";
 import { decodeNonzeroSvlc, decodeSvlc, decodeUvlc, UvlcModel } from "../entropy/binarization.js";
-import { newContexts } from "../entropy/context.js";
+import { Context, newContexts } from "../entropy/context.js";
 import type { RangeDecoder } from "../entropy/range_decoder.js";
 import { SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
 import { BASIS_BITS, PREFIX_INIT, SUFFIX_INIT, TRANSFORM_BASIS } from "../tables/constant_tables.js";
@@ -24,6 +26,9 @@ export const COUNT_CLASSES = 6;           // 9.9.1: coeff_count contexts, by the
 export const LEVEL_CLASSES = 10;          // 9.9.1: coeff_level contexts, by coefficient index
 export const MAGNITUDE_CLASSES = 4;       // 9.9.1: ... and by the same coefficient of the previous segment (3: none)
 export const INITIAL_CLASSES = 2;         // 9.9.1: initial_level contexts, by dof_kind (rotation, translation)
+export const MAX_LTP_DISTANCE = 256;      // 8.8.4: the farthest back a long-term prediction reaches, in frames
+export const INITIAL_LTP_DISTANCE = 32;   // 9.9.4: the distance a random access point predicts the first one from
+export const LTP_FLAG_CONTEXTS = 2;       // 9.9.1: ltp_flag contexts, by the group's previous ltp_flag
 
 export function TransformSize(lag: number): number {
   // 8.8.2 Transform size: the smallest of 4, 8, 16, 32 that holds lag frames
@@ -78,10 +83,51 @@ export class TransformState {
   readonly last: UvlcModel[][] = Array.from({ length: LEVEL_CLASSES },
     () => Array.from({ length: MAGNITUDE_CLASSES }, () => new UvlcModel()));
   readonly prevLevels: (number[] | null)[];
+  // 9.9.4 Long-term prediction: fresh contexts, no frames to reach back to
+  readonly ltpFlag: Context[] = newContexts(LTP_FLAG_CONTEXTS);
+  readonly ltpDistance = new UvlcModel();
+  prevLtpFlag = 0;
+  prevDistance = INITIAL_LTP_DISTANCE;
+  available = 0;   // frames coded since the random access point, at most MAX_LTP_DISTANCE
 
   constructor(numDofs: number) {
     this.prevLevels = new Array(numDofs).fill(null);
     initialiseContexts(transformModels(this));
+  }
+}
+
+export class History {
+  // 8.8.4 The last MaxLtpDistance + 1 samples of a transform group since its random access
+  // point, frame-major; room for twice that, so that a full buffer moves once per that many frames
+  private readonly buf: Int32Array;
+  private start = 0;
+  private frames = 0;
+
+  constructor(private readonly K: number) {
+    this.buf = new Int32Array(2 * (MAX_LTP_DISTANCE + 1) * K);
+  }
+
+  clear(): void {
+    this.start = 0;
+    this.frames = 0;
+  }
+
+  push(src: Int32Array, offset: number, n: number): void {
+    const K = this.K, capacity = this.buf.length / K;
+    for (let i = 0; i < n; i++) {
+      if (this.start + this.frames === capacity) {
+        this.buf.copyWithin(0, this.start * K, (this.start + this.frames) * K);
+        this.start = 0;
+      }
+      this.buf.set(src.subarray(offset + i * K, offset + (i + 1) * K), (this.start + this.frames) * K);
+      if (this.frames === MAX_LTP_DISTANCE + 1) this.start++;
+      else this.frames++;
+    }
+  }
+
+  /** Sample j of the frame `back` frames before the last one (0: the last). */
+  at(back: number, j: number): number {
+    return this.buf[(this.start + this.frames - 1 - back) * this.K + j];
   }
 }
 
@@ -128,6 +174,30 @@ export function decodeInitialValues(dec: RangeDecoder, state: TransformState, qp
   return out;
 }
 
+export function decodeTransformSegment(dec: RangeDecoder, state: TransformState, qps: number[],
+                                       lag: number): { distance: number; coeffs: Float64Array[] } {
+  // 9.9.3 A transform segment: its long-term prediction, then its coefficients
+  const distance = decodeLtp(dec, state, lag);
+  const coeffs = decodeTransformCoeffs(dec, state, qps, lag);
+  state.available = Math.min(state.available + lag, MAX_LTP_DISTANCE);
+  return { distance, coeffs };
+}
+
+function decodeLtp(dec: RangeDecoder, state: TransformState, lag: number): number {
+  // 9.9.4 Long-term prediction: where the group has coded lag frames since its random access
+  // point, a flag; when set, the distance as a difference from the group's previous distance
+  if (state.available < lag) return 0;
+  const flag = dec.decodeBit(state.ltpFlag[state.prevLtpFlag]);
+  state.prevLtpFlag = flag;
+  if (!flag) return 0;
+  const distance = state.prevDistance + decodeSvlc(dec, state.ltpDistance);
+  if (distance < lag || distance > state.available) {
+    throw dec.error("range", `long-term prediction distance ${distance} outside ${lag}..${state.available}`);
+  }
+  state.prevDistance = distance;
+  return distance;
+}
+
 export function decodeTransformCoeffs(dec: RangeDecoder, state: TransformState, qps: number[], lag: number): Float64Array[] {
   // 9.9.3 Transform coefficients: per DOF a count (at most the transform size), then
   // that many levels, each dequantised by the DOF's step
@@ -151,18 +221,22 @@ export function decodeTransformCoeffs(dec: RangeDecoder, state: TransformState, 
   return out;
 }
 
-export function transformSegment(prev: Int32Array, coeffs: Float64Array[], lag: number, out: Int32Array, base: number): void {
-  // 8.8.3 Transform segment: for every DOF j and frame i < lag, the last sample plus
+export function transformSegment(prev: Int32Array, coeffs: Float64Array[], lag: number, out: Int32Array, base: number,
+                                 history: History | null = null, distance = 0): void {
+  // 8.8.3 Transform segment: for every DOF j and frame i < lag, the last sample plus the
+  // long-term prediction P_i = h[f - T + 1 + i] - h[f - T] (8.8.4; 0 for T = 0) plus
   // Round2(sum_k coeff[k] x basis[k][i], BASIS_BITS + QSTEP_BITS); out is frame-major from base
   const basis = TRANSFORM_BASIS[TransformSize(lag)];
   const K = prev.length;
   const shift = BASIS_BITS + QSTEP_BITS;
   for (let j = 0; j < K; j++) {
     const c = coeffs[j];
+    const from = distance > 0 ? history!.at(distance, j) : 0;
     for (let i = 0; i < lag; i++) {
       let acc = 0;
       for (let k = 0; k < c.length; k++) acc += c[k] * basis[k][i];
-      out[base + i * K + j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + Round2(acc, shift));
+      const pred = distance > 0 ? history!.at(distance - 1 - i, j) - from : 0;
+      out[base + i * K + j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + pred + Round2(acc, shift));
     }
   }
 }

@@ -256,6 +256,7 @@ INVALID_CASES = [
     _inv("mode_not_in_profile_1", "profile", "hybrid group in a profile 1 stream"),
     _inv("transform_in_profile_1", "profile", "group_mode 3 (transform) in profile 1"),
     _inv("transform_coeff_over_2_33", "range", "transform coefficient level one past 2^33 / QStep (9.9.3)"),
+    _inv("transform_count_over_size", "range", "coeff_count 5 for a segment of lag 3, whose transform has 4 points (9.9.3)"),
     _inv("transform_coeff_check_after_levels", "truncated",
          "a level past 2^33 / QStep, then the payload ends inside the same DOF's levels: "
          "the 2^33 check follows the DOF's last level (9.9.3)"),

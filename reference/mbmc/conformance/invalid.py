@@ -1354,6 +1354,11 @@ def transform_coeff_over_2_33():
     return _transform_stream((((1 << 21) + 1,), ()), qp=72)
 
 
+def transform_count_over_size():
+    # invalid [range]: a segment of lag 3 (4-point transform) whose DOF 0 has coeff_count 5 (9.9.3)
+    return _transform_stream(((1, 1, 1, 1, 1), ()), qp=8)
+
+
 def transform_coeff_check_after_levels():
     # invalid [truncated]: DOF 0's first level is over 2^33 / QStep and the payload ends before
     # its other levels are decoded. 9.9.3 checks a DOF's coefficients once all its levels are
@@ -1464,7 +1469,7 @@ def transform_ltp_distance_over_max():
 
 
 MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33,
-                                             transform_coeff_check_after_levels,
+                                             transform_coeff_check_after_levels, transform_count_over_size,
                                              transform_coeff_minus_2_33, transform_qp_clipped_127,
                                              uvlc_prefix_24_level, transform_ltp,
                                              transform_ltp_distance_over_available, transform_ltp_distance_below_lag,

@@ -7,7 +7,8 @@ import math
 
 import pytest
 
-from mbmc.ctc.low_rate import ANCHOR_LADDER, configurations, error_at, table
+from mbmc.ctc.configs import REGISTRY
+from mbmc.ctc.low_rate import ANCHOR_LADDER, TRANSFORM_LADDER, configurations, error_at, table
 
 
 def _points(*pairs):
@@ -43,6 +44,15 @@ def test_the_anchor_ladder_runs_coarse_to_fine_in_half_octaves():
     anchor, *rest = configurations(["transform"])
     assert anchor.name == "dct16" and anchor.knobs == ANCHOR_LADDER
     assert [c.name for c in rest] == ["transform"]
+
+
+def test_the_transform_ladder_is_as_dense_as_the_anchors():
+    # 8 qp is an octave of step (8.8.1), so 4 qp is the anchor's half octave
+    assert TRANSFORM_LADDER[0] == 94 and TRANSFORM_LADDER[-1] == 30
+    assert all(a - b == 4 for a, b in zip(TRANSFORM_LADDER, TRANSFORM_LADDER[1:]))
+    _, transform, posture = configurations(["transform", "posture_model"])
+    assert transform.knobs == TRANSFORM_LADDER
+    assert posture.knobs == REGISTRY["posture_model"].knobs
 
 
 def test_table_rows_hold_every_configuration_at_every_rate():

@@ -7,7 +7,10 @@ log(joint RMS) in log(rate) between the two points around R. Outside the curve
 there is no value (n/a): nothing is extrapolated. The anchor runs at a dense
 ladder of quantiser steps (``ANCHOR_LADDER``, half-octaves from 1024 down to
 1/16 degree) so that its interpolation spans the low rates the CTC's six points
-do not reach.
+do not reach. The transform configurations run at a ladder of the same density
+(``TRANSFORM_LADDER``: every 4 qp is half an octave of step, from qp 94 down to
+30, the range that holds 250 - 1000 bit/s), so that neither curve is read
+between points further apart than the other's.
 """
 
 from __future__ import annotations
@@ -19,12 +22,13 @@ from pathlib import Path
 
 from .bdrate import curve
 from .clips import load_clip
-from .configs import ANCHOR, REGISTRY, select
+from .configs import ANCHOR, REGISTRY, TRANSFORM_QP, select
 from .measure import measure_clip
 from .run import run_paths
 
 RATES = (250.0, 500.0, 1000.0)
 ANCHOR_LADDER = tuple(2.0 ** (k / 2) for k in range(20, -9, -1))   # 1024 .. 1/16, coarse to fine
+TRANSFORM_LADDER = tuple(range(94, 29, -4))                        # qp 94 .. 30: half-octave steps (8.8.1)
 
 
 def error_at(points: list[dict], rate: float) -> float | None:
@@ -41,8 +45,10 @@ def error_at(points: list[dict], rate: float) -> float | None:
 
 
 def configurations(names) -> list:
-    """The anchor on its dense ladder, then the named configurations."""
-    return [replace(REGISTRY[ANCHOR], knobs=ANCHOR_LADDER), *select(names)[1:]]
+    """The anchor on its dense ladder, then the named configurations, those on the CTC's
+    transform qps on TRANSFORM_LADDER instead."""
+    dense = lambda c: replace(c, knobs=TRANSFORM_LADDER) if c.knobs == TRANSFORM_QP else c  # noqa: E731
+    return [replace(REGISTRY[ANCHOR], knobs=ANCHOR_LADDER), *map(dense, select(names)[1:])]
 
 
 def code_path(job: tuple) -> tuple[str, dict]:

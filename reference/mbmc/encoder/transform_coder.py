@@ -63,12 +63,16 @@ def quantise_initial(values: np.ndarray, defaults: np.ndarray, qstep8: np.ndarra
     return [int(v) for v in levels], rebuilt
 
 
-def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzone: float, mu: float = 0.0):
+def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzone: float, mu: float = 0.0,
+               pred: np.ndarray | None = None):
     """Levels per DOF (trailing zeros dropped) and the decoder's samples for one block.
 
-    target: (lag, K) samples; prev: (K,) last decoded samples."""
+    target: (lag, K) samples; prev: (K,) last decoded samples; pred: (lag, K) the block's
+    long-term prediction (8.8.4), added before the one clip of 8.8.3, or None."""
     lag = target.shape[0]
     n = TransformSize(lag)
+    if pred is not None:
+        target = target - pred
     padded = np.concatenate([target, np.repeat(target[-1:], n - lag, axis=0)]).astype(np.float64)
     basis = _basis(n)
     coeffs = (basis / (1 << BASIS_BITS)) @ (padded - prev)          # (N, K), in samples
@@ -79,13 +83,14 @@ def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzon
         magnitude = np.floor(np.abs(coeffs) / step + (0.5 - deadzone))
         levels = (np.sign(coeffs) * np.maximum(magnitude, 0)).astype(np.int64)
     scaled = levels * qstep8                                         # (N, K) exact integers
-    recon = np.clip(prev + _round2(basis.T @ scaled, BASIS_BITS + QSTEP_BITS), SAMPLE_MIN, SAMPLE_MAX)
+    residual = _round2(basis.T @ scaled, BASIS_BITS + QSTEP_BITS)[:lag]
+    recon = np.clip(prev + (residual if pred is None else pred + residual), SAMPLE_MIN, SAMPLE_MAX)
     rows = []
     for j in range(levels.shape[1]):
         nz = np.flatnonzero(levels[:, j])
         count = int(nz[-1]) + 1 if nz.size else 0
         rows.append(tuple(int(v) for v in levels[:count, j]))
-    return tuple(rows), recon[:lag]
+    return tuple(rows), recon
 
 
 def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.ndarray,
@@ -176,8 +181,7 @@ class _BlockCoder:
         if not self.ltp or available < lag:
             return best
         for distance, pred in self.candidates(pos, lag, target - prev, available):
-            r2, o2 = code_block(target - pred, prev, self.qstep8, self.deadzone, self.mu)
-            o2 = np.clip(o2 + pred, SAMPLE_MIN, SAMPLE_MAX)
+            r2, o2 = code_block(target, prev, self.qstep8, self.deadzone, self.mu, pred)
             cost = block_cost(target, o2, r2, self.qstep8, self.split_mu) + \
                 self.split_mu * distance_bits(distance - self.prev_distance)
             if cost < best[0]:

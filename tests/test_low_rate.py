@@ -48,7 +48,7 @@ def test_the_anchor_ladder_runs_coarse_to_fine_in_half_octaves():
 
 def test_the_transform_ladder_is_as_dense_as_the_anchors():
     # 8 qp is an octave of step (8.8.1), so 4 qp is the anchor's half octave
-    assert TRANSFORM_LADDER[0] == 94 and TRANSFORM_LADDER[-1] == 30
+    assert TRANSFORM_LADDER[0] == 94 and TRANSFORM_LADDER[-1] == 14
     assert all(a - b == 4 for a, b in zip(TRANSFORM_LADDER, TRANSFORM_LADDER[1:]))
     _, transform, posture = configurations(["transform", "posture_model"])
     assert transform.knobs == TRANSFORM_LADDER

@@ -9,7 +9,7 @@ ladder of quantiser steps (``ANCHOR_LADDER``, half-octaves from 1024 down to
 1/16 degree) so that its interpolation spans the low rates the CTC's six points
 do not reach. The transform configurations run at a ladder of the same density
 (``TRANSFORM_LADDER``: every 4 qp is half an octave of step, from qp 94 down to
-30, the range that holds 250 - 1000 bit/s), so that neither curve is read
+14, which holds 250 - 1000 bit/s on every CTC clip), so that neither curve is read
 between points further apart than the other's.
 """
 
@@ -28,7 +28,7 @@ from .run import run_paths
 
 RATES = (250.0, 500.0, 1000.0)
 ANCHOR_LADDER = tuple(2.0 ** (k / 2) for k in range(20, -9, -1))   # 1024 .. 1/16, coarse to fine
-TRANSFORM_LADDER = tuple(range(94, 29, -4))                        # qp 94 .. 30: half-octave steps (8.8.1)
+TRANSFORM_LADDER = tuple(range(94, 13, -4))                        # qp 94 .. 14: half-octave steps (8.8.1)
 
 
 def error_at(points: list[dict], rate: float) -> float | None:

@@ -64,7 +64,7 @@ from ..syntax.structures import (STREAM_SIGNATURE, UNIT_END_OF_STREAM, UNIT_GEST
                                  UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF)
 from ..writer.units import build_unit
 from ..decoder.sequence import MAX_HYBRID_LAG_BITS, MAX_TRANSFORM_LAG_BITS, ancestry
-from ..decoder.transform import MAX_LTP_DISTANCE, MAX_SCALED_COEFF, TransformSize, TransformState, QStep, dof_qp
+from ..decoder.transform import MAX_SCALED_COEFF, AvailableAfter, TransformSize, TransformState, QStep, dof_qp
 from .builders import header_values, join, sequence_header
 
 # Bytes kept free below MaxUnitSize for a unit's fixed parts.
@@ -416,7 +416,7 @@ class _Generator:
         segments = []
         for lag in lags:
             segments.append(self._segment(g, lag, p_n, g_n, available))
-            available = min(available + lag, MAX_LTP_DISTANCE)
+            available = AvailableAfter(available, lag)
         initial_index = initial_values = None
         if rap:
             if g.mode == MODE_TRANSFORM:

@@ -155,8 +155,13 @@ def decode_transform_segment(dec, state: TransformState, group, lag: int, s: int
     # 9.9.3 A transform segment: its long-term prediction, then its coefficients
     distance = decode_ltp(dec, state, lag, s, trace)
     coeffs = decode_transform_coeffs(dec, state, group, lag, s, trace)
-    state.available = min(state.available + lag, MAX_LTP_DISTANCE)
+    state.available = AvailableAfter(state.available, lag)
     return distance, coeffs
+
+
+def AvailableAfter(available: int, lag: int) -> int:
+    # 9.9.4 AvailableFrames after a transform segment of lag frames: at most MaxLtpDistance
+    return min(available + lag, MAX_LTP_DISTANCE)
 
 
 def decode_ltp(dec, state: TransformState, lag: int, s: int, trace) -> int:
@@ -222,7 +227,8 @@ def ltp_prediction(history, distance: int, lag: int, num_dofs: int) -> list[list
     if distance == 0:
         return [[0] * lag for _ in range(num_dofs)]
     base = history[-1 - distance]
-    return [[history[i - distance][j] - base[j] for i in range(lag)] for j in range(num_dofs)]
+    rows = [history[i - distance] for i in range(lag)]   # frames f - T + 1 .. f - T + lag
+    return [[row[j] - base[j] for row in rows] for j in range(num_dofs)]
 
 
 def transform_segment(prev: list[int], coeffs: tuple, lag: int, history, distance: int) -> list[list[int]]:

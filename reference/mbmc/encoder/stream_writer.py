@@ -16,7 +16,7 @@ import numpy as np
 
 from ..decoder.conventions import CeilLog2
 from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, KIND_TRANSFORM
-from ..decoder.transform import MAX_LTP_DISTANCE, CountContext, LevelClass, MagnitudeClass, TransformState
+from ..decoder.transform import AvailableAfter, CountContext, LevelClass, MagnitudeClass, TransformState
 from ..entropy.binarization import SvlcModel, new_tree_contexts
 from ..entropy.binarization_encoder import encode_nonzero_svlc, encode_svlc, encode_tree, encode_uvlc
 from ..entropy.context import Context
@@ -303,7 +303,7 @@ def write_transform_segment(enc: RangeEncoder, state: TransformState, segment: C
         raise ParameterError(f"a long-term prediction at {state.available} frames after a random access "
                              f"point, below the lag {segment.lag}")
     write_transform_levels(enc, state, segment.levels)
-    state.available = min(state.available + segment.lag, MAX_LTP_DISTANCE)
+    state.available = AvailableAfter(state.available, segment.lag)
 
 
 def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> None:

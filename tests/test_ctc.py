@@ -256,17 +256,17 @@ def test_a_family_layout_is_never_trained_on_the_clip_it_codes(tmp_path, monkeyp
         write_bvh(builtin_motion("walk", seconds=0.5 + 0.1 * i), tmp_path / f"{name}.bvh")
     monkeypatch.setenv("MBMC_CORPUS_DIR", str(tmp_path / "no_corpus"))
     trained_on = []
-    real = layout_file.family_layout
-    monkeypatch.setattr(layout_file, "family_layout",
-                        lambda prepared: trained_on.append(len(prepared)) or real(prepared))
+    real = layout_file.family_layouts
+    monkeypatch.setattr(layout_file, "family_layouts",
+                        lambda prepared, others: trained_on.append(len(prepared) + len(others)) or real(prepared, others))
     monkeypatch.setattr(configs, "_LAYOUTS", {})
     seen = {}
     for name in ("cmu_131_b", "cmu_131_c"):
         clip = load_clip(tmp_path / f"{name}.bvh")
         assert all(p.stem != name for p in clip.training_clips())
-        seen[name] = configs.family_layout_ref(clip)
+        seen[name] = configs.family_layouts(clip)
     assert trained_on == [2, 2]                      # one layout per training set, none reused
-    assert seen["cmu_131_b"].digest != seen["cmu_131_c"].digest
+    assert seen["cmu_131_b"][0].digest != seen["cmu_131_c"][0].digest
 
 
 def test_ctc_compare_gives_the_bd_rate_of_a_change(tmp_path):

@@ -21,7 +21,7 @@ import math
 import sys
 
 from mbmc.ctc.clips import clip_paths, load_clip
-from mbmc.ctc.configs import family_layout_ref
+from mbmc.ctc.configs import family_layouts
 from mbmc.decoder.transform import CountClass
 from mbmc.encoder.encode import encode
 from mbmc.encoder.params import EncoderParams
@@ -66,7 +66,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     for path in clip_paths(args.clips):
         clip = load_clip(path)
-        result = encode(clip.motion, EncoderParams(mode="transform", qp=args.qp, layout=family_layout_ref(clip)))
+        result = encode(clip.motion, EncoderParams(mode="transform", qp=args.qp, layout=family_layouts(clip)))
         stream_bits = 8 * len(result.stream)
         rows = {name: entropy_bits(pairs) for name, pairs in count_contexts(result.coded[0].segments).items()}
         base = rows["own"]

@@ -23,7 +23,7 @@ import argparse
 import sys
 
 from mbmc.ctc.clips import clip_paths, load_clip
-from mbmc.ctc.configs import family_layout_ref
+from mbmc.ctc.configs import family_layouts
 from mbmc.ctc.tool import one_line_errors
 from mbmc.decoder.transform import NO_PREVIOUS, CountClass, CountContext, LevelClass, MagnitudeClass
 from mbmc.encoder.encode import encode
@@ -88,7 +88,7 @@ def main(argv=None) -> int:
     for path in clip_paths(args.clips):
         clip = load_clip(path)
         for qp in args.qp:
-            result = encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=family_layout_ref(clip)))
+            result = encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=family_layouts(clip)))
             segments, stream = result.coded[0].segments, 8 * len(result.stream)
             out = []
             for label, arms, fn in (("levels", LEVEL_ARMS, level_bits), ("counts", COUNT_ARMS, count_bits)):

@@ -52,7 +52,7 @@ import numpy as np
 
 from mbmc.ctc.bdrate import bd_rate
 from mbmc.ctc.clips import clip_paths, load_clip
-from mbmc.ctc.configs import TRANSFORM_QP, family_layout_ref
+from mbmc.ctc.configs import TRANSFORM_QP, family_layouts
 from mbmc.ctc.stamp import commit, machine
 from mbmc.ctc.tool import one_line_errors
 from mbmc.decoder.transform import QStep
@@ -97,7 +97,7 @@ class Codebooks:
 
     def __init__(self, clip, variant: str, entries: int, candidates: int, margin: float):
         train = [prepare(read_bvh(p)) for p in clip.training_clips()[::3]]
-        layout = family_layout_ref(clip)
+        layout = family_layouts(clip)[0]
         x = np.concatenate([p.samples for p in train]).astype(np.float64)
         self.turn = np.array([360.0 / step_value(s) if k == 0 else 0.0
                               for s, k in zip(train[0].steps, train[0].kinds)])
@@ -182,7 +182,7 @@ def trial_tool(books: Codebooks | None, variant: str):
 
 
 def point(clip, qp: int, rap_interval: float, books: Codebooks | None, variant: str) -> dict:
-    params = EncoderParams(mode="transform", qp=qp, layout=family_layout_ref(clip), rap_interval=rap_interval)
+    params = EncoderParams(mode="transform", qp=qp, layout=family_layouts(clip), rap_interval=rap_interval)
     if books is not None:
         books.mu = params.split or params.rdoq
     with trial_tool(books, variant):

@@ -66,8 +66,8 @@ def main(argv=None) -> int:
 
 def _family_layout(path: Path):
     from mbmc.ctc.clips import load_clip
-    from mbmc.ctc.configs import family_layout_ref
-    return family_layout_ref(load_clip(path))
+    from mbmc.ctc.configs import family_layouts
+    return family_layouts(load_clip(path))
 
 
 def _initial_level_bits(result) -> int:

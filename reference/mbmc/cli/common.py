@@ -118,8 +118,10 @@ def encoder_params(args: argparse.Namespace):
     if getattr(args, "no_ltp", False):
         p.ltp = False
     if getattr(args, "layout", None) not in (None, "auto", "none"):
-        from ..encoder.layout_file import read_layout
-        p.layout = read_layout([args.layout])
+        from ..encoder.layout_file import read_layouts
+        p.layout = read_layouts([args.layout])
+        if not p.layout:
+            raise MbmcError(f"{args.layout}: no layout unit in the file (write one with 'mbmc layout')")
     p.check()
     return p
 

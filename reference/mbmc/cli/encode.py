@@ -39,12 +39,10 @@ def run(args) -> int:
     library_layout = None
     if getattr(args, "layout", "auto") == "auto" and params.mode == "transform" and not params.group_modes \
             and params.include_skeleton:
-        from ..encoder.layout_library import find_layout
-        found = find_layout(prepared)
-        if found:
-            params.layout, library_layout = found
-            print(f"mbmc encode: naming the layout of {library_layout} (layout library) by hash; "
-                  f"decoders need that file too (--layout none carries it in the header)", file=sys.stderr)
+        from ..encoder.layout_library import find_layouts
+        library_layout = find_layouts(prepared) or None
+        if library_layout:
+            params.layout = tuple(ref for ref, _ in library_layout)
     if args.target_rate is not None or args.target_error is not None:
         from ..encoder.rate_control import encode_to_target
         with stages.step("choosing the qp for the target"):
@@ -57,6 +55,10 @@ def run(args) -> int:
         # the stream with the reference decoder; it reports nothing while it runs.
         with stages.step("training tables, coding and verifying" if tables is None else "coding and verifying"):
             result = encode(motion, params, tables=tables, prepared=prepared)
+    if library_layout:
+        library_layout = next(path for ref, path in library_layout if ref.name == result.layout.layout_hash)
+        print(f"mbmc encode: naming the layout of {library_layout} (layout library) by hash; "
+              f"decoders need that file too (--layout none carries it in the header)", file=sys.stderr)
     with stages.step(f"writing {args.output}"):
         write_bytes_atomic(args.output, result.stream)
     stages.done()

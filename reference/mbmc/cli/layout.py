@@ -12,7 +12,9 @@ def register(subparsers) -> None:
                                           "streams coded with 'mbmc encode --layout FILE' name it by hash "
                                           "instead of carrying it. The quantiser offsets come from how far "
                                           "each DOF moves the joints over the clips' poses; pass clips "
-                                          "other than the ones you will code.")
+                                          "other than the ones you will code. Clips of several actors "
+                                          "(other bone lengths or end sites) give one layout each, up to "
+                                          "4, in the one file; a stream names the one nearest its skeleton.")
     p.add_argument("inputs", nargs="+", metavar="CLIP_OR_DIR", help="BVH files, folders of them, or builtin:NAME")
     p.add_argument("-o", "--output", metavar="LAYOUT.mbmc", help="layout file to write")
     p.add_argument("--install", action="store_true",
@@ -25,7 +27,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..encoder.corpus import collect_clips
-    from ..encoder.layout_file import family_layout, layout_file_bytes, layout_payload_ref
+    from ..encoder.layout_file import family_layouts, layout_file_bytes, layout_payload_ref
     from ..encoder.layout_library import install
     from ..io.atomic import write_bytes_atomic
     from ..encoder.prepare import prepare
@@ -37,13 +39,13 @@ def run(args) -> int:
         raise ParameterError("the clips do not share one skeleton (their DOF lists differ)")
     if not args.output and not args.install:
         raise ParameterError("give -o LAYOUT.mbmc, --install, or both")
-    layout = family_layout(prepared)
-    data = layout_file_bytes(layout)
-    out = {"clips": len(paths), "dofs": len(layout.dof_names), "bytes": len(data)}
+    layouts = family_layouts(prepared)
+    data = layout_file_bytes(layouts)
+    out = {"clips": len(paths), "dofs": len(layouts[0].dof_names), "layouts": len(layouts), "bytes": len(data)}
     if args.output:
         write_bytes_atomic(args.output, data)
         out["output"] = args.output
     if args.install:
-        out["installed"] = str(install(data, layout_payload_ref(layout).digest))
+        out["installed"] = str(install(data, layout_payload_ref(layouts[0]).digest))
     print_result(out, args.json)
     return 0

@@ -8,7 +8,7 @@ anchor, compared with transform_layout's, is what that tool earns.
 
 from __future__ import annotations
 
-from .configs import TRANSFORM_QP, Coded, family_layout_ref, mbmc_coded, register
+from .configs import TRANSFORM_QP, Coded, family_layouts, layouts_coded, mbmc_coded, register
 
 FULL = "transform_layout"
 #: name -> (what is off, EncoderParams overrides, family layout with DOF weights)
@@ -57,8 +57,11 @@ def transform_variant(overrides: dict, *, layout: bool = True, weights: bool = T
     def encode_with(clip, qp: int) -> Coded:
         from ..encoder.encode import encode
         from ..encoder.params import EncoderParams
-        named = {"layout": family_layout_ref(clip, weights=weights)} if layout else {}
-        return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, **named, **overrides)))
+        if not layout:
+            return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, **overrides)))
+        layouts = family_layouts(clip, weights=weights)
+        return layouts_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=layouts,
+                                                               **overrides)), layouts)
     return fresh_contexts(encode_with) if fresh else encode_with
 
 

@@ -22,7 +22,7 @@ Rules the measurement relies on (:mod:`.measure` checks the shape):
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
@@ -153,6 +153,7 @@ def hybrid(clip, knob: dict) -> Coded:
 TRANSFORM_QP = (82, 72, 62, 52, 42, 32, 22, 12)
 LAYOUT_TRAINING_CLIPS = 24   # training clips the family layout's weights and defaults are taken from
 _LAYOUTS: dict[tuple, object] = {}
+_SKELETONS: dict = {}
 
 
 @register("transform", TRANSFORM_QP, knob_name="qp")
@@ -167,19 +168,27 @@ def transform(clip, qp: int) -> Coded:
 @register("transform_layout", TRANSFORM_QP, knob_name="qp",
           rate_note="whole stream; the family layout file, named by hash, is a one-time side cost")
 def transform_layout(clip, qp: int) -> Coded:
-    """As `transform`, with the skeleton family's layout named by hash (`mbmc layout` on
-    training clips, `mbmc encode --layout`): the header drops to tens of bytes."""
+    """As `transform`, with the skeleton family's layout file (`mbmc layout` on training
+    clips, one layout per actor) given to `mbmc encode --layout`: the stream names the
+    layout nearest its skeleton by hash, and the header drops to tens of bytes."""
     from ..encoder.encode import encode
     from ..encoder.params import EncoderParams
-    layout = family_layout_ref(clip)
-    coded = mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=layout)))
-    return coded
+    layouts = family_layouts(clip)
+    return layouts_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=layouts)), layouts)
 
 
-def family_layout_ref(clip, *, weights: bool = True):
-    """The layout of the clip's family from its training clips (never the clip itself), cached;
-    without ``weights`` every DOF's qp offset is 0 (the ablation of Annex G.8)."""
-    from ..encoder.layout_file import family_layout, layout_payload_ref
+def layouts_coded(result, layouts) -> Coded:
+    """mbmc_coded, with the whole family layout file as the side cost (every layout in it,
+    not only the one the stream names: a decoder is given the file)."""
+    return replace(mbmc_coded(result), side_bytes=sum(len(ref.payload) for ref in layouts))
+
+
+def family_layouts(clip, *, weights: bool = True) -> tuple:
+    """The layouts of the clip's family from its training clips (never the clip itself), as
+    `mbmc layout` writes them: weights and defaults from at most LAYOUT_TRAINING_CLIPS of
+    them, one layout per skeleton variant of all of them (encoder.layout_file.family_layouts);
+    cached. Without ``weights`` every DOF's qp offset is 0 (the ablation of Annex G.8)."""
+    from ..encoder.layout_file import family_layouts as layouts_of, layout_payload_ref
     from ..encoder.prepare import prepare
     from ..io.bvh import read_bvh
     paths = clip.training_clips()
@@ -189,13 +198,22 @@ def family_layout_ref(clip, *, weights: bool = True):
     picked = paths[::step][:LAYOUT_TRAINING_CLIPS]
     # keyed by the very clips it is trained on: each test clip's training set leaves that clip
     # out, so a layout cached for another clip of the family may hold this one
-    key = (clip.family, tuple(str(p) for p in picked), weights)
+    key = (clip.family, tuple(str(p) for p in paths), weights)
     if key not in _LAYOUTS:
-        layout = family_layout([prepare(read_bvh(p)) for p in picked])
-        if not weights:
+        others = [_skeleton(p) for p in paths if p not in picked]
+        layouts = layouts_of([prepare(read_bvh(p)) for p in picked], others)
+        for layout in layouts if not weights else ():
             layout.dof_qp_offsets = [0] * len(layout.dof_qp_offsets)
-        _LAYOUTS[key] = layout_payload_ref(layout)
+        _LAYOUTS[key] = tuple(layout_payload_ref(layout) for layout in layouts)
     return _LAYOUTS[key]
+
+
+def _skeleton(path):
+    """A training clip's skeleton (cached: every test clip of a family reads the same clips)."""
+    if path not in _SKELETONS:
+        from ..io.bvh import read_bvh
+        _SKELETONS[path] = read_bvh(path).skeleton
+    return _SKELETONS[path]
 
 
 from . import ablation  # noqa: E402,F401 - registers the ablation configurations (Annex G.8)

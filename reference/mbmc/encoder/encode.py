@@ -33,7 +33,7 @@ from .stream_writer import (GroupLayout, StreamLayout, gesture_table_payload, po
                             segment_data_payload, sequence_header_payload, table_ref_payload)
 from .tableset import LayoutSignature, TableSet
 from .training import train_tables
-from .skeleton_precision import coded_skeleton
+from .skeleton_precision import coded_skeleton, skeleton_cost, skeleton_lambda
 from .transform_coder import TransformCoded, code_transform_group, qstep8_of
 from .transform_units import layout_fields, transform_units
 
@@ -82,6 +82,29 @@ def build_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[in
         **(layout_fields(prepared, params) if MODE_TRANSFORM in modes else {}))
 
 
+def named_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[int]) -> EncoderParams:
+    """params naming one layout. Given several (a family's layouts, one per actor: C.12.1),
+    the first of those that describe the clip whose skeleton costs it least (skeleton_cost)."""
+    if not isinstance(params.layout, (tuple, list)):
+        return params
+    if MODE_TRANSFORM not in modes or not params.layout:
+        return replace(params, layout=None)   # only transform groups use a named layout
+    best, refused = None, None
+    for ref in params.layout:
+        candidate = replace(params, layout=ref)
+        try:
+            layout = build_layout(prepared, candidate, modes, 1)
+        except ParameterError as exc:   # another skeleton: its joints, channels or steps differ
+            refused = refused or exc
+            continue
+        cost = skeleton_cost(layout, prepared, skeleton_lambda(prepared, candidate))
+        if best is None or cost < best[0]:
+            best = (cost, candidate)
+    if best is None:
+        raise refused
+    return best[1]
+
+
 def choose_level(prepared: PreparedMotion, layout: StreamLayout, tables: TableSet, params: EncoderParams) -> int:
     """The lowest level whose limits the stream respects (A.2)."""
     need = {
@@ -122,6 +145,7 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         prepared = replace(prepared, group_names=["body"], group_dofs=[list(range(prepared.samples.shape[1]))])
         modes = [MODE_TRANSFORM]
         tables = None  # transform mode uses no tables
+    params = named_layout(prepared, params, modes)
     signature = LayoutSignature.of(prepared)
     if tables is None:
         tables = train_tables([prepared], params, modes)

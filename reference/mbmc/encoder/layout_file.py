@@ -10,6 +10,9 @@ tables (``mbmc decode --tables LAYOUT.mbmc``).
 
 A clip of another actor of the family (the same joints, other bone lengths)
 names the layout too: the stream codes its offsets' differences (6.3.5).
+Where the training clips hold several actors, the file holds a layout for
+each (family_layouts) and a stream names the one its offsets differ from
+least (encode.named_layout).
 
 The qp offsets come from the Jacobian of forward kinematics averaged over
 poses of the training clips (:mod:`mbmc.encoder.dof_weights`), never of
@@ -69,14 +72,31 @@ class LayoutRef:
                                  "channels or end sites (only offsets may differ)")
 
 
+MAX_VARIANTS = 4   # layouts per family file: each is a one-time side cost
+MIN_VARIANT_CLIPS = 2   # a skeleton variant of fewer training clips gets no layout of its own
+
+
 def family_layout(prepared_list, level: int = max(LEVELS)) -> StreamLayout:
-    """The layout of a family from its training clips (weights pooled over all of them)."""
+    """The layout of a family from its training clips (weights pooled over all of them), on
+    the skeleton most of them have."""
+    return family_layouts(prepared_list, level=level)[0]
+
+
+def family_layouts(prepared_list, skeletons=(), level: int = max(LEVELS)) -> list[StreamLayout]:
+    """A family's layouts: one per skeleton variant (actor) of its training clips, most clips
+    first, at most MAX_VARIANTS of at least MIN_VARIANT_CLIPS clips (the first always), all
+    with the weights and defaults pooled over ``prepared_list``. ``skeletons``: of further
+    training clips, counted for the variants only. A clip then names the variant whose
+    offsets it codes cheapest (encode.named_layout): a Bandai clip whose end sites differ
+    from the layout's pays 26 header bytes for them (bandai_call_normal)."""
     first = prepared_list[0]
-    skeleton = first.motion.skeleton
+    exponent = offset_exponent_of(first.motion.skeleton, first.steps)
+    variants = skeleton_variants([p.motion.skeleton for p in prepared_list] + list(skeletons), exponent)
+    skeleton = variants[0]
     poses = np.concatenate([p.motion.values for p in prepared_list])
     weights = dof_weights(skeleton, poses, first.steps)
     n = len(first.steps)
-    return StreamLayout(
+    base = StreamLayout(
         profile=2, level=level, frame_rate_num=first.frame_rate.numerator,
         frame_rate_den=first.frame_rate.denominator, num_frames=None,
         length_unit=first.motion.length_unit, dof_names=list(first.motion.dof_names),
@@ -84,21 +104,58 @@ def family_layout(prepared_list, level: int = max(LEVELS)) -> StreamLayout:
         groups=[GroupLayout("body", MODE_TRANSFORM, list(range(n)), 4, dof_kinds=list(first.kinds))],
         skeleton=skeleton, dof_qp_offsets=qp_offsets(weights),
         dof_defaults=median_defaults(poses, first.steps))
+    return [replace(base, skeleton=s) for s in variants]
 
 
-def layout_file_bytes(layout: StreamLayout) -> bytes:
-    header = sequence_header_payload(replace(layout, layout_hash=None))
-    units = [(UNIT_SEQUENCE_HEADER, header), (UNIT_LAYOUT, layout_payload(layout))]
+def skeleton_variants(skeletons, exponent: int) -> list:
+    """The distinct skeletons among ``skeletons`` (as a stream codes their offsets, in
+    10^exponent length units; axes a position channel replaces do not count, 7.3.5), most
+    frequent first (ties: first seen), filtered as family_layouts says."""
+    counts, example = {}, {}
+    for skeleton in skeletons:
+        key = _variant_key(skeleton, exponent)
+        counts[key] = counts.get(key, 0) + 1
+        example.setdefault(key, skeleton)
+    order = sorted(counts, key=lambda k: -counts[k])   # stable: ties keep first-seen order
+    kept = [k for i, k in enumerate(order) if i == 0 or counts[k] >= MIN_VARIANT_CLIPS][:MAX_VARIANTS]
+    return [example[k] for k in kept]
+
+
+def _variant_key(skeleton, exponent: int) -> tuple:
+    key = []
+    for joint in skeleton.joints:
+        values = joint_values(joint, exponent)
+        replaced = {c[0].lower() for c in joint.channels if c.endswith("position")}
+        key.append(structure_of(values))
+        key.append(tuple(values[f"offset_{a}"] for a in "xyz" if a not in replaced))
+        key.append(tuple(values.get(f"end_site_{a}") for a in "xyz"))
+    return tuple(key)
+
+
+def layout_file_bytes(layouts) -> bytes:
+    """A layout file: a valid stream whose sequence header carries the first layout inline,
+    then one layout unit per layout (a StreamLayout or a list of them)."""
+    layouts = layouts if isinstance(layouts, list) else [layouts]
+    header = sequence_header_payload(replace(layouts[0], layout_hash=None))
+    units = [(UNIT_SEQUENCE_HEADER, header)] + [(UNIT_LAYOUT, layout_payload(lay)) for lay in layouts]
     return STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)
 
 
 def read_layout(paths) -> LayoutRef:
     """The one layout unit in the given table/layout files."""
-    library = load_table_library(paths)
-    found = [p for t, p in library.tables.values() if t == UNIT_LAYOUT]
+    found = read_layouts(paths)
     if len(found) != 1:
         raise MbmcError(f"expected one layout unit in {', '.join(map(str, paths))}, found {len(found)}")
-    payload = found[0]
+    return found[0]
+
+
+def read_layouts(paths) -> tuple[LayoutRef, ...]:
+    """Every layout unit in the given table/layout files, in file order."""
+    library = load_table_library(paths)
+    return tuple(_layout_ref(p) for t, p in library.tables.values() if t == UNIT_LAYOUT)
+
+
+def _layout_ref(payload: bytes) -> LayoutRef:
     values = dsl.parse(LAYOUT, BitReader(payload, unit="layout"), limits=level_limits(max(LEVELS)))
     from ..decoder.sequence import _dof_names, dof_defaults, dof_qp_offsets, dof_steps, layout_semantics
     values = layout_semantics(values, None)

@@ -1,9 +1,10 @@
 """The user's layout library (informative): layout files found without being named.
 
 ``mbmc layout CLIPS --install`` puts a family's layout file in the library
-folder; ``mbmc encode`` then names it by hash for any clip with that
+folder; ``mbmc encode`` then names a layout by hash for any clip with that
 skeleton (its joints, parents, channels, end sites and DOF steps; offsets
-may differ, 6.3.5) unless ``--layout none``, and ``mbmc decode``, ``eval``,
+may differ, 6.3.5; of several, the one whose offsets the clip codes
+cheapest) unless ``--layout none``, and ``mbmc decode``, ``eval``,
 ``info`` and ``trace`` find it when a stream names it. The folder is
 ``$MBMC_LIBRARY``, else ``$XDG_DATA_HOME/mbmc/library``, else
 ``~/.local/share/mbmc/library``. A file there that is not a valid layout
@@ -35,21 +36,24 @@ def _warn(path: Path, exc: Exception) -> None:
     print(f"mbmc: warning: skipping {path} in the layout library: {exc}", file=sys.stderr)
 
 
-def find_layout(prepared):
-    """The first layout of the library (by file name) that describes ``prepared``, or None."""
-    from .layout_file import read_layout
+def find_layouts(prepared) -> list:
+    """(LayoutRef, file) of every layout of the library (by file name; a file may hold one per
+    actor of a family) that describes ``prepared``; the encoder names the nearest (C.12.1)."""
+    from .layout_file import read_layouts
+    found = []
     for path in library_files():
         try:
-            ref = read_layout([path])
+            refs = read_layouts([path])
         except MbmcError as exc:
             _warn(path, exc)
             continue
-        try:
-            ref.check_matches(prepared)
-        except MbmcError:
-            continue
-        return ref, path
-    return None
+        for ref in refs:
+            try:
+                ref.check_matches(prepared)
+            except MbmcError:
+                continue
+            found.append((ref, path))
+    return found
 
 
 def install(layout_bytes: bytes, digest: bytes) -> Path:

@@ -89,33 +89,61 @@ def points_below(skeleton) -> list[int]:
 def delta_choice(layout, prepared, lam: float):
     """The StreamLayout whose skeleton takes the named layout's value for every offset
     coordinate whose delta costs more, lam R, than the displacement it saves."""
+    joints, _ = _delta_joints(layout, prepared, lam)
+    return replace(layout, skeleton=replace(layout.skeleton, joints=joints))
+
+
+def skeleton_cost(layout, prepared, lam: float | None) -> float:
+    """What the named layout's skeleton costs this clip: D + lam R of the offset deltas
+    delta_choice codes, or with lam None (exact offsets) their bits. Of several layouts
+    that describe a clip (one per actor of a family) the encoder names the cheapest."""
+    if layout.skeleton is None or not layout.layout_joints:
+        return 0.0
+    return _delta_joints(layout, prepared, lam)[1]
+
+
+def _delta_joints(layout, prepared, lam: float | None) -> tuple[list, float]:
+    """The coded joints of delta_choice and their summed cost (skeleton_cost)."""
     skeleton, frames = layout.skeleton, prepared.num_frames
     exponent = layout.coded_offset_exponent()   # the named layout's too: same steps
     unit = 10.0 ** exponent
     below = points_below(skeleton)
-    joints = []
+    joints, total = [], 0.0
     for n, (joint, ref) in enumerate(zip(skeleton.joints, layout.layout_joints)):
         coded = joint_values(joint, exponent)
         replaced = {c[0].lower() for c in joint.channels if c.endswith("position")}   # FK takes these axes from the channels
         weight = {a: 0 if a in replaced else frames * below[n] for a in "xyz"}
-        offset = _chosen(coded, ref, "offset", weight, lam, unit)
+        offset, cost = _chosen(coded, ref, "offset", weight, lam, unit)
+        total += cost
         end_site = joint.end_site
         if joint.end_site is not None and ref["end_site_present"]:
-            end_site = _chosen(coded, ref, "end_site", dict.fromkeys("xyz", frames), lam, unit)
+            end_site, cost = _chosen(coded, ref, "end_site", dict.fromkeys("xyz", frames), lam, unit)
+            total += cost
         joints.append(replace(joint, offset=offset, end_site=end_site))
-    return replace(layout, skeleton=replace(skeleton, joints=joints))
+    return joints, total
 
 
-def _chosen(coded: dict, ref: dict, name: str, weight: dict, lam: float, unit: float) -> tuple:
-    """Per axis the clip's value or the layout's; ``weight``: frames x points a unit of it moves."""
-    out = []
+def _chosen(coded: dict, ref: dict, name: str, weight: dict, lam: float | None, unit: float) -> tuple:
+    """Per axis the clip's value or the layout's, and the summed D + lam R of the choice;
+    ``weight``: frames x points a unit of it moves. lam None keeps the clip's (R in bits)."""
+    out, total = [], 0.0
     for a in "xyz":
         mine, theirs = coded[f"{name}_{a}"], ref[f"{name}_{a}"]
         delta = mine - theirs
-        saved_bits = se_bit(delta) - se_bit(0)
-        keep = weight[a] * (delta * unit) ** 2 > lam * saved_bits
-        out.append((mine if keep else theirs) * unit)
-    return tuple(out)
+        if lam is None:
+            out.append(mine * unit)
+            total += se_bit(delta)
+            continue
+        keep = lam * se_bit(delta)                                  # the delta coded: no displacement
+        drop = weight[a] * (delta * unit) ** 2 + lam * se_bit(0)    # a delta of 0: the joints move
+        out.append((mine if keep < drop else theirs) * unit)
+        total += min(keep, drop)
+    return tuple(out), total
+
+
+def skeleton_lambda(prepared, params) -> float | None:
+    """The lam of coded_skeleton's choice, or None when params.skeleton_rd asks for exact offsets."""
+    return joint_lambda(prepared, params.qp, params.skeleton_rd) if params.skeleton_rd > 0 else None
 
 
 def coded_skeleton(layout, prepared, params):

@@ -31,7 +31,7 @@ def _tool():
 
 
 def test_every_row_is_a_legal_state_of_an_existing_context():
-    assert MODELS == 88 and len(PREFIX_INIT) > 0 and len(SUFFIX_INIT) > 0
+    assert MODELS == 89 and len(PREFIX_INIT) > 0   # 7 + 40 + 2 + 40 (9.9.1) and len(SUFFIX_INIT) > 0
     seen = set()
     for m, k, p, n in PREFIX_INIT:
         assert 0 <= m < MODELS and 0 <= k < UVLC_MAX_PREFIX

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from mbmc.decoder.decoder import StreamDecoder, TableLibrary, decode_stream
-from mbmc.decoder.transform import (CountClass, LevelClass, QStep, TransformSize, ltp_prediction, transform_dof,
+from mbmc.decoder.transform import (CountClass, CountContext, LevelClass, QStep, TransformSize, ltp_prediction, transform_dof,
                                     transform_segment)
 from mbmc.syntax.levels import SAMPLE_MAX
 from mbmc.encoder.encode import encode
@@ -35,6 +35,10 @@ def test_transform_size_and_context_classes_follow_the_listed_values():
     assert [TransformSize(r) for r in (1, 4, 5, 8, 9, 16, 17, 32)] == [4, 4, 8, 8, 16, 16, 32, 32]
     # 9.9.1: 0; 1; 2..3; 4..7; above
     assert [CountClass(c) for c in (0, 1, 2, 3, 4, 7, 8, 32)] == [0, 1, 2, 2, 3, 3, 4, 4]
+    # 9.9.1 count[c]: 5 with no previous segment; 6 when still since the random access point
+    # (every segment had count 0: the previous one too); else the previous count's class
+    assert [CountContext(None, False), CountContext(None, True), CountContext([], False), CountContext([], True),
+            CountContext([3], True), CountContext([1, 0, 2], True)] == [5, 5, 6, 0, 1, 2]
     # 9.9.1: k for k < 4, then 4..5 -> 4, 6..7 -> 5, 8..11 -> 6, 12..15 -> 7, 16..23 -> 8, 24..31 -> 9
     expected = [0, 1, 2, 3, 4, 4, 5, 5, 6, 6, 6, 6, 7, 7, 7, 7] + [8] * 8 + [9] * 8
     assert [LevelClass(k) for k in range(32)] == expected

@@ -23,7 +23,7 @@ from mbmc.decoder.conventions import Round2, RoundDiv, WrapDiff
 from mbmc.decoder.gesture import warp_sample
 from mbmc.decoder.hybrid import inverse_dct
 from mbmc.decoder.posture import end_slope, hermite_segment, key_slope
-from mbmc.decoder.transform import (MAX_LTP_DISTANCE, MAX_SCALED_COEFF, CountClass, LevelClass, QStep, TransformSize, dof_qp,
+from mbmc.decoder.transform import (MAX_LTP_DISTANCE, MAX_SCALED_COEFF, CountClass, CountContext, LevelClass, QStep, TransformSize, dof_qp,
                                     transform_segment)
 from mbmc.decoder.window import mix, window_weight
 
@@ -218,6 +218,9 @@ def test_transform_matches_the_reference_up_to_2_52(blocks):
     want += [dof_qp(b, o) for b in (0, 5, 64, 127) for o in (-64, -6, 0, 64)]
     cases += [["CountClass", [c]] for c in range(33)] + [["LevelClass", [k]] for k in range(32)]
     want += [CountClass(c) for c in range(33)] + [LevelClass(k) for k in range(32)]
+    contexts = [(prev, moved) for prev in (None, [], [1], [0, 1], [2, -1, 1, 1]) for moved in (False, True)]
+    cases += [["CountContext", [prev, moved]] for prev, moved in contexts]
+    want += [CountContext(prev, moved) for prev, moved in contexts]
     assert _oracle(cases) == want
 
 

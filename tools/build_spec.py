@@ -385,6 +385,7 @@ CONSTANTS = [
         ("mbmc.decoder.segments", "KIND_TRANSFORM"), ("mbmc.decoder.sequence", "MAX_TRANSFORM_LAG_BITS"),
         ("mbmc.decoder.transform", "QSTEP_BITS"), ("mbmc.decoder.transform", "MAX_QP"),
         ("mbmc.decoder.transform", "MAX_SCALED_COEFF"), ("mbmc.decoder.transform", "COUNT_CLASSES"),
+        ("mbmc.decoder.transform", "COUNT_NO_PREVIOUS"), ("mbmc.decoder.transform", "COUNT_STILL"),
         ("mbmc.decoder.transform", "LEVEL_CLASSES"), ("mbmc.decoder.transform", "MAGNITUDE_CLASSES"),
         ("mbmc.decoder.transform", "INITIAL_CLASSES"), ("mbmc.decoder.transform", "MAX_LTP_DISTANCE"),
         ("mbmc.decoder.transform", "INITIAL_LTP_DISTANCE"), ("mbmc.decoder.transform", "LTP_FLAG_CONTEXTS"),

@@ -71,10 +71,12 @@ def level_bits(segments, extra) -> int:
 def count_bits(segments, extra) -> int:
     enc, models = RangeEncoder(), {}
     prev = [NO_PREVIOUS] * len(segments[0].levels)
+    moved = [False] * len(prev)
     for s in segments:
         counts = [len(r) for r in s.levels]
         for j, c in enumerate(counts):
-            encode_uvlc(enc, models.setdefault((CountContext(prev[j]),) + extra(counts, j), UvlcModel()), c)
+            encode_uvlc(enc, models.setdefault((CountContext(prev[j], moved[j]),) + extra(counts, j), UvlcModel()), c)
+            moved[j] = moved[j] or c > 0
         prev = [list(r) for r in s.levels]
     return 8 * len(enc.finish())
 

@@ -34,7 +34,7 @@ const out = cases.map(([name, args]) => {
   }
   const fn = { key_slope: t.keySlope, end_slope: t.endSlope, window_weight: t.windowWeight, mix: t.mix,
                Round2: t.Round2, RoundDiv: t.RoundDiv, WrapDiff: t.WrapDiff, TransformSize: t.TransformSize,
-               QStep: t.QStep, dof_qp: t.dofQp, CountClass: t.CountClass, LevelClass: t.LevelClass }[name];
+               QStep: t.QStep, dof_qp: t.dofQp, CountClass: t.CountClass, CountContext: t.CountContext, LevelClass: t.LevelClass }[name];
   return fn(...args);
 });
 process.stdout.write(JSON.stringify(out));

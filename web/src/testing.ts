@@ -7,4 +7,4 @@ export { windowWeight, mix } from "./decoder/window.js";
 export { warpSample } from "./decoder/gesture.js";
 export { inverseDct } from "./decoder/hybrid.js";
 export { Round2, RoundDiv, WrapDiff, Mod, CeilLog2 } from "./conventions.js";
-export { History, transformSegment, TransformSize, QStep, dofQp, CountClass, LevelClass } from "./decoder/transform.js";
+export { History, transformSegment, TransformSize, QStep, dofQp, CountClass, CountContext, LevelClass } from "./decoder/transform.js";

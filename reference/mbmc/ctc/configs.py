@@ -202,8 +202,9 @@ def family_layouts(clip, *, weights: bool = True) -> tuple:
     if key not in _LAYOUTS:
         others = [_skeleton(p) for p in paths if p not in picked]
         layouts = layouts_of([prepare(read_bvh(p)) for p in picked], others)
-        for layout in layouts if not weights else ():
-            layout.dof_qp_offsets = [0] * len(layout.dof_qp_offsets)
+        if not weights:
+            for layout in layouts:
+                layout.dof_qp_offsets = [0] * len(layout.dof_qp_offsets)
         _LAYOUTS[key] = tuple(layout_payload_ref(layout) for layout in layouts)
     return _LAYOUTS[key]
 

@@ -37,7 +37,9 @@ from .transform_context_init import PREFIX_INIT, SUFFIX_INIT
 QSTEP_BITS = 3                     # 8.8.1: quantiser steps in units of 2^-3 sample
 MAX_QP = 127
 MAX_SCALED_COEFF = 1 << 33         # 9.9.3: |level x QStep(qp)| shall not exceed 2^33
-COUNT_CLASSES = 6                  # 9.9.1: contexts of coeff_count, by the previous count (5: none)
+COUNT_CLASSES = 7                  # 9.9.1: contexts of coeff_count, by the previous count (5, 6 below)
+COUNT_NO_PREVIOUS = 5              # 9.9.1: ... of a DOF with no previous segment
+COUNT_STILL = 6                    # 9.9.1: ... of a DOF whose every segment since the random access point had count 0
 LEVEL_CLASSES = 10                 # 9.9.1: contexts of coeff_level, by coefficient index
 MAGNITUDE_CLASSES = 4              # 9.9.1: ... and by the same coefficient of the previous segment (3: none)
 INITIAL_CLASSES = 2                # 9.9.1: contexts of initial_level, by dof_kind (rotation, translation)
@@ -76,10 +78,13 @@ def CountClass(count: int) -> int:
     return 4
 
 
-def CountContext(prev) -> int:
-    # 9.9.1 Context of coeff_count: class 5 after a random access point, else the previous count's class
+def CountContext(prev, moved: bool) -> int:
+    # 9.9.1 Context of coeff_count: class 5 after a random access point, 6 while every segment
+    # since it had count 0 (moved: a level coded since), else the previous count's class
     if prev is NO_PREVIOUS:
-        return COUNT_CLASSES - 1
+        return COUNT_NO_PREVIOUS
+    if not moved:
+        return COUNT_STILL
     return CountClass(len(prev))
 
 
@@ -108,6 +113,7 @@ class TransformState:
         self.initial = [SvlcModel() for _ in range(INITIAL_CLASSES)]
         self.last = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
         self.prev_levels: list[list[int] | None] = [NO_PREVIOUS] * num_dofs
+        self.moved = [False] * num_dofs   # a level coded since the random access point, per DOF
         initialise_contexts(transform_models(self))
         # 9.9.4 Long-term prediction: fresh contexts, no frames to reach back to
         self.ltp_flag = [Context() for _ in range(LTP_FLAG_CONTEXTS)]
@@ -190,10 +196,11 @@ def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int,
     coeffs = []
     for j in range(len(group.dofs)):
         prev = state.prev_levels[j]
-        count = decode_uvlc(dec, state.count[CountContext(prev)])
+        count = decode_uvlc(dec, state.count[CountContext(prev, state.moved[j])])
         trace(f"segment[{s}].coeff_count[{j}]", count)
         if count > size:
             raise dec.error(f"coeff_count {count} exceeds the transform size {size}", "range")
+        state.moved[j] = state.moved[j] or count > 0
         levels = []
         for k in range(count):
             context = (LevelClass(k), MagnitudeClass(prev, k))

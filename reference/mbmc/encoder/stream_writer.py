@@ -311,7 +311,8 @@ def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> 
     a row's last level must not be 0 (the count ends at the last non-zero level)."""
     for j, row in enumerate(levels):
         prev = state.prev_levels[j]
-        encode_uvlc(enc, state.count[CountContext(prev)], len(row))
+        encode_uvlc(enc, state.count[CountContext(prev, state.moved[j])], len(row))
+        state.moved[j] = state.moved[j] or len(row) > 0
         for k, q in enumerate(row):
             l, m = LevelClass(k), MagnitudeClass(prev, k)
             if k < len(row) - 1:

@@ -22,7 +22,9 @@ import { BASIS_BITS, PREFIX_INIT, SUFFIX_INIT, TRANSFORM_BASIS } from "../tables
 export const QSTEP_BITS = 3;              // 8.8.1: quantiser steps in units of 2^-3 sample
 export const MAX_QP = 127;
 export const MAX_SCALED_COEFF = 2 ** 33;  // 9.9.3: |level x QStep(qp)| shall not exceed 2^33
-export const COUNT_CLASSES = 6;           // 9.9.1: coeff_count contexts, by the previous count (5: none)
+export const COUNT_CLASSES = 7;           // 9.9.1: coeff_count contexts, by the previous count (5, 6 below)
+export const COUNT_NO_PREVIOUS = 5;       // 9.9.1: ... of a DOF with no previous segment
+export const COUNT_STILL = 6;             // 9.9.1: ... of a DOF whose every segment since the random access point had count 0
 export const LEVEL_CLASSES = 10;          // 9.9.1: coeff_level contexts, by coefficient index
 export const MAGNITUDE_CLASSES = 4;       // 9.9.1: ... and by the same coefficient of the previous segment (3: none)
 export const INITIAL_CLASSES = 2;         // 9.9.1: initial_level contexts, by dof_kind (rotation, translation)
@@ -55,9 +57,12 @@ export function CountClass(count: number): number {
   return 4;
 }
 
-export function CountContext(prev: number[] | null): number {
-  // 9.9.1 Context of coeff_count: class 5 after a random access point, else the previous count's class
-  return prev === null ? COUNT_CLASSES - 1 : CountClass(prev.length);
+export function CountContext(prev: number[] | null, moved: boolean): number {
+  // 9.9.1 Context of coeff_count: class 5 after a random access point, 6 while every segment
+  // since it had count 0 (moved: a level coded since), else the previous count's class
+  if (prev === null) return COUNT_NO_PREVIOUS;
+  if (!moved) return COUNT_STILL;
+  return CountClass(prev.length);
 }
 
 export function MagnitudeClass(prev: number[] | null, k: number): number {
@@ -83,6 +88,7 @@ export class TransformState {
   readonly last: UvlcModel[][] = Array.from({ length: LEVEL_CLASSES },
     () => Array.from({ length: MAGNITUDE_CLASSES }, () => new UvlcModel()));
   readonly prevLevels: (number[] | null)[];
+  readonly moved: boolean[];   // a level coded since the random access point, per DOF
   // 9.9.4 Long-term prediction: fresh contexts, no frames to reach back to
   readonly ltpFlag: Context[] = newContexts(LTP_FLAG_CONTEXTS);
   readonly ltpDistance = new UvlcModel();
@@ -92,6 +98,7 @@ export class TransformState {
 
   constructor(numDofs: number) {
     this.prevLevels = new Array(numDofs).fill(null);
+    this.moved = new Array(numDofs).fill(false);
     initialiseContexts(transformModels(this));
   }
 }
@@ -205,8 +212,9 @@ export function decodeTransformCoeffs(dec: RangeDecoder, state: TransformState, 
   const out: Float64Array[] = [];
   for (let j = 0; j < qps.length; j++) {
     const prev = state.prevLevels[j];
-    const count = decodeUvlc(dec, state.count[CountContext(prev)]);
+    const count = decodeUvlc(dec, state.count[CountContext(prev, state.moved[j])]);
     if (count > size) throw dec.error("range", `coeff_count ${count} exceeds the transform size ${size}`);
+    state.moved[j] = state.moved[j] || count > 0;
     const levels: number[] = new Array(count);
     const row = new Float64Array(count);
     for (let k = 0; k < count; k++) {

@@ -122,7 +122,9 @@ class Codebooks:
 
     def code_block(self, plain):
         """A transform_coder.code_block that tries each group's candidate entries."""
-        def coded(target, prev, qstep8, deadzone, mu=0.0):
+        def coded(target, prev, qstep8, deadzone, mu=0.0, pred=None):
+            if pred is not None:   # a long-term prediction candidate (8.8.4): coded as it is
+                return plain(target, prev, qstep8, deadzone, mu, pred)
             rows, out = plain(target, prev, qstep8, deadzone, mu)
             rows, out = list(rows), out.copy()
             lag = target.shape[0]

@@ -84,7 +84,8 @@ def build_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[in
 
 def named_layout(prepared: PreparedMotion, params: EncoderParams, modes: list[int]) -> EncoderParams:
     """params naming one layout. Given several (a family's layouts, one per actor: C.12.1),
-    the first of those that describe the clip whose skeleton costs it least (skeleton_cost)."""
+    of those that describe the clip the one whose skeleton costs it least (skeleton_cost),
+    the first of equals."""
     if not isinstance(params.layout, (tuple, list)):
         return params
     if MODE_TRANSFORM not in modes or not params.layout:

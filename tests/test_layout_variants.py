@@ -105,6 +105,8 @@ def test_mbmc_layout_writes_every_actor_into_one_valid_file(tmp_path, clips, cap
     assert json.loads(capsys.readouterr().out)["layouts"] == 2
     refs = read_layouts([family])
     assert len(refs) == 2
+    assert cli_main.main(["info", str(family), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["layout_units"] == 2
     # a valid stream prefix, as a table file is: the header, then a layout unit per actor
     assert [u.unit_type for u in split_units(family.read_bytes())] == [0x01, 0x05, 0x05]
     decoder = StreamDecoder()

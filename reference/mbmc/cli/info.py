@@ -92,11 +92,14 @@ def stream_summary(path: str, tables) -> dict:
     from ..errors import naming_file
     from ..seek import access_points, has_index, header_info
     from ..syntax.levels import MODE_NAMES
+    from ..syntax.structures import UNIT_LAYOUT
+    from ..syntax.units import split_units
     from .common import load_tables
     data = Path(path).read_bytes()
     with naming_file(path):
         seq = header_info(data, load_tables(tables), path)
         points = access_points(data)
+        layouts = sum(1 for u in split_units(data) if u.unit_type == UNIT_LAYOUT)   # a layout file: one per actor
     rate = seq.frame_rate_num / seq.frame_rate_den
     return {"file": path, "bytes": len(data), "profile": seq.profile, "level": seq.level.level,
             "frame_rate": rate, "frames": seq.num_frames, "dofs": seq.num_dofs,
@@ -104,4 +107,5 @@ def stream_summary(path: str, tables) -> dict:
             "groups": [f"{g.name} ({MODE_NAMES[g.mode]}, {len(g.dofs)} DOFs)" for g in seq.groups],
             "random_access_points": [{"frame": p.frame, "seconds": round(p.frame / rate, 3), "byte": p.offset}
                                      for p in points],
-            "index": "an index unit lists them" if has_index(data) else "none (found by reading the units)"}
+            "index": "an index unit lists them" if has_index(data) else "none (found by reading the units)",
+            **({"layout_units": layouts} if layouts else {})}

@@ -15,6 +15,18 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
+def tool_module(name: str):
+    """tools/NAME.py imported as the module ``name`` (registered in sys.modules, where
+    dataclasses and pickling look their module up)."""
+    import importlib.util
+    import sys
+    spec = importlib.util.spec_from_file_location(name, REPO / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
 def mocap_dir() -> Path:
     return Path(os.environ.get("MBMC_MOCAP_DIR", REPO.parent / "shared" / "mocap"))
 

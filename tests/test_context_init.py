@@ -8,7 +8,6 @@ sequences whose best state is known by hand.
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -18,20 +17,17 @@ from mbmc.decoder.transform import (COUNT_CLASSES, INITIAL_CLASSES, LEVEL_CLASSE
 from mbmc.decoder.transform_context_init import PREFIX_INIT, SUFFIX_INIT
 from mbmc.entropy.binarization import UVLC_MAX_PREFIX
 from mbmc.entropy.context import COUNT_MAX, PROB_MIN, PROB_ONE
+from conftest import tool_module
 
 MODELS = COUNT_CLASSES + 2 * LEVEL_CLASSES * MAGNITUDE_CLASSES + INITIAL_CLASSES   # count, level, initial, last
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "train_context_init.py"
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("train_context_init", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return tool_module("train_context_init")
 
 
 def test_every_row_is_a_legal_state_of_an_existing_context():
-    assert MODELS == 89 and len(PREFIX_INIT) > 0   # 7 + 40 + 2 + 40 (9.9.1) and len(SUFFIX_INIT) > 0
+    assert MODELS == 89 and len(PREFIX_INIT) > 0 and len(SUFFIX_INIT) > 0   # 7 + 40 + 2 + 40 (9.9.1)
     seen = set()
     for m, k, p, n in PREFIX_INIT:
         assert 0 <= m < MODELS and 0 <= k < UVLC_MAX_PREFIX

@@ -5,16 +5,14 @@ short real clip (skipped when the clips are absent)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from conftest import mocap_dir
+from conftest import mocap_dir, tool_module
 from mbmc.ctc import report
 from mbmc.ctc.bdrate import bd_rate, curve, summarise
 from mbmc.ctc.clips import CtcClip, training_clips
@@ -22,8 +20,6 @@ from mbmc.ctc.configs import ANCHOR, REGISTRY, Coded, Config, register, select, 
 from mbmc.ctc.run import results_with_bd, run_clips
 from mbmc.errors import ParameterError
 from mbmc.motion.builtin import builtin_motion
-
-REPO = Path(__file__).resolve().parents[1]
 
 
 def _points(rates, key, values):
@@ -199,11 +195,7 @@ def test_a_configuration_is_a_name_knobs_and_a_function():
 # ---------------------------------------------------------------- tools/ctc.py on a real clip
 
 def _load_tool():
-    spec = importlib.util.spec_from_file_location("ctc_tool", REPO / "tools" / "ctc.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["ctc_tool"] = module
-    spec.loader.exec_module(module)
-    return module
+    return tool_module("ctc")
 
 
 def test_quick_run_on_a_short_real_clip(tmp_path):
@@ -272,10 +264,7 @@ def test_a_family_layout_is_never_trained_on_the_clip_it_codes(tmp_path, monkeyp
 def test_ctc_compare_gives_the_bd_rate_of_a_change(tmp_path):
     # a change that halves every point's rate at the same quality is -50% (hand-derived),
     # and a clip only one run holds is left out
-    import importlib.util
-    spec = importlib.util.spec_from_file_location("ctc_compare", Path(__file__).parents[1] / "tools" / "ctc_compare.py")
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    tool = tool_module("ctc_compare")
     points = [{"bps": r, "bits": r, "joint_rms_cm": e} for r, e in ((300, 9.0), (800, 4.0), (2000, 1.5), (6000, 0.4))]
     before = {"clips": {"a": {"configs": {"x": {"points": points}}}}}
     after = {"clips": {"a": {"configs": {"x": {"points": [dict(p, bps=p["bps"] / 2) for p in points]}}},

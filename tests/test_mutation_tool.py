@@ -2,22 +2,15 @@
 killed, surviving and looping mutants against a few conformance cases."""
 
 import ast
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parent.parent
+from conftest import tool_module
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("mutation_test", ROOT / "tools" / "mutation_test.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["mutation_test"] = module
-    spec.loader.exec_module(module)
-    return module
+    return tool_module("mutation_test")
 
 
 mt = _tool()

@@ -4,28 +4,16 @@ codebook: the hook must keep up with the coder's own calls, long-term prediction
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
+from conftest import tool_module
 
 from mbmc.encoder.encode import encode
 from mbmc.encoder.params import EncoderParams
 from mbmc.encoder.prepare import prepare
 from mbmc.motion.builtin import builtin_motion
 
-TOOL = Path(__file__).resolve().parents[1] / "tools" / "prediction_trial.py"
-
-
-def _tool():
-    spec = importlib.util.spec_from_file_location("prediction_trial", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_the_codebook_hook_codes_blocks_beside_long_term_prediction():
-    tool = _tool()
+    tool = tool_module("prediction_trial")
     walk = builtin_motion("walk", seconds=4.0)
     samples = prepare(walk).samples
     dofs = samples.shape[1]

@@ -4,25 +4,17 @@ clips are absent)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import pytest
 
-from conftest import mocap_dir
-
-REPO = Path(__file__).resolve().parents[1]
+from conftest import mocap_dir, tool_module
 
 
 def _load_tool():
-    spec = importlib.util.spec_from_file_location("rd_report", REPO / "tools" / "rd_report.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["rd_report"] = module  # dataclasses look their module up there
-    spec.loader.exec_module(module)
-    return module
+    return tool_module("rd_report")
 
 
 rd = _load_tool()

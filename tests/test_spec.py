@@ -10,7 +10,6 @@ other fails here.
 from __future__ import annotations
 
 import html
-import importlib.util
 import inspect
 import re
 import shutil
@@ -25,20 +24,13 @@ from mbmc.syntax import dsl
 from mbmc.syntax.levels import LEVELS, MODE_NAMES, PROFILES
 from mbmc.syntax.structures import ALL_SYNTAX, UNIT_NAMES
 
+from conftest import tool_module
+
 REPO = Path(__file__).resolve().parents[1]
 SPEC = REPO / "spec"
 
-
-def _load(name: str, path: Path):
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module  # dataclasses look their module up here
-    spec.loader.exec_module(module)
-    return module
-
-
-build_spec = _load("build_spec", REPO / "tools" / "build_spec.py")
-gen_tables = _load("gen_tables", REPO / "tools" / "gen_tables.py")
+build_spec = tool_module("build_spec")
+gen_tables = tool_module("gen_tables")
 
 
 @pytest.fixture(scope="module")

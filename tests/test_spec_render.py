@@ -8,16 +8,15 @@ artefact, spec/build/first_syntax_table.png.
 
 from __future__ import annotations
 
-import importlib.util
 import re
 import subprocess
-import sys
 from html.parser import HTMLParser
 from pathlib import Path
 
 import pytest
 
 from mbmc.syntax.structures import ALL_SYNTAX
+from conftest import tool_module
 
 REPO = Path(__file__).resolve().parents[1]
 CHROMIUM = Path("/usr/bin/chromium")
@@ -28,11 +27,7 @@ pytestmark = pytest.mark.skipif(not CHROMIUM.exists(), reason="headless Chromium
 
 
 def _load_build_spec():
-    spec = importlib.util.spec_from_file_location("build_spec", REPO / "tools" / "build_spec.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["build_spec"] = module
-    spec.loader.exec_module(module)
-    return module
+    return tool_module("build_spec")
 
 
 def _chromium(args: list[str], profile: Path) -> subprocess.CompletedProcess:

@@ -13,14 +13,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-import importlib.util
-
 import pytest
 
+from conftest import tool_module
+
 REPO = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("cdp_pipe", REPO / "tools" / "cdp_pipe.py")
-cdp_pipe = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(cdp_pipe)
+cdp_pipe = tool_module("cdp_pipe")
 CHROMIUM, Browser = cdp_pipe.CHROMIUM, cdp_pipe.Browser
 PLAYER = REPO / "web" / "dist" / "player.js"
 

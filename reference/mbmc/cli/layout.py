@@ -40,7 +40,7 @@ def run(args) -> int:
     if not args.output and not args.install:
         raise ParameterError("give -o LAYOUT.mbmc, --install, or both")
     layouts = family_layouts(prepared)
-    data = layout_file_bytes(layouts)
+    data = layout_file_bytes(*layouts)
     out = {"clips": len(paths), "dofs": len(layouts[0].dof_names), "layouts": len(layouts), "bytes": len(data)}
     if args.output:
         write_bytes_atomic(args.output, data)

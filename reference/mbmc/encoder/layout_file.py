@@ -125,17 +125,15 @@ def _variant_key(skeleton, exponent: int) -> tuple:
     key = []
     for joint in skeleton.joints:
         values = joint_values(joint, exponent)
-        replaced = {c[0].lower() for c in joint.channels if c.endswith("position")}
         key.append(structure_of(values))
-        key.append(tuple(values[f"offset_{a}"] for a in "xyz" if a not in replaced))
+        key.append(tuple(values[f"offset_{a}"] for a in "xyz" if a not in joint.position_axes))
         key.append(tuple(values.get(f"end_site_{a}") for a in "xyz"))
     return tuple(key)
 
 
-def layout_file_bytes(layouts) -> bytes:
+def layout_file_bytes(*layouts: StreamLayout) -> bytes:
     """A layout file: a valid stream whose sequence header carries the first layout inline,
-    then one layout unit per layout (a StreamLayout or a list of them)."""
-    layouts = layouts if isinstance(layouts, list) else [layouts]
+    then one layout unit per layout."""
     header = sequence_header_payload(replace(layouts[0], layout_hash=None))
     units = [(UNIT_SEQUENCE_HEADER, header)] + [(UNIT_LAYOUT, layout_payload(lay)) for lay in layouts]
     return STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)

@@ -71,6 +71,7 @@ class EncoderParams:
     #: File streams: an index unit listing the random access points after frame 0 (6.9).
     index: bool = True
     #: A layout (6.3.1) to name by hash instead of carrying: its qp offsets and defaults are used.
+    #: A tuple of them: the encoder names the one the clip's skeleton costs least (encode.named_layout).
     layout: object | None = None
 
     def check(self) -> None:

@@ -111,8 +111,7 @@ def _delta_joints(layout, prepared, lam: float | None) -> tuple[list, float]:
     joints, total = [], 0.0
     for n, (joint, ref) in enumerate(zip(skeleton.joints, layout.layout_joints)):
         coded = joint_values(joint, exponent)
-        replaced = {c[0].lower() for c in joint.channels if c.endswith("position")}   # FK takes these axes from the channels
-        weight = {a: 0 if a in replaced else frames * below[n] for a in "xyz"}
+        weight = {a: 0 if a in joint.position_axes else frames * below[n] for a in "xyz"}
         offset, cost = _chosen(coded, ref, "offset", weight, lam, unit)
         total += cost
         end_site = joint.end_site

@@ -34,6 +34,12 @@ class Joint:
         """Axes of the rotation channels in file order, for example ``"ZXY"``."""
         return "".join(c[0] for c in self.channels if c in ROTATION_CHANNELS)
 
+    @property
+    def position_axes(self) -> set[str]:
+        """Axes ("x", "y", "z") with a position channel: forward kinematics takes them from the
+        channel, not the OFFSET (motion.fk, positions="replace"), so offsets there move nothing."""
+        return {c[0].lower() for c in self.channels if c.endswith("position")}
+
 
 @dataclass
 class Skeleton:

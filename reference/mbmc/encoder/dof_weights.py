@@ -1,4 +1,4 @@
-"""How much each DOF moves the figure (informative, Annex C.11).
+"""How much each DOF moves the figure (informative, Annex C.12).
 
 The headline distortion is the joint position error, so a DOF's quantiser
 step should shrink where an error in it moves many joints far: a hip

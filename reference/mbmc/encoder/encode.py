@@ -142,7 +142,7 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
                              f"the groups are {', '.join(prepared.group_names)}")
     modes = [params.mode_of(n) for n in prepared.group_names]
     if set(modes) == {MODE_TRANSFORM}:
-        # C.11 One transform group codes the whole body: shared contexts learn faster
+        # C.12 One transform group codes the whole body: shared contexts learn faster
         prepared = replace(prepared, group_names=["body"], group_dofs=[list(range(prepared.samples.shape[1]))])
         modes = [MODE_TRANSFORM]
         tables = None  # transform mode uses no tables
@@ -155,7 +155,7 @@ def encode(motion: Motion, params: EncoderParams | None = None, *, tables: Table
         _check_tables_cover(tables, prepared, modes)
     layout = build_layout(prepared, params, modes, 1)
     if modes == [MODE_TRANSFORM]:
-        layout = coded_skeleton(layout, prepared, params)   # C.11: offsets as precise as the rate pays for
+        layout = coded_skeleton(layout, prepared, params)   # C.12.2: offsets as precise as the rate pays for
     layout.level = choose_level(prepared, layout, tables, params)
     # The coding decisions do not depend on the level, only the unit packing does.
     coded = [_code_group(prepared, params, layout, tables, g) for g in range(len(layout.groups))]

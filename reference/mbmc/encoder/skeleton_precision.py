@@ -1,4 +1,4 @@
-"""How precisely a transform stream codes its skeleton's offsets (informative, Annex C.11).
+"""How precisely a transform stream codes its skeleton's offsets (informative, Annex C.12.2).
 
 Bone lengths are header bits that do not shrink with the rate: at 10^-3 length
 units an offset coordinate costs about 10-35 bits, and a Bandai skeleton

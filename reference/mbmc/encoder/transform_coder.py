@@ -1,4 +1,4 @@
-"""Transform-mode coding of one group (informative, Annex C.11).
+"""Transform-mode coding of one group (informative, Annex C.12).
 
 Blocks of ``block`` frames, each DOF predicted from its last decoded sample
 and its residual transformed by the normative DCT basis (B.3). Levels come
@@ -32,6 +32,7 @@ from ..decoder.constant_tables import BASIS_BITS, TRANSFORM_BASIS
 from ..decoder.segments import KIND_TRANSFORM
 from ..decoder.transform import INITIAL_LTP_DISTANCE, MAX_LTP_DISTANCE, QSTEP_BITS, QStep, TransformSize
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
+from .rate_model import RateModel
 from .rdoq import rd_levels
 from .stream_writer import CodedSegment
 
@@ -64,11 +65,12 @@ def quantise_initial(values: np.ndarray, defaults: np.ndarray, qstep8: np.ndarra
 
 
 def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzone: float, mu: float = 0.0,
-               pred: np.ndarray | None = None):
+               pred: np.ndarray | None = None, rates=None):
     """Levels per DOF (trailing zeros dropped) and the decoder's samples for one block.
 
     target: (lag, K) samples; prev: (K,) last decoded samples; pred: (lag, K) the block's
-    long-term prediction (8.8.4), added before the one clip of 8.8.3, or None."""
+    long-term prediction (8.8.4), added before the one clip of 8.8.3, or None; rates: the
+    block's prices (rate_model.BlockRates) for RDOQ, or None for its formula."""
     lag = target.shape[0]
     n = TransformSize(lag)
     if pred is not None:
@@ -78,7 +80,7 @@ def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzon
     coeffs = (basis / (1 << BASIS_BITS)) @ (padded - prev)          # (N, K), in samples
     step = qstep8 / 8.0
     if mu > 0:
-        levels = rd_levels(coeffs / step, mu)
+        levels = rd_levels(coeffs / step, mu, rates)
     else:
         magnitude = np.floor(np.abs(coeffs) / step + (0.5 - deadzone))
         levels = (np.sign(coeffs) * np.maximum(magnitude, 0)).astype(np.int64)
@@ -119,6 +121,7 @@ def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.n
                 coder.commit(frame, coded)
                 recon[frame + 1:frame + 1 + coded.lag] = coded.out
                 segments.append(CodedSegment(KIND_TRANSFORM, coded.lag, levels=coded.rows, distance=coded.distance))
+                coder.rate.commit(segments[-1])
                 frame += coded.lag
     return TransformCoded(initial, segments, recon)
 
@@ -145,6 +148,7 @@ class _BlockCoder:
         self.hist = np.empty((end - start + 1, self.samples.shape[1]), dtype=np.int64)
         self.hist[0] = prev
         self.prev_distance = INITIAL_LTP_DISTANCE   # 9.9.4: the decoder's, at the random access point
+        self.rate = RateModel(self.samples.shape[1])   # 9.9.1: fresh contexts at the random access point
 
     def commit(self, frame: int, coded: _Block) -> None:
         pos = frame - self.start
@@ -152,38 +156,44 @@ class _BlockCoder:
         if coded.distance:
             self.prev_distance = coded.distance
 
-    def best_split(self, frame: int, lag: int) -> tuple[float, list[_Block]]:
+    def best_split(self, frame: int, lag: int, after=None) -> tuple[float, list[_Block]]:
         """(cost, blocks): one block of ``lag`` frames, or its two halves (each split again),
-        whichever costs less."""
-        whole, coded = self.best_block(frame, lag)
+        whichever costs less. after: the rate_model.History once the blocks provisionally
+        coded before this one are, or None after the committed ones."""
+        whole, coded = self.best_block(frame, lag, after)
         if lag < 2 * self.min_block or lag & (lag - 1):
             return whole, [coded]
         half, saved = lag // 2, self.prev_distance
-        c1, b1 = self.best_split(frame, half)
+        c1, b1 = self.best_split(frame, half, after)
         f = frame
+        history = after or self.rate.history
         for b in b1:              # provisional: the second half predicts from these samples
             self.commit(f, b)
             f += b.lag
-        c2, b2 = self.best_split(frame + half, half)
+            history = history.after(b.rows)
+        c2, b2 = self.best_split(frame + half, half, history)
         self.prev_distance = saved   # the caller commits the blocks it keeps
         if c1 + c2 < whole:
             return c1 + c2, b1 + b2
         return whole, [coded]
 
-    def best_block(self, frame: int, lag: int) -> tuple[float, _Block]:
+    def best_block(self, frame: int, lag: int, after=None) -> tuple[float, _Block]:
         """The block without prediction, or predicted from the best of the candidate distances."""
         pos = frame - self.start
         prev = self.hist[pos]
         target = self.samples[frame + 1:frame + 1 + lag]
-        rows, out = code_block(target, prev, self.qstep8, self.deadzone, self.mu)
-        best = (block_cost(target, out, rows, self.qstep8, self.split_mu), _Block(lag, rows, out))
+        rates = self.rate.block_rates(TransformSize(lag), after)
+        rows, out = code_block(target, prev, self.qstep8, self.deadzone, self.mu, rates=rates)
         available = min(pos, MAX_LTP_DISTANCE)
-        if not self.ltp or available < lag:
+        flag = available >= lag    # 9.9.4: the decoder reads ltp_flag
+        cost = block_cost(target, out, rows, self.qstep8, self.split_mu, rates)
+        best = (cost + (self.split_mu * self.rate.ltp_bits(0, 0) if flag else 0.0), _Block(lag, rows, out))
+        if not self.ltp or not flag:
             return best
         for distance, pred in self.candidates(pos, lag, target - prev, available):
-            r2, o2 = code_block(target, prev, self.qstep8, self.deadzone, self.mu, pred)
-            cost = block_cost(target, o2, r2, self.qstep8, self.split_mu) + \
-                self.split_mu * distance_bits(distance - self.prev_distance)
+            r2, o2 = code_block(target, prev, self.qstep8, self.deadzone, self.mu, pred, rates)
+            cost = block_cost(target, o2, r2, self.qstep8, self.split_mu, rates) + \
+                self.split_mu * self.rate.ltp_bits(distance, self.prev_distance)
             if cost < best[0]:
                 best = (cost, _Block(lag, r2, o2, distance))
         return best
@@ -201,12 +211,6 @@ class _BlockCoder:
         return [(pos - (first + int(s)), preds[s].T) for s in order]
 
 
-def distance_bits(delta: int) -> float:
-    """Model bits of a predicted block's own syntax: the flag and the svlc of the distance's
-    difference from the previous one."""
-    return 1.0 + 1.0 + 2.0 * float(np.log2(1 + abs(delta)))
-
-
 def qstep8_of(qps) -> np.ndarray:
     return np.array([QStep(int(q)) for q in qps], dtype=np.int64)
 
@@ -214,12 +218,15 @@ def qstep8_of(qps) -> np.ndarray:
 SEGMENT_BITS = 4.0   # model bits of a segment's own syntax (kind, lag)
 
 
-def block_cost(target, out, rows, qstep8, split_mu: float) -> float:
-    """D + mu R of one coded block: squared error in steps, model bits of its levels."""
+def block_cost(target, out, rows, qstep8, split_mu: float, rates=None) -> float:
+    """D + mu R of one coded block: squared error in steps, bits of its levels (priced by
+    ``rates``, a rate_model.BlockRates, or by the formula of rdoq)."""
     from .rdoq import count_bits, level_bits
     step = qstep8 / 8.0
     d = float(np.sum(((target - out) / step) ** 2))
     r = SEGMENT_BITS
+    if rates is not None:
+        return d + split_mu * (r + rates.bits(rows))
     for row in rows:
         r += 0.3 + float(count_bits(len(row)))
         if row:

@@ -1,4 +1,4 @@
-"""Transform groups in the stream (informative, Annex C.11): the layout fields
+"""Transform groups in the stream (informative, Annex C.12): the layout fields
 they need, and their segment_data units.
 
 A transform group's units start a new unit at every random access point and

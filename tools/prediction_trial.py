@@ -122,20 +122,21 @@ class Codebooks:
 
     def code_block(self, plain):
         """A transform_coder.code_block that tries each group's candidate entries."""
-        def coded(target, prev, qstep8, deadzone, mu=0.0, pred=None):
+        def coded(target, prev, qstep8, deadzone, mu=0.0, pred=None, rates=None):
             if pred is not None:   # a long-term prediction candidate (8.8.4): coded as it is
-                return plain(target, prev, qstep8, deadzone, mu, pred)
-            rows, out = plain(target, prev, qstep8, deadzone, mu)
+                return plain(target, prev, qstep8, deadzone, mu, pred, rates)
+            rows, out = plain(target, prev, qstep8, deadzone, mu, rates=rates)
             rows, out = list(rows), out.copy()
             lag = target.shape[0]
             ramp = (1 - np.cos(np.pi * np.arange(1, lag + 1) / lag)) / 2
             for g, d in enumerate(self.groups):
                 t, p, q = target[:, d], prev[d], qstep8[d]
-                best = (transform_coder.block_cost(t, out[:, d], [rows[j] for j in d], q, self.mu), None, None)
+                priced = rates.of(d) if rates is not None else None
+                best = (transform_coder.block_cost(t, out[:, d], [rows[j] for j in d], q, self.mu, priced), None, None)
                 for key in (self.nearest(g, t[-1].astype(np.float64), p.astype(np.float64)) if lag > 1 else []):
                     pred = np.rint(ramp[:, None] * (key - p)[None]).astype(np.int64)
-                    r2, o2 = plain(t - pred, p, q, deadzone, mu)
-                    cost = transform_coder.block_cost(t, o2 + pred, r2, q, self.mu) + \
+                    r2, o2 = plain(t - pred, p, q, deadzone, mu, rates=priced)
+                    cost = transform_coder.block_cost(t, o2 + pred, r2, q, self.mu, priced) + \
                         self.mu * (math.log2(self.entries) + self.margin)
                     if cost < best[0]:
                         best = (cost, r2, o2 + pred)

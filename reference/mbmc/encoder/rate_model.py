@@ -119,6 +119,10 @@ class BlockRates:
     level_class: np.ndarray
     magnitude_class: np.ndarray
 
+    def of(self, dofs) -> "BlockRates":
+        """The prices of the DOFs ``dofs`` of the group alone."""
+        return BlockRates(self.count[dofs], self.level, self.last, self.level_class, self.magnitude_class[:, dofs])
+
     def levels(self, magnitudes: np.ndarray, last: bool = False) -> np.ndarray:
         """Prices of magnitudes (..., n, K), as levels inside the count or as the last."""
         table = self.last if last else self.level

@@ -112,7 +112,8 @@ class BlockRates:
 
     count: (K, W) price of each coeff_count of each DOF (its context chosen); level, last:
     (LevelClass, MagnitudeClass, W) tables of an svlc level and of a last level (a nonzero
-    svlc) by magnitude, signs included; classes: (n, K) the table row of coefficient k."""
+    svlc) by magnitude, signs included, W the entries of uvlc_costs; level_class: (n,)
+    LevelClass(k); magnitude_class: (n, K) MagnitudeClass of coefficient k of each DOF."""
     count: np.ndarray
     level: np.ndarray
     last: np.ndarray
@@ -151,7 +152,7 @@ class RateModel:
     def __init__(self, num_dofs: int):
         self.state = TransformState(num_dofs)
         self.history = History.at_random_access(num_dofs)
-        self._enc = RangeEncoder()
+        self._enc = RangeEncoder()   # codes the mirror's bits; its bytes are never read
         self._tables = None
 
     def commit(self, segment: CodedSegment) -> None:

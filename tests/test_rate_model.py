@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mbmc.decoder.transform import TransformState
-from mbmc.encoder.rate_model import TABLE_VALUES, RateModel, price_index, uvlc_costs
+from mbmc.encoder.rate_model import TABLE_VALUES, History, RateModel, price_index, uvlc_costs
 from mbmc.encoder.rdoq import rd_levels
 from mbmc.encoder.stream_writer import CodedSegment
 from mbmc.decoder.segments import KIND_TRANSFORM
@@ -108,6 +108,7 @@ def test_history_classes_are_the_decoders(segments):
     rate = RateModel(3)
     for rows in rows_list:
         rate.commit(CodedSegment(KIND_TRANSFORM, 8, levels=rows))
-    h, state = rate.history, rate.state
+    state = rate.state
+    h = History.of(state)
     assert h.count_contexts().tolist() == [CountContext(p, m) for p, m in zip(state.prev_levels, state.moved)]
     assert h.magnitude_classes(8).tolist() == [[MagnitudeClass(p, k) for p in state.prev_levels] for k in range(8)]

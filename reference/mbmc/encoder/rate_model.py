@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..decoder.transform import (COUNT_NO_PREVIOUS, COUNT_STILL, MAGNITUDE_CLASSES, CountClass, LevelClass,
-                                 TransformState)
+from ..decoder.transform import (COUNT_NO_PREVIOUS, COUNT_STILL, MAGNITUDE_CLASSES, NO_PREVIOUS, CountClass,
+                                 LevelClass, TransformState)
 from ..entropy.binarization import UVLC_MAX_PREFIX, UvlcModel
 from ..entropy.context import PROB_ONE
 from ..entropy.range_encoder import RangeEncoder
@@ -82,18 +82,23 @@ class History:
     moved: np.ndarray
 
     @classmethod
-    def at_random_access(cls, num_dofs: int) -> "History":
-        zeros = np.zeros(num_dofs, dtype=bool)
-        return cls(np.zeros((num_dofs, MAX_LEVELS), dtype=np.int64), np.zeros(num_dofs, dtype=np.int64),
-                   zeros, zeros.copy())
+    def of(cls, state: TransformState) -> "History":
+        """The history a group's state holds (its prev_levels and moved)."""
+        rows = [() if p is NO_PREVIOUS else p for p in state.prev_levels]
+        has_previous = np.array([p is not NO_PREVIOUS for p in state.prev_levels], dtype=bool)
+        return cls._of_rows(rows, has_previous, np.array(state.moved, dtype=bool))
 
     def after(self, rows) -> "History":
         """The history once a segment of ``rows`` is coded (9.9.3)."""
-        levels = np.zeros_like(self.levels)
+        counts = np.array([len(r) for r in rows], dtype=np.int64)
+        return History._of_rows(rows, np.ones_like(self.has_previous), self.moved | (counts > 0))
+
+    @staticmethod
+    def _of_rows(rows, has_previous, moved) -> "History":
+        levels = np.zeros((len(rows), MAX_LEVELS), dtype=np.int64)
         for j, row in enumerate(rows):
             levels[j, :len(row)] = np.abs(row)
-        counts = np.array([len(r) for r in rows], dtype=np.int64)
-        return History(levels, counts, np.ones_like(self.has_previous), self.moved | (counts > 0))
+        return History(levels, np.array([len(r) for r in rows], dtype=np.int64), has_previous, moved)
 
     def count_contexts(self) -> np.ndarray:
         """CountContext of 9.9.1 for every DOF."""
@@ -151,14 +156,12 @@ class RateModel:
 
     def __init__(self, num_dofs: int):
         self.state = TransformState(num_dofs)
-        self.history = History.at_random_access(num_dofs)
         self._enc = RangeEncoder()   # codes the mirror's bits; its bytes are never read
         self._tables = None
 
     def commit(self, segment: CodedSegment) -> None:
         """Code ``segment`` into the mirror, as the writer will code it into the stream."""
         write_transform_segment(self._enc, self.state, segment)
-        self.history = self.history.after(segment.levels)
         self._tables = None
 
     def tables(self):
@@ -187,5 +190,5 @@ class RateModel:
         """Prices for an n-point block after the committed segments, or after ``history``
         (that of blocks provisionally coded before it: the first half of a split)."""
         count, level, last = self.tables()
-        h = history or self.history
+        h = history or History.of(self.state)
         return BlockRates(count[h.count_contexts()], level, last, _LEVEL_CLASS[:n], h.magnitude_classes(n))

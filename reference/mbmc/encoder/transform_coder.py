@@ -1,9 +1,11 @@
 """Transform-mode coding of one group (informative, Annex C.12).
 
 Blocks of ``block`` frames, each DOF predicted from its last decoded sample
-and its residual transformed by the normative DCT basis (B.3). Levels come
-from a dead-zone quantiser with the DOF's step, QStep(base_qp +
-DofQpOffset) / 8 samples. The coding runs in closed loop: every block is
+and its residual transformed by the normative DST-VII basis (B.3). The
+levels, in units of the DOF's step QStep(base_qp + DofQpOffset) / 8
+samples, come from RDOQ (``rdoq``) priced by the group's contexts
+(``rate_model``), or with mu 0 from a dead-zone quantiser. The coding runs
+in closed loop: every block is
 predicted from the reconstruction the normative decoder will make of the
 one before, computed here with exact integer arithmetic (the same sums,
 roundings and clips as :func:`mbmc.decoder.transform.transform_dof`;

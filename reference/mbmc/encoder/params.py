@@ -16,7 +16,7 @@ MODES = {"posture": MODE_POSTURE, "gesture": MODE_GESTURE, "hybrid": MODE_HYBRID
          "transform": MODE_TRANSFORM}
 DEFAULT_QP = 40
 DEFAULT_BLOCK = 32
-DEFAULT_RAP_INTERVAL = 10.0  # files; against none, 10 s costs +3.3 % BD-rate and 2 s +30.3 % (Annex G.8)
+DEFAULT_RAP_INTERVAL = 10.0  # files; against none, 10 s costs +5.0 % BD-rate and 2 s +51.2 % (Annex G.8)
 
 
 @dataclass

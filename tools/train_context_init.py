@@ -8,9 +8,11 @@ corpus, and write reference/mbmc/decoder/transform_context_init.py.
 Every corpus clip whose SHA-256 equals a test clip of ../shared/mocap is left out, so no
 CTC clip trains the table. Each training clip (its first S seconds) is coded in transform
 mode at every CTC qp with a random access point every 2 s, and the bits each context codes
-after each restart are recorded. The coded levels do not depend on the contexts (RDOQ and
-the block split use a bit model, not the range coder), so the record is the same whatever
-table is in force. Per context the tool then chooses the initial (p, n) that minimises the
+after each restart are recorded. The coded levels depend on the table in force, a little:
+the encoder prices its levels with the contexts (encoder.rate_model), which start from it.
+A run therefore trains against the encoder as it codes with the current table, and --check
+tells whether the table is what such a run gives (a fixed point), not only whether the
+corpus changed. Per context the tool then chooses the initial (p, n) that minimises the
 bits the adaptation of 9.2 spends on the first 256 bits after a restart, over a grid of n
 and of p around the observed early frequency; a context whose trained state saves fewer
 than --min-gain bits over the whole training set keeps the fresh state of 9.2, which keeps

@@ -20,9 +20,12 @@ import pytest
 import mbmc.io.atomic as atomic
 
 # Runs `mbmc encode`, whose stream write stops half way: prints "ready",
-# then waits for a signal (it never gets past the sleep otherwise).
+# then waits for a signal (it never gets past the sleep otherwise). SIGINT is
+# given Python's own handler first: a test run started in the background by a
+# non-interactive shell inherits SIGINT ignored, and the child would sleep on.
 STALLED_ENCODE = r"""
-import sys, time
+import signal, sys, time
+signal.signal(signal.SIGINT, signal.default_int_handler)
 import mbmc.cli.encode as encode
 from mbmc.io.atomic import atomic_path
 

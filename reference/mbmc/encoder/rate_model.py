@@ -165,7 +165,8 @@ class RateModel:
         self._tables = None
 
     def tables(self):
-        """(count, level, last) price tables of every model, from the contexts' current p."""
+        """(count, level, last, distance) price tables of every model, from the contexts'
+        current p (distance: the svlc of ltp_distance_delta, its sign included)."""
         if self._tables is None:
             s = self.state
             sign = np.where(np.arange(TABLE_VALUES + UVLC_MAX_PREFIX) > 0, 1.0, 0.0)
@@ -173,7 +174,8 @@ class RateModel:
             level = np.stack([np.stack([uvlc_costs(m.magnitude) + sign for m in row]) for row in s.level])
             last = np.stack([np.stack([_nonzero_costs(uvlc_costs(m.magnitude)) + 1.0 for m in row])
                              for row in s.last])
-            self._tables = count, level, last
+            distance = uvlc_costs(s.ltp_distance.magnitude) + sign
+            self._tables = count, level, last, distance
         return self._tables
 
     def ltp_bits(self, distance: int, prev_distance: int) -> float:
@@ -183,12 +185,11 @@ class RateModel:
         if distance == 0:
             return float(-np.log2(p0))
         delta = distance - prev_distance
-        magnitude = float(uvlc_costs(self.state.ltp_distance.magnitude)[price_index(abs(delta))])
-        return float(-np.log2(1.0 - p0)) + magnitude + (1.0 if delta else 0.0)
+        return float(-np.log2(1.0 - p0)) + float(self.tables()[3][price_index(abs(delta))])
 
     def block_rates(self, n: int, history: History | None = None) -> BlockRates:
         """Prices for an n-point block after the committed segments, or after ``history``
         (that of blocks provisionally coded before it: the first half of a split)."""
-        count, level, last = self.tables()
+        count, level, last, _ = self.tables()
         h = history or History.of(self.state)
         return BlockRates(count[h.count_contexts()], level, last, _LEVEL_CLASS[:n], h.magnitude_classes(n))

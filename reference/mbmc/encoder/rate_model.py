@@ -158,11 +158,20 @@ class RateModel:
         self.state = TransformState(num_dofs)
         self._enc = RangeEncoder()   # codes the mirror's bits; its bytes are never read
         self._tables = None
+        self._history = None
 
     def commit(self, segment: CodedSegment) -> None:
         """Code ``segment`` into the mirror, as the writer will code it into the stream."""
         write_transform_segment(self._enc, self.state, segment)
         self._tables = None
+        self._history = None
+
+    def history(self) -> History:
+        """The History of the committed segments (History.of the mirror's state), made once
+        per kept block however many candidates are priced after it."""
+        if self._history is None:
+            self._history = History.of(self.state)
+        return self._history
 
     def tables(self):
         """(count, level, last, distance) price tables of every model, from the contexts'
@@ -191,5 +200,5 @@ class RateModel:
         """Prices for an n-point block after the committed segments, or after ``history``
         (that of blocks provisionally coded before it: the first half of a split)."""
         count, level, last, _ = self.tables()
-        h = history or History.of(self.state)
+        h = history or self.history()
         return BlockRates(count[h.count_contexts()], level, last, _LEVEL_CLASS[:n], h.magnitude_classes(n))

@@ -34,7 +34,7 @@ from ..decoder.constant_tables import BASIS_BITS, TRANSFORM_BASIS
 from ..decoder.segments import KIND_TRANSFORM
 from ..decoder.transform import INITIAL_LTP_DISTANCE, MAX_LTP_DISTANCE, QSTEP_BITS, QStep, TransformSize
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
-from .rate_model import History, RateModel
+from .rate_model import RateModel
 from .rdoq import rd_levels
 from .stream_writer import CodedSegment
 
@@ -168,7 +168,7 @@ class _BlockCoder:
         half, saved = lag // 2, self.prev_distance
         c1, b1 = self.best_split(frame, half, after)
         f = frame
-        history = after or History.of(self.rate.state)
+        history = after or self.rate.history()
         for b in b1:              # provisional: the second half predicts from these samples
             self.commit(f, b)
             f += b.lag

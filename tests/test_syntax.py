@@ -96,7 +96,9 @@ def sequence_headers(draw):
          "frame_count_present": draw(st.integers(0, 1)), "length_unit": draw(names),
          "layout_ref_present": 0, "dof_steps_uniform": 0,
          "num_dofs": num_dofs, "dofs": dofs, "num_groups": len(groups), "groups": groups,
-         "skeleton_present": 0}
+         "skeleton_present": 0, "dictionary_present": draw(st.integers(0, 1))}
+    if h["dictionary_present"]:
+        h["dictionary_hash"] = draw(st.binary(min_size=8, max_size=8))
     if h["frame_count_present"]:
         h["num_frames"] = draw(st.integers(2, limits["MaxFrames"]))
     return h

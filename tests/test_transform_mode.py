@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from mbmc.decoder.decoder import StreamDecoder, TableLibrary, decode_stream
-from mbmc.decoder.transform import (CountClass, CountContext, LevelClass, QStep, TransformSize, ltp_prediction, transform_dof,
-                                    transform_segment)
+from mbmc.decoder.tables import GestureTable
+from mbmc.decoder.transform import (CountClass, CountContext, LevelClass, QStep, TransformSize, dictionary_prediction,
+                                    ltp_prediction, segment_prediction, transform_dof, transform_segment)
 from mbmc.syntax.levels import SAMPLE_MAX
 from mbmc.encoder.encode import encode
 from mbmc.encoder.layout_file import family_layout, layout_file_bytes, read_layout
@@ -64,14 +65,32 @@ def test_long_term_prediction_hand_derived():
     # above: +1, +1).
     history = [[10], [20], [40], [70], [75]]
     assert ltp_prediction(history, 3, 2, 1) == [[20, 50]]
-    assert transform_segment([75], ((),), 2, history, 3) == [[95], [125]]
-    assert transform_segment([75], ((24,),), 2, history, 3) == [[96], [126]]
+    def segment(coeffs, distance):
+        return transform_segment([75], coeffs, 2, segment_prediction(history, None, (distance,) if distance else (),
+                                                                     2, 1))
+    assert segment(((),), 3) == [[95], [125]]
+    assert segment(((24,),), 3) == [[96], [126]]
     # T = 2, lag 2: from frame 2 (40) to frames 3 and 4 (70, 75): +30, +35
-    assert transform_segment([75], ((),), 2, history, 2) == [[105], [110]]
+    assert segment(((),), 2) == [[105], [110]]
     # T = 0 is no prediction: the last sample held
-    assert transform_segment([75], ((),), 2, history, 0) == [[75], [75]]
+    assert segment(((),), 0) == [[75], [75]]
     # the sum is clipped to the sample range as every sample is (8.8.3)
     assert transform_dof(SAMPLE_MAX - 1, (), 2, [5, -3]) == [SAMPLE_MAX, SAMPLE_MAX - 4]
+
+
+def test_dictionary_prediction_hand_derived():
+    # 8.8.5: entry 1 of a dictionary of two 5-frame entries holds, for one DOF, 0, 4, 10, 30, 31.
+    # From offset 1 with lag 3 the segment follows the motion from the entry's frame 1 (4) to
+    # frames 2, 3 and 4 (10, 30, 31): +6, +26, +27 from the last sample 100.
+    dictionary = GestureTable([[[0]] * 5, [[0], [4], [10], [30], [31]]], 5)
+    assert dictionary_prediction(dictionary, 1, 1, 3, 1) == [[6, 26, 27]]
+    pred = segment_prediction([[100]], dictionary, (1, 1), 3, 1)
+    assert transform_segment([100], ((),), 3, pred) == [[106], [126], [127]]
+    # from offset 0 with lag 4 (the longest lag an entry of 5 frames serves): +4, +10, +30, +31
+    assert segment_prediction([[100]], dictionary, (1, 0), 4, 1) == [[4, 10, 30, 31]]
+    # two DOFs: each follows its own column
+    two = GestureTable([[[0, 100], [1, 90], [3, 95]]], 3)
+    assert dictionary_prediction(two, 0, 0, 2, 2) == [[1, 3], [-10, -5]]
 
 
 @pytest.mark.parametrize("name", ["walk", "dance"])

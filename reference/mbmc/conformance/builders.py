@@ -59,7 +59,7 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
                   dof_names: list[str] | None = None, length_unit: str = "cm",
                   joints: list[dict] | None = None, version: int = MBMC_VERSION,
                   qp_offsets: list[int] | None = None, default_deltas: list[int] | None = None,
-                  offset_exponent: int = -4) -> dict:
+                  offset_exponent: int = -4, dictionary_hash: bytes | None = None) -> dict:
     """The value dict of a sequence_header (the shape dsl.parse returns).
 
     ``groups``: dicts with name, mode, dofs, lag_bits, blend_length, coeff_steps.
@@ -95,7 +95,10 @@ def header_values(*, profile: int, level: int, dof_kinds: list[int], dof_steps: 
                                                 default_deltas or [0] * len(dof_kinds))],
         "num_groups": len(gvals), "groups": gvals,
         "skeleton_present": int(joints is not None),
+        "dictionary_present": int(dictionary_hash is not None),
     }
+    if dictionary_hash is not None:
+        values["dictionary_hash"] = dictionary_hash
     if num_frames is not None:
         values["num_frames"] = num_frames
     if joints is not None:

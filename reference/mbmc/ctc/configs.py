@@ -179,15 +179,20 @@ def transform_layout(clip, qp: int) -> Coded:
 
 def layouts_coded(result, layouts) -> Coded:
     """mbmc_coded, with the whole family layout file as the side cost (every layout in it,
-    not only the one the stream names: a decoder is given the file)."""
-    return replace(mbmc_coded(result), side_bytes=sum(len(ref.payload) for ref in layouts))
+    not only the one the stream names: a decoder is given the file), and the dictionary they
+    all name, once."""
+    dictionary = len(layouts[0].dictionary) if layouts and layouts[0].dictionary is not None else 0
+    return replace(mbmc_coded(result), side_bytes=sum(len(ref.payload) for ref in layouts) + dictionary)
 
 
-def family_layouts(clip, *, weights: bool = True) -> tuple:
+def family_layouts(clip, *, weights: bool = True, dictionary: bool = True) -> tuple:
     """The layouts of the clip's family from its training clips (never the clip itself), as
     `mbmc layout` writes them: weights and defaults from at most LAYOUT_TRAINING_CLIPS of
-    them, one layout per skeleton variant of all of them (encoder.layout_file.family_layouts);
-    cached. Without ``weights`` every DOF's qp offset is 0 (the ablation of Annex G.8)."""
+    them, one layout per skeleton variant of all of them (encoder.layout_file.family_layouts),
+    each naming the dictionary of stretches of all of them (encoder.dictionary, 7.3.6);
+    cached. Without ``weights`` every DOF's qp offset is 0, without ``dictionary`` the layouts
+    name none (the ablations of Annex G.8)."""
+    from ..encoder.dictionary import dictionary_payload
     from ..encoder.layout_file import family_layouts as layouts_of, layout_payload_ref
     from ..encoder.prepare import prepare
     from ..io.bvh import read_bvh
@@ -198,15 +203,32 @@ def family_layouts(clip, *, weights: bool = True) -> tuple:
     picked = paths[::step][:LAYOUT_TRAINING_CLIPS]
     # keyed by the very clips it is trained on: each test clip's training set leaves that clip
     # out, so a layout cached for another clip of the family may hold this one
-    key = (clip.family, tuple(str(p) for p in paths), weights)
+    key = (clip.family, tuple(str(p) for p in paths), weights, dictionary)
     if key not in _LAYOUTS:
         others = [_skeleton(p) for p in paths if p not in picked]
-        layouts = layouts_of([prepare(read_bvh(p)) for p in picked], others)
+        values = payload = None
+        if dictionary:
+            values = _dictionary_entries(clip.family, tuple(paths))
+            payload = dictionary_payload(values)
+        layouts = layouts_of([prepare(read_bvh(p)) for p in picked], others, dictionary=payload)
         if not weights:
             for layout in layouts:
                 layout.dof_qp_offsets = [0] * len(layout.dof_qp_offsets)
-        _LAYOUTS[key] = tuple(layout_payload_ref(layout) for layout in layouts)
+        _LAYOUTS[key] = tuple(layout_payload_ref(layout, payload, values) for layout in layouts)
     return _LAYOUTS[key]
+
+
+_DICTIONARIES: dict = {}
+
+
+def _dictionary_entries(family: str, paths: tuple):
+    """The family dictionary's values from every training clip, cached by the clips."""
+    from ..encoder.dictionary import dictionary_entries
+    from ..encoder.prepare import prepare
+    from ..io.bvh import read_bvh
+    if (family, paths) not in _DICTIONARIES:
+        _DICTIONARIES[(family, paths)] = dictionary_entries([prepare(read_bvh(p)) for p in paths])
+    return _DICTIONARIES[(family, paths)]
 
 
 def _skeleton(path):

@@ -8,7 +8,7 @@ decodes a whole stream at once. Both give the same samples.
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..errors import BitstreamError
 from ..syntax import dsl
@@ -26,7 +26,7 @@ from .index import IndexCheck
 from .reconstruct import GroupReconstruction
 from .segments import decode_segment_payload
 from .sequence import SequenceInfo, sequence_info
-from .tables import parse_table
+from .tables import group_dictionary, parse_dictionary, parse_table
 
 
 @dataclass(frozen=True)
@@ -174,6 +174,8 @@ class StreamDecoder:
         values.update(dsl.parse(SEQUENCE_HEADER_GROUPS, reader, limits=limits, trace=trace))
         self._expect_end(reader, unit)
         self.seq = sequence_info(values, unit)
+        if values["dictionary_present"]:
+            self.seq = self._with_dictionary(unit, values["dictionary_hash"], trace)
         self.units.max_unit_size = self.seq.level.MaxUnitSize
         self.groups = [GroupReconstruction(g) for g in self.seq.groups]
 
@@ -187,17 +189,34 @@ class StreamDecoder:
 
     def _referenced_layout(self, unit: Unit, name: bytes, limits: dict) -> dict:
         # 8.1.3 The one layout unit of the library whose SHA-256 begins with layout_hash
-        found = [payload for digest, (unit_type, payload) in self.library.tables.items()
-                 if unit_type == UNIT_LAYOUT and digest.startswith(name)]
-        if len(found) != 1:
-            raise self._error(f"referenced layout {name.hex()} " + (f"names {len(found)} layouts of the library"
-                              if found else "is not available"), unit, "missing_table")
-        reader = BitReader(found[0], unit="layout", base_offset=0)
+        reader = BitReader(self._named(unit, name, UNIT_LAYOUT, "layout"), unit="layout", base_offset=0)
         values = dsl.parse(LAYOUT, reader, limits=limits)
         if reader.bits_left:
             raise self._error("the referenced layout has bytes after its syntax", unit, "syntax")
         del values["_limits"]
         return values
+
+    def _with_dictionary(self, unit: Unit, name: bytes, trace) -> SequenceInfo:
+        # 7.3.6 The one gesture_table unit of the library whose SHA-256 begins with dictionary_hash,
+        # parsed at the stream's level; each transform group keeps the columns of its DOFs
+        payload = self._named(unit, name, UNIT_GESTURE_TABLE, "dictionary")
+        dictionary = parse_dictionary(payload, self.seq.level, self.seq.num_dofs, unit)
+        end = (unit.payload_offset + len(unit.payload)) * 8
+        if trace is not None:   # E.4: what the segment data's syntax reads of it
+            self._trace(unit, end, "dictionary.num_entries", len(dictionary.entries))
+            self._trace(unit, end, "dictionary.entry_length", dictionary.length)
+        groups = tuple(replace(g, dictionary=group_dictionary(dictionary, g.dofs)) if g.mode == MODE_TRANSFORM
+                       else g for g in self.seq.groups)
+        return replace(self.seq, groups=groups)
+
+    def _named(self, unit: Unit, name: bytes, unit_type: int, what: str) -> bytes:
+        # 8.1.3 The one unit of unit_type in the library whose SHA-256 begins with name
+        found = [payload for digest, (kind, payload) in self.library.tables.items()
+                 if kind == unit_type and digest.startswith(name)]
+        if len(found) != 1:
+            raise self._error(f"referenced {what} {name.hex()} " + (f"names {len(found)} {what}s of the library"
+                              if found else "is not available"), unit, "missing_table")
+        return found[0]
 
     def _layout_unit(self, unit: Unit) -> None:
         # 8.1.3 A layout unit serves table files and libraries; in a stream it is skipped

@@ -19,7 +19,7 @@ from .gesture import fallback_segment, gesture_segment
 from .hybrid import hybrid_segment
 from .posture import end_slope, hermite_segment, key_slope
 from .segments import KIND_FALLBACK, KIND_GESTURE, KIND_POSTURE, KIND_TRANSFORM
-from .transform import MAX_LTP_DISTANCE, TransformState, transform_segment
+from .transform import MAX_LTP_DISTANCE, TransformState, segment_prediction, transform_segment
 
 
 class GroupReconstruction:
@@ -78,7 +78,8 @@ class GroupReconstruction:
             self._emit(fallback_segment(posture_table.entries[segment.index], self.last, lag,
                                         self.group.turns))
         elif segment.kind == KIND_TRANSFORM:
-            rows = transform_segment(self.last, segment.coeffs, lag, self.history, segment.distance)
+            pred = segment_prediction(self.history, self.group.dictionary, segment.source, lag, len(self.last))
+            rows = transform_segment(self.last, segment.coeffs, lag, pred)
             self.history.extend(rows)
             self._emit(rows)
         else:

@@ -33,7 +33,7 @@ class Segment:
     lag: int
     index: int = 0                       # table entry (posture, gesture, fallback)
     coeffs: tuple[tuple[int, ...], ...] = ()  # dequantised coefficients per DOF (hybrid, transform)
-    distance: int = 0                    # transform: the long-term prediction's distance T (0: none)
+    source: tuple = ()                   # transform: its prediction, () none, (T,) long-term, (entry, offset) dictionary
 
 
 @dataclass
@@ -102,8 +102,8 @@ def _segment(dec, group, models, posture_entries, gesture_entries, s, trace) -> 
                              f"segment[{s}].gesture_index", trace)
         return Segment(KIND_GESTURE, lag, index)
     if group.mode == MODE_TRANSFORM:
-        distance, coeffs = decode_transform_segment(dec, models.transform, group, lag, s, _tracer(trace, dec))
-        return Segment(KIND_TRANSFORM, lag, coeffs=coeffs, distance=distance)
+        source, coeffs = decode_transform_segment(dec, models.transform, group, lag, s, _tracer(trace, dec))
+        return Segment(KIND_TRANSFORM, lag, coeffs=coeffs, source=source)
     return Segment(KIND_HYBRID, lag, coeffs=_hybrid_coeffs(dec, group, models, lag, s, trace))
 
 

@@ -28,6 +28,7 @@ class GroupInfo:
     turns: tuple[int, ...]      # TurnSamples of each of the group's DOFs (7.3.2)
     qps: tuple[int, ...] = ()       # transform mode: each DOF's qp (8.8.1)
     defaults: tuple[int, ...] = ()  # transform mode: each DOF's DofDefault (7.3.2)
+    dictionary: object = None       # transform mode: the layout's dictionary on the group's DOFs (7.3.6)
 
 
 @dataclass(frozen=True)

@@ -83,18 +83,51 @@ def gesture_table(rows: list, t: dict) -> GestureTable:
 
 def parse_table(posture: bool, payload: bytes, seq, unit, name: str, trace=None):
     # 8.3.1 A table unit is parsed in three steps: header fields, checks before the entries are read, entries
+    reader, values, rows = table_header(posture, payload, seq.level, unit, name, trace)
+    g = check_table_group(values, seq, unit, name)
+    table_rows = table_rows_of(reader, rows, values, unit, name, trace)
+    return g, posture_table(table_rows) if posture else gesture_table(table_rows, values)
+
+
+def table_header(posture: bool, payload: bytes, level, unit, name: str, trace=None):
+    # 8.3.1 The fields before the entries, and the level check of the number of rows, before any entry
     reader = BitReader(payload, unit=name, base_offset=unit.payload_offset)
     values = dsl.parse(POSTURE_TABLE_HEADER if posture else GESTURE_TABLE_HEADER, reader,
-                       limits=level_limits(seq.level.level), trace=trace)
+                       limits=level_limits(level.level), trace=trace)
     rows = values["num_entries"] * (1 if posture else values["entry_length"])
-    if rows * values["table_num_dofs"] > seq.level.MaxTableSamples:
+    if rows * values["table_num_dofs"] > level.MaxTableSamples:
         raise BitstreamError(f"{rows} x {values['table_num_dofs']} table samples exceed MaxTableSamples "
-                             f"{seq.level.MaxTableSamples}", error_class="level",
+                             f"{level.MaxTableSamples}", error_class="level",
                              byte_offset=unit.payload_offset, unit=name, element="num_entries")
-    g = check_table_group(values, seq, unit, name)
+    return reader, values, rows
+
+
+def table_rows_of(reader: BitReader, rows: int, values: dict, unit, name: str, trace=None) -> list:
+    # 8.3.1 The column check, then the rows; nothing may follow them
     check_columns(values, unit, name)
     table_rows = read_table_rows(reader, rows, values, trace)
     if reader.bits_left:
         raise BitstreamError(f"{reader.bits_left // 8} bytes after the end of the table",
                              error_class="syntax", byte_offset=unit.payload_offset, unit=name)
-    return g, posture_table(table_rows) if posture else gesture_table(table_rows, values)
+    return table_rows
+
+
+def parse_dictionary(payload: bytes, level, num_dofs: int, unit) -> GestureTable:
+    # 7.3.6 The layout's dictionary: a gesture table of group 0 with every DOF of the layout,
+    # parsed as 8.3.1 parses a table, at the stream's level
+    reader, values, rows = table_header(False, payload, level, unit, "dictionary")
+    if values["table_group"] != 0:
+        raise _table_error(f"the dictionary's table_group is {values['table_group']}, not 0", unit,
+                           "dictionary", "table_group")
+    if values["table_num_dofs"] != num_dofs:
+        raise _table_error(f"the dictionary has {values['table_num_dofs']} DOFs, the layout {num_dofs}", unit,
+                           "dictionary", "table_num_dofs")
+    return gesture_table(table_rows_of(reader, rows, values, unit, "dictionary"), values)
+
+
+def group_dictionary(dictionary: GestureTable, dofs) -> GestureTable:
+    # 7.3.6 A transform group predicts from the dictionary's values of its own DOFs
+    if list(dofs) == list(range(len(dictionary.entries[0][0]))):
+        return dictionary
+    return GestureTable([[array("i", (row[d] for d in dofs)) for row in entry] for entry in dictionary.entries],
+                        dictionary.length)

@@ -23,15 +23,23 @@ code what differs. Walking, running and other repeated motion copies its own
 past at the period; the prediction reaches back at most MaxLtpDistance frames
 and never past the random access point, so a decoder that starts there has
 every frame it needs.
+
+Where it does not, a segment may instead follow a stretch of the layout's
+dictionary (8.8.5, 9.9.5): motion from a corpus of the skeleton family (a
+gesture table over every DOF, named by the layout), entry m from frame t on,
+copied from the last sample the same way. It serves where the group's own
+past does not reach: the first cycle of a walk, the first wave of a hand,
+every random access point. The dictionary never changes, so a decoder that
+starts at a random access point has it too.
 """
 
 from __future__ import annotations
 
-from ..entropy.binarization import SvlcModel, UvlcModel, decode_nonzero_svlc, decode_svlc, decode_uvlc
+from ..entropy.binarization import SvlcModel, UvlcModel, decode_bits, decode_nonzero_svlc, decode_svlc, decode_uvlc
 from ..entropy.context import Context
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
 from .constant_tables import BASIS_BITS, TRANSFORM_BASIS
-from .conventions import Clip3, Round2
+from .conventions import CeilLog2, Clip3, Round2
 from .transform_context_init import PREFIX_INIT, SUFFIX_INIT
 
 QSTEP_BITS = 3                     # 8.8.1: quantiser steps in units of 2^-3 sample
@@ -47,6 +55,7 @@ NO_PREVIOUS = None                 # 9.9.1: a DOF's previous segment after a ran
 MAX_LTP_DISTANCE = 256             # 8.8.4: the farthest back a long-term prediction reaches, in frames
 INITIAL_LTP_DISTANCE = 32          # 9.9.4: the distance a random access point predicts the first one from
 LTP_FLAG_CONTEXTS = 2              # 9.9.1: contexts of ltp_flag, by the group's previous ltp_flag
+DICT_FLAG_CONTEXTS = 2             # 9.9.1: contexts of dict_flag, by the group's previous dict_flag
 
 
 def TransformSize(lag: int) -> int:
@@ -121,6 +130,9 @@ class TransformState:
         self.prev_ltp_flag = 0
         self.prev_distance = INITIAL_LTP_DISTANCE
         self.available = 0   # frames coded since the random access point, at most MAX_LTP_DISTANCE
+        # 9.9.5 Dictionary prediction: fresh contexts
+        self.dict_flag = [Context() for _ in range(DICT_FLAG_CONTEXTS)]
+        self.prev_dict_flag = 0
 
 
 def transform_models(state: TransformState) -> list[UvlcModel]:
@@ -157,12 +169,13 @@ def decode_initial_values(dec, state: TransformState, group, trace) -> list[int]
     return out
 
 
-def decode_transform_segment(dec, state: TransformState, group, lag: int, s: int, trace) -> tuple[int, tuple]:
-    # 9.9.3 A transform segment: its long-term prediction, then its coefficients
+def decode_transform_segment(dec, state: TransformState, group, lag: int, s: int, trace) -> tuple[tuple, tuple]:
+    # 9.9.3 A transform segment: its prediction (9.9.4, 9.9.5), then its coefficients
     distance = decode_ltp(dec, state, lag, s, trace)
+    source = (distance,) if distance else decode_dictionary(dec, state, group.dictionary, lag, s, trace)
     coeffs = decode_transform_coeffs(dec, state, group, lag, s, trace)
     state.available = AvailableAfter(state.available, lag)
-    return distance, coeffs
+    return source, coeffs
 
 
 def AvailableAfter(available: int, lag: int) -> int:
@@ -188,6 +201,28 @@ def decode_ltp(dec, state: TransformState, lag: int, s: int, trace) -> int:
                         f"(the lag, the frames coded since the random access point)", "range")
     state.prev_distance = distance
     return distance
+
+
+def decode_dictionary(dec, state: TransformState, dictionary, lag: int, s: int, trace) -> tuple:
+    # 9.9.5 Dictionary prediction: where an entry of the layout's dictionary holds more than lag
+    # frames, a flag; when set, the entry and the frame of it the prediction starts from
+    if dictionary is None or dictionary.length <= lag:
+        return ()
+    flag = dec.decode_bit(state.dict_flag[state.prev_dict_flag])
+    trace(f"segment[{s}].dict_flag", flag)
+    state.prev_dict_flag = flag
+    if not flag:
+        return ()
+    entry = decode_bits(dec, CeilLog2(len(dictionary.entries)))
+    trace(f"segment[{s}].dict_entry", entry)
+    if entry >= len(dictionary.entries):
+        raise dec.error(f"dict_entry {entry} but the dictionary has {len(dictionary.entries)} entries", "range")
+    offset = decode_bits(dec, CeilLog2(dictionary.length - lag))
+    trace(f"segment[{s}].dict_offset", offset)
+    if offset > dictionary.length - lag - 1:
+        raise dec.error(f"dict_offset {offset} leaves fewer than {lag} frames of the {dictionary.length}-frame "
+                        f"entry after it", "range")
+    return (entry, offset)
 
 
 def decode_transform_coeffs(dec, state: TransformState, group, lag: int, s: int, trace) -> tuple:
@@ -230,16 +265,34 @@ def transform_dof(prev: int, coeffs: tuple, lag: int, pred: list[int]) -> list[i
 
 def ltp_prediction(history, distance: int, lag: int, num_dofs: int) -> list[list[int]]:
     # 8.8.4 Long-term prediction of DOF j at frame i of the segment: how far the DOF moved from
-    # frame f - T to frame f - T + 1 + i, f the frame of the last sample (history[-1]); 0 for T = 0
-    if distance == 0:
-        return [[0] * lag for _ in range(num_dofs)]
-    base = history[-1 - distance]
-    rows = [history[i - distance] for i in range(lag)]   # frames f - T + 1 .. f - T + lag
+    # frame f - T to frame f - T + 1 + i, f the frame of the last sample (history[-1])
+    return copied_motion(history[-1 - distance], [history[i - distance] for i in range(lag)], num_dofs)
+
+
+def dictionary_prediction(dictionary, entry: int, offset: int, lag: int, num_dofs: int) -> list[list[int]]:
+    # 8.8.5 Dictionary prediction of DOF j at frame i of the segment: how far the DOF moved in
+    # the dictionary's entry from its frame offset to frame offset + 1 + i
+    frames = dictionary.entries[entry]
+    return copied_motion(frames[offset], frames[offset + 1:offset + 1 + lag], num_dofs)
+
+
+def copied_motion(base, rows, num_dofs: int) -> list[list[int]]:
+    # 8.8.4 The motion of rows from base, DOF by DOF: P[j][i] = rows[i][j] - base[j]
     return [[row[j] - base[j] for row in rows] for j in range(num_dofs)]
 
 
-def transform_segment(prev: list[int], coeffs: tuple, lag: int, history, distance: int) -> list[list[int]]:
-    # 8.8.3 Transform segment: lag frames of every DOF of the group
-    pred = ltp_prediction(history, distance, lag, len(prev))
+def segment_prediction(history, dictionary, source: tuple, lag: int, num_dofs: int) -> list[list[int]]:
+    # 8.8.3 The prediction of a transform segment: none (source ()), long-term (source (T,),
+    # 8.8.4) or from the dictionary (source (entry, offset), 8.8.5)
+    if not source:
+        return [[0] * lag for _ in range(num_dofs)]
+    if len(source) == 1:
+        return ltp_prediction(history, source[0], lag, num_dofs)
+    return dictionary_prediction(dictionary, source[0], source[1], lag, num_dofs)
+
+
+def transform_segment(prev: list[int], coeffs: tuple, lag: int, pred: list[list[int]]) -> list[list[int]]:
+    # 8.8.3 Transform segment: lag frames of every DOF of the group, each its last sample,
+    # its prediction and its inverse transform
     columns = [transform_dof(prev[j], coeffs[j], lag, pred[j]) for j in range(len(prev))]
     return [[columns[j][i] for j in range(len(prev))] for i in range(lag)]

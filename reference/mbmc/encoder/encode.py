@@ -24,6 +24,7 @@ from ..writer.units import build_unit
 from .index_writer import with_index
 from ..syntax.structures import STREAM_SIGNATURE
 from .angles import circular_centres
+from .dictionary import dictionary_needs
 from .gesture_coder import code_gesture_group, segmentation_params
 from .hybrid_coder import code_hybrid_group, quality_steps
 from .params import EncoderParams
@@ -121,6 +122,8 @@ def choose_level(prepared: PreparedMotion, layout: StreamLayout, tables: TableSe
         "MaxTableSamples": max([t.size for t in tables.posture.values()] +
                                [t.size for t in tables.gesture.values()] + [0]),
     }
+    for name, value in dictionary_needs(_dictionary_values(params)).items():   # 7.3.6
+        need[name] = max(need[name], value)
     for level in sorted(LEVELS):
         limits = LEVELS[level].limits()
         if all(value <= limits[name] for name, value in need.items()):
@@ -209,6 +212,8 @@ def _units(params, layout, tables, coded):
     library = TableLibrary()
     if layout.layout_hash is not None:
         library.add(UNIT_LAYOUT, params.layout.payload)
+        if params.layout.dictionary is not None:
+            library.add(UNIT_GESTURE_TABLE, params.layout.dictionary)
     for g, group in enumerate(layout.groups):
         for unit_type, store, build in ((UNIT_POSTURE_TABLE, tables.posture, posture_table_payload),
                                         (UNIT_GESTURE_TABLE, tables.gesture, gesture_table_payload)):
@@ -257,6 +262,12 @@ def _chunks(segments, params, max_segments):
     return out
 
 
+def _dictionary_values(params: EncoderParams):
+    """(M, L, D) values of the dictionary the named layout names (7.3.6), or None."""
+    layout = params.layout
+    return getattr(layout, "dictionary_values", None) if layout is not None else None
+
+
 def rap_interval_frames(params: EncoderParams, rate: float) -> int:
     """Frames between random access points, the interval rounded to whole frames (0: none
     after frame 0). The block before a random access point ends there, shorter if need be."""
@@ -276,8 +287,10 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
     if group.mode == MODE_TRANSFORM:
         qps = [dof_qp(group.base_qp, layout.dof_qp_offsets[d]) for d in dofs]
         defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
+        dictionary = _dictionary_values(params)
         return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
-                                    raps, params.deadzone, params.rdoq, params.split, ltp=params.ltp)
+                                    raps, params.deadzone, params.rdoq, params.split, ltp=params.ltp,
+                                    dictionary=dictionary[:, :, dofs] if dictionary is not None else None)
     starts = (0, *raps)
     ends = (*raps, prepared.num_frames - 1)
     return [(a, *_code_interval(prepared, params, group, tables, a, b)) for a, b in zip(starts, ends)]

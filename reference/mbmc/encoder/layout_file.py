@@ -21,8 +21,9 @@ the clip a stream will code.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -31,8 +32,8 @@ from ..errors import MbmcError, ParameterError
 from ..syntax import dsl
 from ..syntax.bits import BitReader
 from ..syntax.levels import LEVELS, MODE_TRANSFORM
-from ..syntax.structures import (LAYOUT, LAYOUT_HASH_BYTES, STREAM_SIGNATURE, UNIT_LAYOUT, UNIT_SEQUENCE_HEADER,
-                                 level_limits)
+from ..syntax.structures import (LAYOUT, LAYOUT_HASH_BYTES, STREAM_SIGNATURE, UNIT_GESTURE_TABLE, UNIT_LAYOUT,
+                                 UNIT_SEQUENCE_HEADER, level_limits)
 from ..writer.units import build_unit
 from .dof_weights import dof_weights, median_defaults, qp_offsets
 from .stream_writer import (GroupLayout, StreamLayout, joint_values, layout_payload, offset_exponent_of,
@@ -48,6 +49,12 @@ class LayoutRef:
     qp_offsets: tuple[int, ...]
     defaults: tuple[int, ...]
     joints: tuple[dict, ...] = ()   # the layout's skeleton, as its syntax fields (6.3.4)
+    dictionary: bytes | None = None   # the payload of the gesture_table unit it names (7.3.6), if any
+    dictionary_values: np.ndarray | None = field(default=None, compare=False)   # (M, L, D) of it
+
+    @property
+    def dictionary_digest(self) -> bytes | None:
+        return table_hash(self.dictionary) if self.dictionary is not None else None
 
     @property
     def digest(self) -> bytes:
@@ -82,13 +89,15 @@ def family_layout(prepared_list, level: int = max(LEVELS)) -> StreamLayout:
     return family_layouts(prepared_list, level=level)[0]
 
 
-def family_layouts(prepared_list, skeletons=(), level: int = max(LEVELS)) -> list[StreamLayout]:
+def family_layouts(prepared_list, skeletons=(), level: int = max(LEVELS),
+                   dictionary: bytes | None = None) -> list[StreamLayout]:
     """A family's layouts: one per skeleton variant (actor) of its training clips, most clips
     first, at most MAX_VARIANTS of at least MIN_VARIANT_CLIPS clips (the first always), all
     with the weights and defaults pooled over ``prepared_list``. ``skeletons``: of further
     training clips, counted for the variants only. A clip then names the variant whose
     offsets it codes cheapest (encode.named_layout): a Bandai clip whose end sites differ
-    from the layout's pays 26 header bytes for them (bandai_call_normal)."""
+    from the layout's pays 26 header bytes for them (bandai_call_normal). ``dictionary``: the
+    payload of a dictionary (dictionary.dictionary_payload) every layout names (7.3.6)."""
     first = prepared_list[0]
     exponent = offset_exponent_of(first.motion.skeleton, first.steps)
     variants = skeleton_variants([p.motion.skeleton for p in prepared_list] + list(skeletons), exponent)
@@ -103,7 +112,8 @@ def family_layouts(prepared_list, skeletons=(), level: int = max(LEVELS)) -> lis
         dof_kinds=list(first.kinds), dof_steps=list(first.steps),
         groups=[GroupLayout("body", MODE_TRANSFORM, list(range(n)), 4, dof_kinds=list(first.kinds))],
         skeleton=skeleton, dof_qp_offsets=qp_offsets(weights),
-        dof_defaults=median_defaults(poses, first.steps))
+        dof_defaults=median_defaults(poses, first.steps),
+        dictionary_hash=table_hash(dictionary)[:LAYOUT_HASH_BYTES] if dictionary is not None else None)
     return [replace(base, skeleton=s) for s in variants]
 
 
@@ -131,11 +141,13 @@ def _variant_key(skeleton, exponent: int) -> tuple:
     return tuple(key)
 
 
-def layout_file_bytes(*layouts: StreamLayout) -> bytes:
+def layout_file_bytes(*layouts: StreamLayout, dictionary: bytes | None = None) -> bytes:
     """A layout file: a valid stream whose sequence header carries the first layout inline,
-    then one layout unit per layout."""
-    header = sequence_header_payload(replace(layouts[0], layout_hash=None))
+    then one layout unit per layout, then the dictionary they name (a gesture_table unit), if any."""
+    header = sequence_header_payload(replace(layouts[0], layout_hash=None, dictionary_hash=None))
     units = [(UNIT_SEQUENCE_HEADER, header)] + [(UNIT_LAYOUT, layout_payload(lay)) for lay in layouts]
+    if dictionary is not None:
+        units.append((UNIT_GESTURE_TABLE, dictionary))
     return STREAM_SIGNATURE + b"".join(build_unit(t, p) for t, p in units)
 
 
@@ -150,26 +162,44 @@ def read_layout(paths) -> LayoutRef:
 def read_layouts(paths) -> tuple[LayoutRef, ...]:
     """Every layout unit in the given table/layout files, in file order."""
     library = load_table_library(paths)
-    return tuple(_layout_ref(p) for t, p in library.tables.values() if t == UNIT_LAYOUT)
+    return tuple(_layout_ref(p, library) for t, p in library.tables.values() if t == UNIT_LAYOUT)
 
 
-def _layout_ref(payload: bytes) -> LayoutRef:
+def _layout_ref(payload: bytes, library) -> LayoutRef:
     values = dsl.parse(LAYOUT, BitReader(payload, unit="layout"), limits=level_limits(max(LEVELS)))
     from ..decoder.sequence import _dof_names, dof_defaults, dof_qp_offsets, dof_steps, layout_semantics
     values = layout_semantics(values, None)
     steps = dof_steps(values)
+    dictionary = None
+    if values["dictionary_present"]:
+        found = [p for digest, (t, p) in library.tables.items()
+                 if t == UNIT_GESTURE_TABLE and digest.startswith(values["dictionary_hash"])]
+        if len(found) != 1:
+            raise MbmcError(f"the layout names dictionary {values['dictionary_hash'].hex()}, which the files "
+                            f"hold {len(found)} times (once is needed)")
+        dictionary = found[0]
     return LayoutRef(payload, tuple(_dof_names(values)), tuple(steps), tuple(dof_qp_offsets(values)),
-                     tuple(dof_defaults(values, steps)), tuple(values.get("joints", ())))
+                     tuple(dof_defaults(values, steps)), tuple(values.get("joints", ())), dictionary,
+                     dictionary_array(dictionary, values["num_dofs"]) if dictionary is not None else None)
 
 
-def layout_payload_ref(layout: StreamLayout) -> LayoutRef:
-    """The LayoutRef of a layout built here (what read_layout returns for its file)."""
+def dictionary_array(payload: bytes, num_dofs: int) -> np.ndarray:
+    """(M, L, D) values of a dictionary payload, parsed as the decoder parses it (7.3.6)."""
+    from ..decoder.tables import parse_dictionary
+    table = parse_dictionary(payload, LEVELS[max(LEVELS)], num_dofs, SimpleNamespace(payload_offset=0))
+    return np.array([[list(row) for row in entry] for entry in table.entries], dtype=np.int64)
+
+
+def layout_payload_ref(layout: StreamLayout, dictionary: bytes | None = None,
+                       dictionary_values: np.ndarray | None = None) -> LayoutRef:
+    """The LayoutRef of a layout built here (what read_layout returns for its file), with the
+    payload and values of the dictionary it names, if any."""
     payload = layout_payload(layout)
     names = tuple(layout.skeleton.dof_names) if layout.skeleton is not None else tuple(layout.dof_names)
     joints = tuple(joint_values(j, offset_exponent_of(layout.skeleton, layout.dof_steps))
                    for j in layout.skeleton.joints) if layout.skeleton is not None else ()
     return LayoutRef(payload, names, tuple(layout.dof_steps), tuple(layout.dof_qp_offsets),
-                     tuple(layout.dof_defaults), joints)
+                     tuple(layout.dof_defaults), joints, dictionary, dictionary_values)
 
 
 def structure_of(joint: dict) -> tuple:

@@ -26,10 +26,11 @@ import numpy as np
 
 from ..decoder.transform import (COUNT_NO_PREVIOUS, COUNT_STILL, MAGNITUDE_CLASSES, NO_PREVIOUS, CountClass,
                                  LevelClass, TransformState)
+from ..decoder.conventions import CeilLog2
 from ..entropy.binarization import UVLC_MAX_PREFIX, UvlcModel
 from ..entropy.context import PROB_ONE
 from ..entropy.range_encoder import RangeEncoder
-from .stream_writer import CodedSegment, write_transform_segment
+from .stream_writer import CodedSegment, DictionaryShape, write_transform_segment
 
 TABLE_VALUES = 256   # uvlc values priced bin by bin; above, the prefix exactly and a bit per suffix bit
 MAX_LEVELS = 32      # levels of a DOF's segment at most (the largest transform size, 8.8.2)
@@ -154,15 +155,16 @@ class BlockRates:
 class RateModel:
     """The writer's TransformState of one group, mirrored in the encoder's closed loop."""
 
-    def __init__(self, num_dofs: int):
+    def __init__(self, num_dofs: int, dictionary=None):
         self.state = TransformState(num_dofs)
+        self.dictionary = dictionary    # (M, L, K) values of the layout's dictionary, or None
         self._enc = RangeEncoder()   # codes the mirror's bits; its bytes are never read
         self._tables = None
         self._history = None
 
     def commit(self, segment: CodedSegment) -> None:
         """Code ``segment`` into the mirror, as the writer will code it into the stream."""
-        write_transform_segment(self._enc, self.state, segment)
+        write_transform_segment(self._enc, self.state, segment, self._shape)
         self._tables = None
         self._history = None
 
@@ -195,6 +197,24 @@ class RateModel:
             return float(-np.log2(p0))
         delta = distance - prev_distance
         return float(-np.log2(1.0 - p0)) + float(self.tables()[3][price_index(abs(delta))])
+
+    @property
+    def _shape(self):
+        """What the writer needs of the dictionary (its entries and their length), or None."""
+        if self.dictionary is None:
+            return None
+        return DictionaryShape(self.dictionary, self.dictionary.shape[1])
+
+    def dictionary_bits(self, lag: int, used: bool) -> float:
+        """Bits of a segment's dictionary syntax (9.9.5) where the decoder reads it: dict_flag,
+        and for a prediction its entry and offset (bypass bits, one each)."""
+        if self.dictionary is None or self.dictionary.shape[1] <= lag:
+            return 0.0
+        p0 = self.state.dict_flag[self.state.prev_dict_flag].p / PROB_ONE
+        if not used:
+            return float(-np.log2(p0))
+        m, length = self.dictionary.shape[:2]
+        return float(-np.log2(1.0 - p0)) + CeilLog2(m) + CeilLog2(length - lag)
 
     def block_rates(self, n: int, history: History | None = None) -> BlockRates:
         """Prices for an n-point block after the committed segments, or after ``history``

@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from ..decoder.conventions import CeilLog2
 from ..decoder.segments import KIND_FALLBACK, KIND_GESTURE, KIND_HYBRID, KIND_POSTURE, KIND_TRANSFORM
 from ..decoder.transform import AvailableAfter, CountContext, LevelClass, MagnitudeClass, TransformState
 from ..entropy.binarization import SvlcModel, new_tree_contexts
-from ..entropy.binarization_encoder import encode_nonzero_svlc, encode_svlc, encode_tree, encode_uvlc
+from ..entropy.binarization_encoder import encode_bits, encode_nonzero_svlc, encode_svlc, encode_tree, encode_uvlc
 from ..entropy.context import Context
 from ..entropy.range_encoder import RangeEncoder
 from ..motion.skeleton import Skeleton
@@ -62,12 +63,20 @@ class StreamLayout:
     layout_hash: bytes | None = None          # set: the layout is referenced, not carried
     layout_joints: tuple | None = None        # the named layout's skeleton (6.3.4 fields), if any
     offset_exponent: int | None = None        # 7.3.4; None: offset_exponent_of(skeleton, dof_steps)
+    dictionary_hash: bytes | None = None      # 7.3.6: the name of the layout's dictionary, if it has one
 
     def coded_offset_exponent(self) -> int:
         """The offset_exponent the header codes the offsets (and offset deltas) at."""
         if self.offset_exponent is not None:
             return self.offset_exponent
         return offset_exponent_of(self.skeleton, self.dof_steps)
+
+
+class DictionaryShape(NamedTuple):
+    """What the writer needs of a layout's dictionary (7.3.6): its entries (len() is their
+    number) and their length in frames; the decoder's GestureTable has the same two."""
+    entries: object
+    length: int
 
 
 @dataclass(frozen=True)
@@ -77,6 +86,7 @@ class CodedSegment:
     index: int = 0
     levels: tuple[tuple[int, ...], ...] = ()  # hybrid, transform: quantised coefficients per DOF
     distance: int = 0                         # transform: long-term prediction distance (0: none)
+    dictionary: tuple = ()                    # transform: (entry, offset) of a dictionary prediction (9.9.5)
 
 
 def _build(syntax, values: dict, level: int | None) -> bytes:
@@ -122,7 +132,10 @@ def layout_values(layout: StreamLayout) -> dict:
                                                       qp_deltas(offsets), defaults, rest)],
         # With a skeleton the DOF names and kinds are those of its channels (7.3.4) and are not coded.
         "skeleton_present": int(layout.skeleton is not None),
+        "dictionary_present": int(layout.dictionary_hash is not None),
     }
+    if layout.dictionary_hash is not None:
+        values["dictionary_hash"] = layout.dictionary_hash
     values["dof_defaults_present"] = int(any(d["dof_default_delta"] for d in values["dofs"]))
     if uniform:
         for kind, prefix in ((0, "rotation"), (1, "translation")):
@@ -235,7 +248,8 @@ def table_ref_payload(unit_type: int, digest: bytes) -> bytes:
 def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int, level: int,
                          segments: list[CodedSegment], posture_entries: int, gesture_entries: int,
                          initial_index: int | None = None, initial_values: list[int] | None = None,
-                         random_access: bool | None = None, transform_state: TransformState | None = None) -> bytes:
+                         random_access: bool | None = None, transform_state: TransformState | None = None,
+                         dictionary=None) -> bytes:
     """One segment_data unit. The initial sample (an index, or values; for a transform group
     the quantised levels) is present exactly at a random access point, which by default is
     the group's first unit. A transform group's ``transform_state`` carries its contexts
@@ -280,7 +294,7 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
                 encode_tree(enc, gesture_ctx, gesture_bits, s.index)
         elif group.mode == MODE_TRANSFORM:
             assert s.kind == KIND_TRANSFORM
-            write_transform_segment(enc, transform_state, s)
+            write_transform_segment(enc, transform_state, s, dictionary)
         else:
             assert s.kind == KIND_HYBRID
             for row in s.levels:
@@ -289,9 +303,14 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
     return header + enc.finish()
 
 
-def write_transform_segment(enc: RangeEncoder, state: TransformState, segment: CodedSegment) -> None:
-    """9.9.3 mirrored: the long-term prediction (9.9.4), then the levels; the distance must
-    be 0 where the decoder reads no flag (fewer than lag frames since the random access point)."""
+def write_transform_segment(enc: RangeEncoder, state: TransformState, segment: CodedSegment,
+                            dictionary=None) -> None:
+    """9.9.3 mirrored: the long-term prediction (9.9.4) or the dictionary's (9.9.5), then the
+    levels; the distance must be 0 where the decoder reads no flag (fewer than lag frames since
+    the random access point), and a dictionary prediction needs ``dictionary`` (the decoder's
+    GestureTable, or any object with its entries and length) with room for the lag."""
+    if segment.distance and segment.dictionary:
+        raise ParameterError("a transform segment predicted both from its past and from the dictionary")
     if state.available >= segment.lag:
         flag = int(segment.distance > 0)
         enc.encode_bit(state.ltp_flag[state.prev_ltp_flag], flag)
@@ -302,8 +321,30 @@ def write_transform_segment(enc: RangeEncoder, state: TransformState, segment: C
     elif segment.distance:
         raise ParameterError(f"a long-term prediction at {state.available} frames after a random access "
                              f"point, below the lag {segment.lag}")
+    if not segment.distance:
+        write_dictionary_prediction(enc, state, segment, dictionary)
     write_transform_levels(enc, state, segment.levels)
     state.available = AvailableAfter(state.available, segment.lag)
+
+
+def write_dictionary_prediction(enc: RangeEncoder, state: TransformState, segment: CodedSegment,
+                                dictionary) -> None:
+    """9.9.5 mirrored: the flag where the dictionary's entries are longer than the lag, then the
+    entry and the frame the prediction starts from."""
+    if dictionary is None or dictionary.length <= segment.lag:
+        if segment.dictionary:
+            raise ParameterError(f"a dictionary prediction of lag {segment.lag} without a dictionary "
+                                 f"longer than the lag")
+        return
+    flag = int(bool(segment.dictionary))
+    enc.encode_bit(state.dict_flag[state.prev_dict_flag], flag)
+    state.prev_dict_flag = flag
+    if flag:
+        entry, offset = segment.dictionary
+        if not (0 <= entry < len(dictionary.entries) and 0 <= offset <= dictionary.length - segment.lag - 1):
+            raise ParameterError(f"dictionary prediction {entry}, {offset} outside the dictionary")
+        encode_bits(enc, CeilLog2(len(dictionary.entries)), entry)
+        encode_bits(enc, CeilLog2(dictionary.length - segment.lag), offset)
 
 
 def write_transform_levels(enc: RangeEncoder, state: TransformState, levels) -> None:

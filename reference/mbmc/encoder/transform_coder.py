@@ -22,6 +22,11 @@ residual's energy in steps, before the transform) and keeps the one of least
 D + mu R, or none. The distances are searched in the encoder's own
 reconstruction since the random access point, exactly the frames the
 decoder will hold.
+
+Dictionary prediction (8.8.5, Annex C.12.4): where the layout names a
+dictionary, a block the group's past does not predict also tries the
+stretches of the dictionary nearest its motion (``dictionary``) and keeps
+the one of least D + mu R, the flag, entry and offset priced with the rest.
 """
 
 from __future__ import annotations
@@ -34,6 +39,7 @@ from ..decoder.constant_tables import BASIS_BITS, TRANSFORM_BASIS
 from ..decoder.segments import KIND_TRANSFORM
 from ..decoder.transform import INITIAL_LTP_DISTANCE, MAX_LTP_DISTANCE, QSTEP_BITS, QStep, TransformSize
 from ..syntax.levels import SAMPLE_MAX, SAMPLE_MIN
+from .dictionary import DictionarySearch
 from .rate_model import RateModel
 from .rdoq import rd_levels
 from .stream_writer import CodedSegment
@@ -100,14 +106,16 @@ def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzon
 def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.ndarray,
                          block: int = DEFAULT_BLOCK, rap_frames: tuple[int, ...] = (),
                          deadzone: float = DEFAULT_DEADZONE, mu: float = 0.0, split_mu: float = 0.0,
-                         min_block: int = 8, ltp: bool = True) -> TransformCoded:
-    """Code a group's (frames, K) samples; random access points at frame 0 and ``rap_frames``."""
+                         min_block: int = 8, ltp: bool = True, dictionary: np.ndarray | None = None) -> TransformCoded:
+    """Code a group's (frames, K) samples; random access points at frame 0 and ``rap_frames``;
+    ``dictionary``: the layout dictionary's (M, L, K) values of the group's DOFs (7.3.6), or None."""
     frames = samples.shape[0]
     samples = samples.astype(np.int64)
     raps = sorted({0, *[f for f in rap_frames if 0 < f < frames - 1]})
     recon = np.empty_like(samples)
     initial, segments = [], []
-    coder = _BlockCoder(samples, qstep8, deadzone, mu, split_mu or mu, min_block if split_mu > 0 else block, ltp)
+    coder = _BlockCoder(samples, qstep8, deadzone, mu, split_mu or mu, min_block if split_mu > 0 else block, ltp,
+                        dictionary)
     for i, start in enumerate(raps):
         end = raps[i + 1] if i + 1 < len(raps) else frames - 1
         levels, prev = quantise_initial(samples[start], defaults, qstep8)
@@ -122,7 +130,8 @@ def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.n
             for coded in blocks:
                 coder.commit(frame, coded)
                 recon[frame + 1:frame + 1 + coded.lag] = coded.out
-                segments.append(CodedSegment(KIND_TRANSFORM, coded.lag, levels=coded.rows, distance=coded.distance))
+                segments.append(CodedSegment(KIND_TRANSFORM, coded.lag, levels=coded.rows, distance=coded.distance,
+                                             dictionary=coded.dictionary))
                 coder.rate.commit(segments[-1])
                 frame += coded.lag
     return TransformCoded(initial, segments, recon)
@@ -134,23 +143,26 @@ class _Block:
     rows: tuple
     out: np.ndarray
     distance: int = 0
+    dictionary: tuple = ()   # (entry, offset) of a dictionary prediction (8.8.5)
 
 
 class _BlockCoder:
     """The closed loop of one group: the decoder's samples since the random access point
     (``hist[0]`` its initial sample), from which blocks are predicted and split."""
 
-    def __init__(self, samples, qstep8, deadzone, mu, split_mu, min_block, ltp):
+    def __init__(self, samples, qstep8, deadzone, mu, split_mu, min_block, ltp, dictionary=None):
         self.samples, self.qstep8, self.deadzone, self.mu = samples, qstep8, deadzone, mu
         self.split_mu, self.min_block, self.ltp = split_mu, min_block, ltp
         self.step = qstep8 / 8.0
+        self.dictionary = dictionary
+        self.search = DictionarySearch(dictionary, self.step) if dictionary is not None else None
 
     def random_access(self, start: int, end: int, prev: np.ndarray) -> None:
         self.start = start
         self.hist = np.empty((end - start + 1, self.samples.shape[1]), dtype=np.int64)
         self.hist[0] = prev
         self.prev_distance = INITIAL_LTP_DISTANCE   # 9.9.4: the decoder's, at the random access point
-        self.rate = RateModel(self.samples.shape[1])   # 9.9.1: fresh contexts at the random access point
+        self.rate = RateModel(self.samples.shape[1], self.dictionary)   # 9.9.1: fresh contexts at the point
 
     def commit(self, frame: int, coded: _Block) -> None:
         pos = frame - self.start
@@ -180,25 +192,35 @@ class _BlockCoder:
         return whole, [coded]
 
     def best_block(self, frame: int, lag: int, after=None) -> tuple[float, _Block]:
-        """The block without prediction, or predicted from the best of the candidate distances."""
+        """The block without prediction, predicted from the best of the candidate distances, or
+        from the best of the dictionary's candidate stretches."""
         pos = frame - self.start
         prev = self.hist[pos]
         target = self.samples[frame + 1:frame + 1 + lag]
         rates = self.rate.block_rates(TransformSize(lag), after)
-        rows, out = code_block(target, prev, self.qstep8, self.deadzone, self.mu, rates=rates)
         available = min(pos, MAX_LTP_DISTANCE)
         flag = available >= lag    # 9.9.4: the decoder reads ltp_flag
+        no_ltp = self.split_mu * self.rate.ltp_bits(0, 0) if flag else 0.0
+        rows, out = code_block(target, prev, self.qstep8, self.deadzone, self.mu, rates=rates)
         cost = block_cost(target, out, rows, self.qstep8, self.split_mu, rates)
-        best = (cost + (self.split_mu * self.rate.ltp_bits(0, 0) if flag else 0.0), _Block(lag, rows, out))
-        if not self.ltp or not flag:
-            return best
-        for distance, pred in self.candidates(pos, lag, target - prev, available):
-            r2, o2 = code_block(target, prev, self.qstep8, self.deadzone, self.mu, pred, rates)
-            cost = block_cost(target, o2, r2, self.qstep8, self.split_mu, rates) + \
-                self.split_mu * self.rate.ltp_bits(distance, self.prev_distance)
-            if cost < best[0]:
-                best = (cost, _Block(lag, r2, o2, distance))
+        best = (cost + no_ltp + self.split_mu * self.rate.dictionary_bits(lag, False), _Block(lag, rows, out))
+        if self.ltp and flag:
+            for distance, pred in self.candidates(pos, lag, target - prev, available):
+                best = self._better(best, target, prev, pred, rates,
+                                    self.rate.ltp_bits(distance, self.prev_distance), lag, distance=distance)
+        if self.search is not None and self.search.length > lag:
+            for source, pred in self.search.candidates((target - prev).astype(np.float64), lag):
+                best = self._better(best, target, prev, pred, rates, self.rate.ltp_bits(0, 0) if flag else 0.0,
+                                    lag, dictionary=source)
         return best
+
+    def _better(self, best, target, prev, pred, rates, syntax_bits: float, lag: int, **source):
+        """best, or the block coded after ``pred`` with its prediction syntax, if that costs less."""
+        if source.get("dictionary"):
+            syntax_bits += self.rate.dictionary_bits(lag, True)
+        rows, out = code_block(target, prev, self.qstep8, self.deadzone, self.mu, pred, rates)
+        cost = block_cost(target, out, rows, self.qstep8, self.split_mu, rates) + self.split_mu * syntax_bits
+        return (cost, _Block(lag, rows, out, **source)) if cost < best[0] else best
 
     def candidates(self, pos: int, lag: int, moved: np.ndarray, available: int):
         """(T, prediction) of the LTP_CANDIDATES distances lag .. available whose copied motion

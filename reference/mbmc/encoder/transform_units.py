@@ -14,7 +14,7 @@ import numpy as np
 from ..decoder.transform import TransformState, dof_qp
 from ..errors import ParameterError
 from .dof_weights import dof_weights, qp_offsets, rap_defaults, rest_defaults
-from .stream_writer import chosen_qp_offsets, segment_data_payload
+from .stream_writer import DictionaryShape, chosen_qp_offsets, segment_data_payload
 
 
 def layout_fields(prepared, params) -> dict:
@@ -24,7 +24,8 @@ def layout_fields(prepared, params) -> dict:
         ref = params.layout
         ref.check_matches(prepared)
         return {"dof_qp_offsets": list(ref.qp_offsets), "dof_defaults": list(ref.defaults),
-                "layout_hash": ref.name, "layout_joints": ref.joints}
+                "layout_hash": ref.name, "layout_joints": ref.joints,
+                "dictionary_hash": ref.dictionary_digest[:len(ref.name)] if ref.dictionary is not None else None}
     skeleton = prepared.motion.skeleton
     constant = np.all(prepared.samples == prepared.samples[:1], axis=0)
     ideal = qp_offsets(dof_weights(skeleton, prepared.motion.values, prepared.steps))
@@ -46,6 +47,8 @@ def inline_defaults(prepared, params, offsets: list[int]) -> list[int]:
 
 def transform_units(g: int, group, coded, params, level: int) -> list[tuple[int, int, bytes]]:
     """(end frame, group, payload) of each segment_data unit of transform group g."""
+    values = getattr(params.layout, "dictionary_values", None) if params.layout is not None else None
+    shape = DictionaryShape(values, values.shape[1]) if values is not None else None
     limit = params.unit_frames if params.live else params.file_unit_frames
     rap_frames = {frame: levels for frame, levels in coded.initial}
     state = TransformState(len(group.dofs))
@@ -56,7 +59,7 @@ def transform_units(g: int, group, coded, params, level: int) -> list[tuple[int,
         rap = start in rap_frames
         payload = segment_data_payload(g, group, start, level, chunk, 0, 0,
                                        initial_values=rap_frames.get(start), random_access=rap,
-                                       transform_state=state)
+                                       transform_state=state, dictionary=shape)
         out.append((frame, g, payload))
 
     for s in coded.segments:

@@ -7,6 +7,9 @@
 * uvlc: adaptive Exp-Golomb for unsigned integers with no fixed range; the
   prefix bit at each length, and each suffix bit position of each length,
   have their own context.
+* bits: an nbits-bit unsigned symbol of bypass bits, most significant bit
+  first: a value with no distribution worth learning (where in a table a
+  prediction starts).
 * svlc: a uvlc magnitude followed, when non-zero, by a sign bit coded as a
   bypass (equiprobable) bit: measured signs of hybrid coefficients are
   negative in 50.1 - 50.6 % of cases, so a context would only add noise.
@@ -77,6 +80,15 @@ def decode_tree(dec: RangeDecoder, ctxs: list[Context], nbits: int) -> int:
     for _ in range(nbits):
         m = 2 * m + dec.decode_bit(ctxs[m])
     return m - (1 << nbits)
+
+
+def decode_bits(dec: RangeDecoder, nbits: int) -> int:
+    # 9.7 Binarization: nbits bypass bits, most significant bit first
+    check_tree_bits(nbits)
+    value = 0
+    for _ in range(nbits):
+        value = 2 * value + dec.decode_bypass()
+    return value
 
 
 def decode_uvlc(dec: RangeDecoder, model: UvlcModel) -> int:

@@ -25,6 +25,15 @@ def encode_tree(enc: RangeEncoder, ctxs: list[Context], nbits: int, value: int) 
         m = 2 * m + bit
 
 
+def encode_bits(enc: RangeEncoder, nbits: int, value: int) -> None:
+    # C.2 Binarization, encode side: nbits bypass bits (mirror of decode_bits, 9.7)
+    check_tree_bits(nbits)
+    if not 0 <= value < (1 << nbits):
+        raise ParameterError(f"value {value} does not fit in {nbits} bits")
+    for i in range(nbits - 1, -1, -1):
+        enc.encode_bypass((value >> i) & 1)
+
+
 def encode_uvlc(enc: RangeEncoder, model: UvlcModel, value: int) -> None:
     # C.2 Binarization, encode side: uvlc (mirror of decode_uvlc, 9.7)
     if not 0 <= value <= UVLC_MAX_VALUE:

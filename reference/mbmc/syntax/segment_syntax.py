@@ -16,7 +16,9 @@ over the group's header fields (``group_mode``, ``group_num_dofs``,
 ``num_coeffs``), the unit's (``random_access``, ``num_segments``), the
 elements decoded before them and, for a transform group, AvailableFrames
 (9.9.4: the frames coded since the group's random access point, at most
-MaxLtpDistance), written as the table shows them.
+MaxLtpDistance), and DictionaryEntries and DictionaryLength (9.9.5: the
+layout dictionary's num_entries and entry_length, 0 without one), written
+as the table shows them.
 """
 
 from __future__ import annotations
@@ -131,15 +133,32 @@ TRANSFORM_COEFFS = ArithSyntax("transform_coeffs", "9.9.3", (
 ))
 
 TRANSFORM_PREDICTION = ArithSyntax("transform_prediction", "9.9.4", (
-    Choice((("AvailableFrames >= lag_minus1 + 1", (
-        Coded("ltp_flag", "bit (ltp_flag[c])"),
-        Choice((("ltp_flag", (
-            Coded("ltp_distance_delta", "svlc (ltp_distance)", "see [[clause:9.9.4]]", "range"),
+    Choice((
+        ("AvailableFrames >= lag_minus1 + 1", (
+            Coded("ltp_flag", "bit (ltp_flag[c])"),
+            Choice((
+                ("ltp_flag", (
+                    Coded("ltp_distance_delta", "svlc (ltp_distance)", "see [[clause:9.9.4]]", "range"),
+                )),
+                (None, (Call("dictionary_prediction"),)),
+            )),
+        )),
+        (None, (Call("dictionary_prediction"),)),
+    )),
+))
+
+DICTIONARY_PREDICTION = ArithSyntax("dictionary_prediction", "9.9.5", (
+    Choice((("DictionaryLength > lag_minus1 + 1", (
+        Coded("dict_flag", "bit (dict_flag[c])"),
+        Choice((("dict_flag", (
+            Coded("dict_entry", "bits(CeilLog2( DictionaryEntries ))", "0..DictionaryEntries − 1", "range"),
+            Coded("dict_offset", "bits(CeilLog2( DictionaryLength − lag_minus1 − 1 ))",
+                  "0..DictionaryLength − lag_minus1 − 2", "range"),
         )),)),
     )),)),
 ))
 
-SEGMENT_SYNTAX = (SEGMENT_DATA, SEGMENT, TRANSFORM_PREDICTION, TRANSFORM_COEFFS)
+SEGMENT_SYNTAX = (SEGMENT_DATA, SEGMENT, TRANSFORM_PREDICTION, DICTIONARY_PREDICTION, TRANSFORM_COEFFS)
 
 
 def structure(name: str) -> ArithSyntax:

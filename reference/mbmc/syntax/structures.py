@@ -138,6 +138,12 @@ _LAYOUT = (
             Field("dof_default_delta", SE, ("SampleMin - SampleMax", "SampleMax - SampleMin")),   # from RestSample (7.3.2)
         )),
     )),
+    # 7.3.6 The layout's dictionary: a gesture table over every DOF of the layout, named
+    # like a layout by the first bytes of its SHA-256, from which transform segments predict
+    Field("dictionary_present", U(1)),
+    If("dictionary_present", (
+        Field("dictionary_hash", BYTES(LAYOUT_HASH_BYTES)),
+    )),
 )
 
 # 6.3.5 A layout named by hash gives the skeleton of its family; a clip of

@@ -35,6 +35,7 @@ class Ended(Exception):
 
 
 MAX_LTP_DISTANCE = 256   # 9.9.4, as the text gives it
+DICTIONARY_FIELDS = {"dictionary.num_entries": "DictionaryEntries", "dictionary.entry_length": "DictionaryLength"}
 
 
 @dataclasses.dataclass
@@ -104,6 +105,7 @@ def trace_units(case: Path):
 def walk_case(case: Path, syntax=ss.SEGMENT_DATA) -> tuple[int, int]:
     """Walk every segment_data unit of the case; (units walked to their end, units ended early)."""
     groups: dict[int, dict] = {}
+    dictionary = {"DictionaryEntries": 0, "DictionaryLength": 0}   # 9.9.5: 0 without a dictionary
     available: dict[int, int] = {}
     complete = early = 0
     for unit, kind, lines in trace_units(case):
@@ -111,6 +113,8 @@ def walk_case(case: Path, syntax=ss.SEGMENT_DATA) -> tuple[int, int]:
             for name, value in lines:
                 if m := GROUP_FIELD.match(name):
                     groups.setdefault(int(m.group(1)), {})[m.group(2)] = value
+                if name in DICTIONARY_FIELDS:   # E.4: the layout's dictionary, traced after the header
+                    dictionary[DICTIONARY_FIELDS[name]] = value
             continue
         if kind != "segment_data":
             continue
@@ -122,7 +126,7 @@ def walk_case(case: Path, syntax=ss.SEGMENT_DATA) -> tuple[int, int]:
             assert not body, f"{case.name} unit {unit}: elements of a group the header does not have"
             continue
         g = header["seg_group"]
-        walk = Walk(body, {**groups[g], **header}, 0 if header["random_access"] else available.get(g, 0))
+        walk = Walk(body, {**groups[g], **header, **dictionary}, 0 if header["random_access"] else available.get(g, 0))
         try:
             walk.body(syntax.body, "")
         except Ended:
@@ -182,6 +186,7 @@ def test_a_table_that_differs_from_the_decoder_is_caught(monkeypatch):
     swapped = dataclasses.replace(segment, body=(segment.body[0], ss.Choice(
         (*segment.body[1].branches[:-1], (None, (swapped_loops,))))))
     for wrong, case in ((no_flag, "enc_gesture_walk"), (swapped, "enc_hybrid_dance")):
-        monkeypatch.setattr(ss, "SEGMENT_SYNTAX", (ss.SEGMENT_DATA, wrong, ss.TRANSFORM_PREDICTION, ss.TRANSFORM_COEFFS))
+        monkeypatch.setattr(ss, "SEGMENT_SYNTAX", (ss.SEGMENT_DATA, wrong, ss.TRANSFORM_PREDICTION,
+                                                   ss.DICTIONARY_PREDICTION, ss.TRANSFORM_COEFFS))
         with pytest.raises(AssertionError, match="the table's next element"):
             walk_case(PACKAGE / case)

@@ -30,7 +30,7 @@ SMALL_TABLES = {"max_posture_entries": 48, "max_gesture_entries": 12, "gesture_l
 
 
 def _enc(case_id, exercises, motion, seconds, train_on=None, layout_from=None, turn=None, bones=None,
-         **params) -> Case:
+         dictionary_from=None, **params) -> Case:
     if case_id != "enc_gesture_walk":
         params = {**SMALL_TABLES, **params}
     recipe = {"generator": "encoder", "motion": motion, "seconds": seconds, "params": params}
@@ -38,6 +38,8 @@ def _enc(case_id, exercises, motion, seconds, train_on=None, layout_from=None, t
         recipe["train_on"] = train_on
     if layout_from:
         recipe["layout_from"] = layout_from
+    if dictionary_from:
+        recipe["dictionary_from"] = dictionary_from   # the layout names a dictionary of these motions
     if turn:
         recipe["turn"] = turn   # a DOF turned steadily (package._turning)
     if bones:
@@ -89,6 +91,11 @@ ENCODER_CASES = [
          layout_from=["walk", "dance"], bones=1.07, mode="transform", qp=44, skeleton_rd=0),
     _enc("enc_transform_live", ["live transform stream", "random access every 0.5 s"], "dance", 3.0,
          mode="transform", qp=40, live=True, unit_frames=10, rap_interval=0.5, block=16),
+    _enc("enc_transform_dictionary", ["layout naming a dictionary (gesture table in the table file)",
+                                      "dictionary prediction beside long-term prediction",
+                                      "random access points every 1 s"], "walk", 3.0,
+         layout_from=["walk", "dance"], dictionary_from=["walk", "dance"], mode="transform", qp=40,
+         rap_interval=1.0),
 ]
 # Angle wrap-around (TurnSamples, 7.3.2) in encoder streams: the root turns by 90 degrees a
 # second, so Hips.Yrotation crosses 180 degrees and its values jump by a turn; the posture
@@ -265,6 +272,13 @@ INVALID_CASES = [
     _inv("transform_ltp_distance_below_lag", "range", "a long-term prediction distance below the lag (9.9.4)"),
     _inv("transform_ltp_distance_over_max", "range",
          "a long-term prediction distance of MaxLtpDistance + 1 after more frames than that (9.9.4)"),
+    _inv("transform_dictionary_entry_over", "range", "dict_entry 3 of a 3-entry dictionary (9.9.5)"),
+    _inv("transform_dictionary_offset_over", "range",
+         "dict_offset 3 for lag 2 in 5-frame entries: the stretch would end past the entry (9.9.5)"),
+    _inv("dictionary_missing", "missing_table", "the layout names a dictionary the table file does not hold (7.3.6)"),
+    _inv("dictionary_table_group", "range", "the dictionary is a gesture table of group 1, not 0 (7.3.6)"),
+    _inv("dictionary_num_dofs", "range", "the dictionary has 3 DOFs, the layout 2 (7.3.6)"),
+    _inv("dictionary_over_level", "level", "a dictionary of MaxGestureEntries + 1 entries at level 1 (7.3.6)"),
     _inv("uvlc_prefix_24_level", "range", "a transform level's uvlc prefix of 24 one bits (9.7), the value behind "
          "it a legal coefficient"),
     _inv("level_num_dofs", "level", "num_dofs = MaxDofs + 1"),
@@ -480,6 +494,10 @@ STRESS_CASES.append(Case("st_transform_ltp_distance_max", "stress",
                          ("a long-term prediction distance of exactly MaxLtpDistance (8.8.4): the history holds "
                           "MaxLtpDistance + 1 samples",),
                          {"generator": "invalid", "mutation": "transform_ltp_distance_max"}))
+STRESS_CASES.append(Case("st_transform_dictionary", "stress",
+                         ("dictionary prediction (8.8.5, 9.9.5): a stretch of an entry from its first frame and "
+                          "from a later one, after a segment without it; the layout names the dictionary",),
+                         {"generator": "invalid", "mutation": "transform_dictionary"}))
 STRESS_CASES.append(Case("st_transform_qp_clipped_127", "stress",
                          ("base_qp 120 with DOF qp offsets +10 and -10: qp clipped to 127, and 110 (8.8.1)",),
                          {"generator": "invalid", "mutation": "transform_qp_clipped_127"}))

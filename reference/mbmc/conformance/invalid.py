@@ -1985,3 +1985,9 @@ MUTATIONS.update({fn.__name__: fn for fn in (
     index_num_points_over_level, index_frame_delta_zero, index_offset_delta_zero, index_into_unit,
     index_wrong_frame, index_not_random_access, index_not_random_access_at_its_frame, index_past_end, index_after_segment_data, index_second,
     index_group_not_at_point)})
+
+
+# Dictionary prediction (7.3.6, 8.8.5, 9.9.5): its hand-built streams live in their own module
+from .dictionary_cases import MUTATIONS as _DICTIONARY_MUTATIONS  # noqa: E402 - after MUTATIONS exists
+
+MUTATIONS.update(_DICTIONARY_MUTATIONS)

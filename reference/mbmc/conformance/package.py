@@ -102,6 +102,9 @@ def join_expectations(case_id: str, built: Built, library: TableLibrary, whole=N
     return joins
 
 
+DICTIONARY_CASE_LENGTH = 40   # frames of a conformance dictionary's entries (8 of two 6 s motions): longer than a block
+
+
 def _encoder_case(recipe: dict) -> Built:
     from ..encoder.encode import encode
     from ..encoder.params import EncoderParams
@@ -124,9 +127,16 @@ def _encoder_case(recipe: dict) -> Built:
                   for m in recipe["train_on"]]
         tables = train_tables(others, params, modes)
     if recipe.get("layout_from"):
-        from ..encoder.layout_file import family_layout, layout_payload_ref
-        params.layout = layout_payload_ref(family_layout(
-            [prepare(builtin_motion(m, seconds=6.0), frame_rate=params.frame_rate) for m in recipe["layout_from"]]))
+        from ..encoder.layout_file import family_layouts, layout_payload_ref
+        values = payload = None
+        if recipe.get("dictionary_from"):
+            from ..encoder.dictionary import dictionary_entries, dictionary_payload
+            values = dictionary_entries([prepare(builtin_motion(m, seconds=6.0), frame_rate=params.frame_rate)
+                                         for m in recipe["dictionary_from"]], length=DICTIONARY_CASE_LENGTH)
+            payload = dictionary_payload(values)
+        layout = family_layouts([prepare(builtin_motion(m, seconds=6.0), frame_rate=params.frame_rate)
+                                 for m in recipe["layout_from"]], dictionary=payload)[0]
+        params.layout = layout_payload_ref(layout, payload, values)
     result = encode(motion, params, tables=tables)
     table_file = None
     if result.library.tables:

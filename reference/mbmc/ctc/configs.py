@@ -206,10 +206,8 @@ def family_layouts(clip, *, weights: bool = True, dictionary: bool = True) -> tu
     key = (clip.family, tuple(str(p) for p in paths), weights, dictionary)
     if key not in _LAYOUTS:
         others = [_skeleton(p) for p in paths if p not in picked]
-        values = payload = None
-        if dictionary:
-            values = _dictionary_entries(clip.family, tuple(paths))
-            payload = dictionary_payload(values)
+        values = _dictionary_entries(clip.family, tuple(paths)) if dictionary else None
+        payload = dictionary_payload(values) if values is not None else None
         layouts = layouts_of([prepare(read_bvh(p)) for p in picked], others, dictionary=payload)
         if not weights:
             for layout in layouts:
@@ -222,12 +220,15 @@ _DICTIONARIES: dict = {}
 
 
 def _dictionary_entries(family: str, paths: tuple):
-    """The family dictionary's values from every training clip, cached by the clips."""
-    from ..encoder.dictionary import dictionary_entries
+    """The family dictionary's values from every training clip, cached by the clips; None
+    when no clip is as long as an entry."""
+    from ..encoder.dictionary import ENTRY_LENGTH, dictionary_entries
     from ..encoder.prepare import prepare
     from ..io.bvh import read_bvh
     if (family, paths) not in _DICTIONARIES:
-        _DICTIONARIES[(family, paths)] = dictionary_entries([prepare(read_bvh(p)) for p in paths])
+        clips = [prepare(read_bvh(p)) for p in paths]
+        long_enough = any(c.num_frames >= ENTRY_LENGTH for c in clips)
+        _DICTIONARIES[(family, paths)] = dictionary_entries(clips) if long_enough else None
     return _DICTIONARIES[(family, paths)]
 
 

@@ -214,7 +214,7 @@ class StreamDecoder:
         found = [payload for digest, (kind, payload) in self.library.tables.items()
                  if kind == unit_type and digest.startswith(name)]
         if len(found) != 1:
-            raise self._error(f"referenced {what} {name.hex()} " + (f"names {len(found)} {what}s of the library"
+            raise self._error(f"referenced {what} {name.hex()} " + (f"names {len(found)} {what} units of the library"
                               if found else "is not available"), unit, "missing_table")
         return found[0]
 

@@ -100,7 +100,8 @@ export class GroupReconstruction {
       } else if (segment.kind === KIND_FALLBACK) {
         fallbackSegment(posture!.entries[segment.index], this.last!, lag, this.group.turns, this.buf, base);
       } else if (segment.kind === KIND_TRANSFORM) {
-        transformSegment(this.last!, segment.coeffs, lag, this.buf, base, this.history, segment.distance);
+        transformSegment(this.last!, segment.coeffs, lag, this.buf, base, this.history, segment.distance,
+          this.group.dictionary, segment.entry ?? -1, segment.offset ?? 0);
         this.history!.push(this.buf, base, lag);
       } else {
         hybridSegment(this.last!, segment.coeffs, lag, this.group.blendLength, this.buf, base);

@@ -23,6 +23,8 @@ export interface Segment {
   index: number;              // table entry (posture, gesture, fallback)
   coeffs: Float64Array[];     // dequantised coefficients per DOF (hybrid, transform)
   distance: number;           // transform: the long-term prediction's distance T (0: none)
+  entry?: number;             // transform: the dictionary entry it predicts from (8.8.5), if any
+  offset?: number;            // ... and the entry's frame the prediction starts from
 }
 
 export interface SegmentPayload {
@@ -96,8 +98,8 @@ function decodeSegment(dec: RangeDecoder, group: GroupInfo, models: Models, post
     return { kind: KIND_GESTURE, lag, index, coeffs: [], distance: 0 };
   }
   if (group.mode === MODE_TRANSFORM) {
-    const { distance, coeffs } = decodeTransformSegment(dec, transform!, group.qps, lag);
-    return { kind: KIND_TRANSFORM, lag, index: 0, coeffs, distance };
+    const { distance, entry, offset, coeffs } = decodeTransformSegment(dec, transform!, group.qps, lag, group.dictionary);
+    return { kind: KIND_TRANSFORM, lag, index: 0, coeffs, distance, entry, offset };
   }
   return { kind: KIND_HYBRID, lag, index: 0, coeffs: hybridCoeffs(dec, group, models, lag), distance: 0 };
 }

@@ -6,6 +6,7 @@ import { LEVELS, MODE_HYBRID, MODE_TRANSFORM, PROFILES, SAMPLE_MAX, SAMPLE_MIN, 
 import { Clip3 } from "../conventions.js";
 import type { JointSyntax, SequenceHeaderSyntax } from "../syntax/sequence_header.js";
 import type { Unit } from "../syntax/units.js";
+import type { GestureTable } from "./tables.js";
 import { dofQp } from "./transform.js";
 
 export const MAX_HYBRID_LAG_BITS = 6;     // 7.3.3: a hybrid segment's transform size lag + 1 is at most 65
@@ -26,6 +27,7 @@ export interface GroupInfo {
   turns: number[];                // TurnSamples of each of the group's DOFs (7.3.2)
   qps: number[];                  // transform mode: each DOF's qp (8.8.1); empty otherwise
   defaults: number[];             // transform mode: each DOF's DofDefault (7.3.2); empty otherwise
+  dictionary: GestureTable | null; // transform mode: the layout's dictionary on the group's DOFs (7.3.6)
 }
 
 export interface SequenceInfo {
@@ -160,6 +162,7 @@ function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][]
     turns: gh.group_dof.map((d) => turnSamples(h.dof_kind[d], steps[d][0], steps[d][1])),
     qps: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => dofQp(gh.base_qp, qpOffsets[d])) : [],
     defaults: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => defaults[d]) : [],
+    dictionary: null,   // set once the layout's dictionary is resolved (7.3.6, stream_decoder.ts)
   };
 }
 

@@ -18,7 +18,7 @@ import {
 import { GroupReconstruction } from "./reconstruct.js";
 import { decodeSegmentPayload } from "./segments.js";
 import { sequenceInfo, type SequenceInfo } from "./sequence.js";
-import { parseTable, type GestureTable, type PostureTable } from "./tables.js";
+import { groupDictionary, parseDictionary, parseTable, type GestureTable, type PostureTable } from "./tables.js";
 
 /** What a unit was, for players and tools (not part of the decoding process). */
 export interface UnitInfo {
@@ -129,6 +129,7 @@ export class StreamDecoder {
     const h = parseSequenceHeader(r, (hash, L) => this.referencedLayout(unit, hash, L));
     this.expectEnd(r, unit);
     this.seq = sequenceInfo(h, unit);
+    if (h.dictionary_hash) this.withDictionary(unit, h.dictionary_hash);
     this.reader.maxUnitSize = this.seq.level.MaxUnitSize;
     this.groups = this.seq.groups.map((g) => new GroupReconstruction(g));
   }
@@ -145,6 +146,18 @@ export class StreamDecoder {
     r.trailingBits();
     if (r.bitsLeft) throw this.error(unit, "the referenced layout has bytes after its syntax", "syntax");
     return layout;
+  }
+
+  private withDictionary(unit: Unit, hash: Uint8Array): void {
+    // 7.3.6 The one gesture_table unit of the library whose SHA-256 begins with dictionary_hash,
+    // parsed at the stream's level; each transform group keeps the columns of its DOFs
+    const found = this.library.gestureTablesNamed(hash);
+    if (found.length !== 1) {
+      const what = found.length === 0 ? "is not available" : `names ${found.length} dictionaries of the library`;
+      throw this.error(unit, `referenced dictionary ${TableLibrary.hashName(hash)} ${what}`, "missing_table");
+    }
+    const dictionary = parseDictionary(found[0].payload, this.seq!, unit);
+    for (const g of this.seq!.groups) if (g.mode === MODE_TRANSFORM) g.dictionary = groupDictionary(dictionary, g.dofs);
   }
 
   private table(unit: Unit, unitType: number, payload: Uint8Array): number {

@@ -42,6 +42,12 @@ export class TableLibrary {
     return [...this.tables].filter(([full, t]) => t.unitType === UNIT_LAYOUT && full.startsWith(prefix)).map(([, t]) => t);
   }
 
+  /** 7.3.6 The gesture_table units whose SHA-256 begins with ``name`` (a layout's dictionary_hash). */
+  gestureTablesNamed(name: Uint8Array): LibraryTable[] {
+    const prefix = hex(name);
+    return [...this.tables].filter(([full, t]) => t.unitType === UNIT_GESTURE_TABLE && full.startsWith(prefix)).map(([, t]) => t);
+  }
+
   get size(): number {
     return this.tables.size;
   }

@@ -103,6 +103,34 @@ export function parseTable(posture: boolean, payload: Uint8Array, seq: SequenceI
   return [g, gestureTable(tableRows, t)];
 }
 
+export function parseDictionary(payload: Uint8Array, seq: SequenceInfo, unit: Unit): GestureTable {
+  // 7.3.6 The layout's dictionary: a gesture table of group 0 with every DOF of the layout,
+  // parsed as 8.3.1 parses a table, at the stream's level
+  const name = "dictionary";
+  const r = new BitReader(payload, name, unit.payloadOffset);
+  const t = parseTableHeader(r, false, seq.level);
+  const rows = t.num_entries * t.entry_length;
+  if (rows * t.table_num_dofs > seq.level.MaxTableSamples) {
+    throw new BitstreamError("level", `${rows} x ${t.table_num_dofs} table samples exceed MaxTableSamples ${seq.level.MaxTableSamples}`,
+      { byteOffset: unit.payloadOffset, unit: name, element: "num_entries" });
+  }
+  if (t.table_group !== 0) throw rangeError(`the dictionary's table_group is ${t.table_group}, not 0`, unit, name, "table_group");
+  if (t.table_num_dofs !== seq.dofKinds.length) {
+    throw rangeError(`the dictionary has ${t.table_num_dofs} DOFs, the layout ${seq.dofKinds.length}`, unit, name, "table_num_dofs");
+  }
+  checkColumns(t, unit, name);
+  const tableRows = readTableRows(r, rows, t);
+  if (r.bitsLeft) {
+    throw new BitstreamError("syntax", `${r.bitsLeft >> 3} bytes after the end of the table`, { byteOffset: unit.payloadOffset, unit: name });
+  }
+  return gestureTable(tableRows, t);
+}
+
+export function groupDictionary(dictionary: GestureTable, dofs: number[]): GestureTable {
+  // 7.3.6 A transform group predicts from the dictionary's columns of its own DOFs
+  return { kind: "gesture", length: dictionary.length, entries: dictionary.entries.map((entry) => dofs.map((d) => entry[d])) };
+}
+
 export function gestureTable(rows: Int32Array, t: TableHeaderSyntax): GestureTable {
   // 8.3.1 Gesture table: sample t of entry m is row m x entry_length + t; stored as one
   // column of L samples per DOF (the time warp's operand), all in one array

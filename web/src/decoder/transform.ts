@@ -7,16 +7,19 @@
 // random access point (8.1.5). A segment may name a distance T (8.8.4, 9.9.4): each
 // DOF then follows the motion it made T frames earlier, from its last sample, and the
 // coefficients code what differs; T never reaches past the random access point.
+// Where it does not, a segment may follow a stretch of the layout's dictionary instead
+// (8.8.5, 9.9.5): entry m from its frame t on, copied from the last sample the same way.
 //
 // Integers: |level x QStep| <= 2^33 and |basis| < 2^14, so the sum of at most 32
 // products stays below 2^52: exact in doubles. Round2 divides by a power of two
 // and floors (conventions.ts), the arithmetic shift of the exact integer.
 
-import { Clip3, Round2 } from "../conventions.js";
-import { decodeNonzeroSvlc, decodeSvlc, decodeUvlc, UvlcModel } from "../entropy/binarization.js";
+import { CeilLog2, Clip3, Round2 } from "../conventions.js";
+import { decodeBits, decodeNonzeroSvlc, decodeSvlc, decodeUvlc, UvlcModel } from "../entropy/binarization.js";
 import { Context, newContexts } from "../entropy/context.js";
 import type { RangeDecoder } from "../entropy/range_decoder.js";
 import { SAMPLE_MAX, SAMPLE_MIN } from "../levels.js";
+import type { GestureTable } from "./tables.js";
 import { BASIS_BITS, PREFIX_INIT, SUFFIX_INIT, TRANSFORM_BASIS } from "../tables/constant_tables.js";
 
 export const QSTEP_BITS = 3;              // 8.8.1: quantiser steps in units of 2^-3 sample
@@ -31,6 +34,7 @@ export const INITIAL_CLASSES = 2;         // 9.9.1: initial_level contexts, by d
 export const MAX_LTP_DISTANCE = 256;      // 8.8.4: the farthest back a long-term prediction reaches, in frames
 export const INITIAL_LTP_DISTANCE = 32;   // 9.9.4: the distance a random access point predicts the first one from
 export const LTP_FLAG_CONTEXTS = 2;       // 9.9.1: ltp_flag contexts, by the group's previous ltp_flag
+export const DICT_FLAG_CONTEXTS = 2;      // 9.9.1: dict_flag contexts, by the group's previous dict_flag
 
 export function TransformSize(lag: number): number {
   // 8.8.2 Transform size: the smallest of 4, 8, 16, 32 that holds lag frames
@@ -95,6 +99,9 @@ export class TransformState {
   prevLtpFlag = 0;
   prevDistance = INITIAL_LTP_DISTANCE;
   available = 0;   // frames coded since the random access point, at most MAX_LTP_DISTANCE
+  // 9.9.5 Dictionary prediction: fresh contexts
+  readonly dictFlag: Context[] = newContexts(DICT_FLAG_CONTEXTS);
+  prevDictFlag = 0;
 
   constructor(numDofs: number) {
     this.prevLevels = new Array(numDofs).fill(null);
@@ -181,13 +188,33 @@ export function decodeInitialValues(dec: RangeDecoder, state: TransformState, qp
   return out;
 }
 
-export function decodeTransformSegment(dec: RangeDecoder, state: TransformState, qps: number[],
-                                       lag: number): { distance: number; coeffs: Float64Array[] } {
-  // 9.9.3 A transform segment: its long-term prediction, then its coefficients
+export function decodeTransformSegment(dec: RangeDecoder, state: TransformState, qps: number[], lag: number,
+                                       dictionary: GestureTable | null = null):
+    { distance: number; entry: number; offset: number; coeffs: Float64Array[] } {
+  // 9.9.3 A transform segment: its prediction (9.9.4, 9.9.5), then its coefficients
   const distance = decodeLtp(dec, state, lag);
+  const [entry, offset] = distance ? [-1, 0] : decodeDictionary(dec, state, dictionary, lag);
   const coeffs = decodeTransformCoeffs(dec, state, qps, lag);
   state.available = Math.min(state.available + lag, MAX_LTP_DISTANCE);
-  return { distance, coeffs };
+  return { distance, entry, offset, coeffs };
+}
+
+function decodeDictionary(dec: RangeDecoder, state: TransformState, dictionary: GestureTable | null,
+                          lag: number): [number, number] {
+  // 9.9.5 Dictionary prediction: where an entry of the layout's dictionary holds more than lag
+  // frames, a flag; when set, the entry and the frame of it the prediction starts from
+  if (dictionary === null || dictionary.length <= lag) return [-1, 0];
+  const flag = dec.decodeBit(state.dictFlag[state.prevDictFlag]);
+  state.prevDictFlag = flag;
+  if (!flag) return [-1, 0];
+  const entries = dictionary.entries.length;
+  const entry = decodeBits(dec, CeilLog2(entries));
+  if (entry >= entries) throw dec.error("range", `dict_entry ${entry} but the dictionary has ${entries} entries`);
+  const offset = decodeBits(dec, CeilLog2(dictionary.length - lag));
+  if (offset > dictionary.length - lag - 1) {
+    throw dec.error("range", `dict_offset ${offset} leaves fewer than ${lag} frames of the ${dictionary.length}-frame entry after it`);
+  }
+  return [entry, offset];
 }
 
 function decodeLtp(dec: RangeDecoder, state: TransformState, lag: number): number {
@@ -230,20 +257,24 @@ export function decodeTransformCoeffs(dec: RangeDecoder, state: TransformState, 
 }
 
 export function transformSegment(prev: Int32Array, coeffs: Float64Array[], lag: number, out: Int32Array, base: number,
-                                 history: History | null = null, distance = 0): void {
+                                 history: History | null = null, distance = 0, dictionary: GestureTable | null = null,
+                                 entry = -1, offset = 0): void {
   // 8.8.3 Transform segment: for every DOF j and frame i < lag, the last sample plus the
-  // long-term prediction P_i = h[f - T + 1 + i] - h[f - T] (8.8.4; 0 for T = 0) plus
+  // prediction - long-term, P_i = h[f - T + 1 + i] - h[f - T] (8.8.4), or from the dictionary,
+  // P_i = E[m][offset + 1 + i] - E[m][offset] (8.8.5), else 0 - plus
   // Round2(sum_k coeff[k] x basis[k][i], BASIS_BITS + QSTEP_BITS); out is frame-major from base
   const basis = TRANSFORM_BASIS[TransformSize(lag)];
   const K = prev.length;
   const shift = BASIS_BITS + QSTEP_BITS;
   for (let j = 0; j < K; j++) {
     const c = coeffs[j];
-    const from = distance > 0 ? history!.at(distance, j) : 0;
+    const column = entry >= 0 ? dictionary!.entries[entry][j] : null;
+    const from = distance > 0 ? history!.at(distance, j) : column !== null ? column[offset] : 0;
     for (let i = 0; i < lag; i++) {
       let acc = 0;
       for (let k = 0; k < c.length; k++) acc += c[k] * basis[k][i];
-      const pred = distance > 0 ? history!.at(distance - 1 - i, j) - from : 0;
+      const pred = distance > 0 ? history!.at(distance - 1 - i, j) - from
+        : column !== null ? column[offset + 1 + i] - from : 0;
       out[base + i * K + j] = Clip3(SAMPLE_MIN, SAMPLE_MAX, prev[j] + pred + Round2(acc, shift));
     }
   }

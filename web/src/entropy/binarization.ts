@@ -26,6 +26,13 @@ export function decodeTree(dec: RangeDecoder, ctxs: Context[], nbits: number): n
   return m - (1 << nbits);
 }
 
+export function decodeBits(dec: RangeDecoder, nbits: number): number {
+  // 9.7 bits(n): n bypass bits, most significant first
+  let value = 0;
+  for (let i = 0; i < nbits; i++) value = 2 * value + dec.decodeBypass();
+  return value;
+}
+
 export function decodeUvlc(dec: RangeDecoder, model: UvlcModel): number {
   // 9.7 uvlc: a run of k one bits ended by a zero (24 ones is a range error), then k suffix bits
   let k = 0;

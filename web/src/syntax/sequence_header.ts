@@ -54,6 +54,7 @@ export interface LayoutSyntax {
   dof_step_exponent: number[];
   dof_qp_delta: number[];
   dof_default_delta: number[]; // 0 for every DOF when dof_defaults_present is 0
+  dictionary_hash: Uint8Array | null; // 7.3.6: the name of the layout's dictionary; null: none
 }
 
 export interface SequenceHeaderSyntax extends LayoutSyntax {
@@ -138,8 +139,10 @@ export function parseLayout(r: BitReader, L: Level): LayoutSyntax {
     dof_qp_delta.push(se(r, "dof_qp_delta", -64, 64));
     dof_default_delta.push(dof_defaults_present ? se(r, "dof_default_delta", SAMPLE_MIN - SAMPLE_MAX, SAMPLE_MAX - SAMPLE_MIN) : 0);
   }
+  // 7.3.6 The layout's dictionary, named like a layout by the first bytes of its SHA-256
+  const dictionary_hash = u(r, 1, "dictionary_present") ? r.bytes(LAYOUT_HASH_BYTES, "dictionary_hash") : null;
   return { length_unit, offset_exponent, joints, num_dofs, dof_name, dof_kind, dof_steps_uniform, rotation_step, translation_step,
-           dof_step_mantissa, dof_step_exponent, dof_qp_delta, dof_default_delta };
+           dof_step_mantissa, dof_step_exponent, dof_qp_delta, dof_default_delta, dictionary_hash };
 }
 
 export function parseSequenceHeader(r: BitReader, resolveLayout: LayoutResolver): SequenceHeaderSyntax {

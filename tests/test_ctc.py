@@ -250,7 +250,8 @@ def test_a_family_layout_is_never_trained_on_the_clip_it_codes(tmp_path, monkeyp
     trained_on = []
     real = layout_file.family_layouts
     monkeypatch.setattr(layout_file, "family_layouts",
-                        lambda prepared, others: trained_on.append(len(prepared) + len(others)) or real(prepared, others))
+                        lambda prepared, others, **kw: trained_on.append(len(prepared) + len(others))
+                        or real(prepared, others, **kw))
     monkeypatch.setattr(configs, "_LAYOUTS", {})
     seen = {}
     for name in ("cmu_131_b", "cmu_131_c"):

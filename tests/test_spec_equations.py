@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 
 from mbmc.decoder import constant_tables, conventions, gesture, hybrid, posture, transform, window
 from mbmc.decoder.posture import SLOPE_BITS, T_BITS
+from mbmc.decoder.tables import GestureTable
 from mbmc.entropy import context
 from mbmc.syntax import levels
 
@@ -165,6 +166,11 @@ def transform_value(p, C, i, N, P):
 def ltp_value(h, f, T, i):
     # eq:ltp: P_i = h[f - T + 1 + i] - h[f - T], and 0 for T = 0
     return 0 if T == 0 else h[f - T + 1 + i] - h[f - T]
+
+
+def dictionary_value(E, m, o, i):
+    # eq:dictionary: P_i = E[m][o + 1 + i] - E[m][o]
+    return E[m][o + 1 + i] - E[m][o]
 
 
 def adapt(p, n, bit):
@@ -355,6 +361,18 @@ def test_ltp(h, data):
 
 
 @SETTINGS
+@given(st.lists(st.lists(samples, min_size=3, max_size=64), min_size=1, max_size=4).filter(
+    lambda e: len({len(x) for x in e}) == 1), st.data())
+def test_dictionary(E, data):
+    L = len(E[0])
+    m = data.draw(st.integers(0, len(E) - 1))
+    r = data.draw(st.integers(1, min(L - 1, 32)))
+    o = data.draw(st.integers(0, L - 1 - r))
+    table = GestureTable([[[v] for v in entry] for entry in E], L)
+    assert transform.dictionary_prediction(table, m, o, r, 1) == [[dictionary_value(E, m, o, i) for i in range(r)]]
+
+
+@SETTINGS
 @given(st.integers(32, (1 << 15) - 32), st.integers(0, 62), st.integers(0, 1))
 def test_adapt(p, n, bit):
     ctx = context.Context()
@@ -397,6 +415,7 @@ TRANSCRIBED = {
     "mix": test_mix, "warp-index": test_warp, "warp": test_warp, "gesture": test_gesture,
     "fallback": test_fallback, "idct": test_idct, "hybrid": test_hybrid, "adapt": test_adapt,
     "rcos": test_rcos, "dct-basis": test_dct_basis, "dst-basis": test_dst_basis, "qstep": test_qstep, "transform-sample": test_transform_sample, "ltp": test_ltp,
+    "dictionary": test_dictionary,
 }
 # Annexes C and D are informative: their equations describe the encoder and the metrics,
 # which no decoder function computes.

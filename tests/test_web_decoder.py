@@ -24,7 +24,7 @@ from mbmc.decoder.gesture import warp_sample
 from mbmc.decoder.hybrid import inverse_dct
 from mbmc.decoder.posture import end_slope, hermite_segment, key_slope
 from mbmc.decoder.transform import (MAX_LTP_DISTANCE, MAX_SCALED_COEFF, CountClass, CountContext, LevelClass, QStep, TransformSize, dof_qp,
-                                    transform_segment)
+                                    segment_prediction, transform_segment)
 from mbmc.decoder.window import mix, window_weight
 
 REPO = Path(__file__).resolve().parents[1]
@@ -211,7 +211,9 @@ def test_history_keeps_the_last_ltp_samples(chunks):
 def test_transform_matches_the_reference_up_to_2_52(blocks):
     # 8.8.3: the inverse DCT sum of up to 32 terms of 2^33 x 2^14 approaches 2^52; 8.8.1, 8.8.2, 9.9.1
     cases = [["transform_segment", list(block)] for block in blocks]
-    want = [transform_segment(*block) for block in blocks]
+    want = [transform_segment(prev, coeffs, lag, segment_prediction(history, None, (distance,) if distance else (),
+                                                                   lag, len(prev)))
+            for prev, coeffs, lag, history, distance in blocks]
     cases += [["TransformSize", [r]] for r in range(1, 33)] + [["QStep", [qp]] for qp in range(128)]
     want += [TransformSize(r) for r in range(1, 33)] + [QStep(qp) for qp in range(128)]
     cases += [["dof_qp", [b, o]] for b in (0, 5, 64, 127) for o in (-64, -6, 0, 64)]

@@ -189,7 +189,7 @@ class StreamDecoder:
 
     def _referenced_layout(self, unit: Unit, name: bytes, limits: dict) -> dict:
         # 8.1.3 The one layout unit of the library whose SHA-256 begins with layout_hash
-        reader = BitReader(self._named(unit, name, UNIT_LAYOUT, "layout"), unit="layout", base_offset=0)
+        reader = BitReader(self._named(unit, name, UNIT_LAYOUT, "layout", "layouts"), unit="layout", base_offset=0)
         values = dsl.parse(LAYOUT, reader, limits=limits)
         if reader.bits_left:
             raise self._error("the referenced layout has bytes after its syntax", unit, "syntax")
@@ -199,7 +199,7 @@ class StreamDecoder:
     def _with_dictionary(self, unit: Unit, name: bytes, trace) -> SequenceInfo:
         # 7.3.6 The one gesture_table unit of the library whose SHA-256 begins with dictionary_hash,
         # parsed at the stream's level; each transform group keeps the columns of its DOFs
-        payload = self._named(unit, name, UNIT_GESTURE_TABLE, "dictionary")
+        payload = self._named(unit, name, UNIT_GESTURE_TABLE, "dictionary", "gesture tables")
         dictionary = parse_dictionary(payload, self.seq.level, self.seq.num_dofs, unit)
         end = (unit.payload_offset + len(unit.payload)) * 8
         if trace is not None:   # E.4: what the segment data's syntax reads of it
@@ -209,12 +209,12 @@ class StreamDecoder:
                        else g for g in self.seq.groups)
         return replace(self.seq, groups=groups)
 
-    def _named(self, unit: Unit, name: bytes, unit_type: int, what: str) -> bytes:
+    def _named(self, unit: Unit, name: bytes, unit_type: int, what: str, plural: str) -> bytes:
         # 8.1.3 The one unit of unit_type in the library whose SHA-256 begins with name
         found = [payload for digest, (kind, payload) in self.library.tables.items()
                  if kind == unit_type and digest.startswith(name)]
         if len(found) != 1:
-            raise self._error(f"referenced {what} {name.hex()} " + (f"names {len(found)} {what} units of the library"
+            raise self._error(f"referenced {what} {name.hex()} " + (f"names {len(found)} {plural} of the library"
                               if found else "is not available"), unit, "missing_table")
         return found[0]
 

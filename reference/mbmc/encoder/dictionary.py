@@ -1,4 +1,4 @@
-"""The layout's dictionary (informative, Annex C.12.4): which corpus motion it holds,
+"""The layout's dictionary (informative, Annex C.12.3): which corpus motion it holds,
 and which stretch of it predicts a block.
 
 A dictionary (7.3.6) is a gesture table over every DOF of the layout. Here

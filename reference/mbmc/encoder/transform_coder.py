@@ -23,7 +23,7 @@ D + mu R, or none. The distances are searched in the encoder's own
 reconstruction since the random access point, exactly the frames the
 decoder will hold.
 
-Dictionary prediction (8.8.5, Annex C.12.4): where the layout names a
+Dictionary prediction (8.8.5, Annex C.12.3): where the layout names a
 dictionary, a block the group's past does not predict also tries the
 stretches of the dictionary nearest its motion (``dictionary``) and keeps
 the one of least D + mu R, the flag, entry and offset priced with the rest.

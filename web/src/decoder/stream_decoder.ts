@@ -153,7 +153,7 @@ export class StreamDecoder {
     // parsed at the stream's level; each transform group keeps the columns of its DOFs
     const found = this.library.gestureTablesNamed(hash);
     if (found.length !== 1) {
-      const what = found.length === 0 ? "is not available" : `names ${found.length} dictionaries of the library`;
+      const what = found.length === 0 ? "is not available" : `names ${found.length} gesture tables of the library`;
       throw this.error(unit, `referenced dictionary ${TableLibrary.hashName(hash)} ${what}`, "missing_table");
     }
     const dictionary = parseDictionary(found[0].payload, this.seq!, unit);

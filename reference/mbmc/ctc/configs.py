@@ -23,6 +23,7 @@ Rules the measurement relies on (:mod:`.measure` checks the shape):
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any, Callable
 
 import numpy as np
@@ -223,13 +224,19 @@ def _dictionary_entries(family: str, paths: tuple):
     """The family dictionary's values from every training clip, cached by the clips; None
     when no clip is as long as an entry."""
     from ..encoder.dictionary import ENTRY_LENGTH, dictionary_entries
-    from ..encoder.prepare import prepare
-    from ..io.bvh import read_bvh
     if (family, paths) not in _DICTIONARIES:
-        clips = [prepare(read_bvh(p)) for p in paths]
+        clips = [_prepared(p) for p in paths]
         long_enough = any(c.num_frames >= ENTRY_LENGTH for c in clips)
         _DICTIONARIES[(family, paths)] = dictionary_entries(clips) if long_enough else None
     return _DICTIONARIES[(family, paths)]
+
+
+@lru_cache(maxsize=None)
+def _prepared(path):
+    """A training clip as the encoder prepares it, read once per process."""
+    from ..encoder.prepare import prepare
+    from ..io.bvh import read_bvh
+    return prepare(read_bvh(path))
 
 
 def _skeleton(path):

@@ -23,6 +23,8 @@ ABLATIONS = {
     "abl_exact_skeleton": ("skeleton precision by rate-distortion (every offset delta coded, C.12.2)",
                            {"skeleton_rd": 0.0}, True),
     "abl_no_ltp": ("long-term prediction (8.8.4: no block copies the group's past motion)", {"ltp": False}, True),
+    "abl_no_dictionary": ("the layout's dictionary (8.8.5: the family layouts name none)", {"no_dictionary": True},
+                          True),
     "transform": ("the family layout by hash (layout carried in the header)", None, True),
 }
 #: The random-access interval curve (issue 17): interval in seconds -> configuration; 0: frame 0 only.
@@ -50,16 +52,18 @@ def transform_variant(overrides: dict, *, layout: bool = True, weights: bool = T
     """``fn(clip, qp) -> Coded``: the transform configuration with EncoderParams
     ``overrides``, the family layout named by hash when ``layout`` (with or without
     its DOF weights). The ablations use it, and so does ``tools/ctc_variant.py``;
-    the override ``fresh_contexts: True`` runs it with Table B.4 emptied (fresh_contexts)."""
+    the override ``fresh_contexts: True`` runs it with Table B.4 emptied (fresh_contexts), and
+    ``no_dictionary: True`` with family layouts that name no dictionary (7.3.6)."""
     overrides = dict(overrides)
     fresh = overrides.pop("fresh_contexts", False)
+    dictionary = not overrides.pop("no_dictionary", False)
 
     def encode_with(clip, qp: int) -> Coded:
         from ..encoder.encode import encode
         from ..encoder.params import EncoderParams
         if not layout:
             return mbmc_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, **overrides)))
-        layouts = family_layouts(clip, weights=weights)
+        layouts = family_layouts(clip, weights=weights, dictionary=dictionary)
         return layouts_coded(encode(clip.motion, EncoderParams(mode="transform", qp=qp, layout=layouts,
                                                                **overrides)), layouts)
     return fresh_contexts(encode_with) if fresh else encode_with

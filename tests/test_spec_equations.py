@@ -356,7 +356,7 @@ def test_ltp(h, data):
     r = data.draw(st.integers(1, max(T, 1)))
     if T:
         r = min(r, T)
-    got = transform.ltp_prediction([[v] for v in h], T, r, 1)
+    got = transform.segment_prediction([[v] for v in h], None, (T,) if T else (), r, 1)
     assert got == [[ltp_value(h, f, T, i) for i in range(r)]]
 
 

@@ -498,6 +498,10 @@ STRESS_CASES.append(Case("st_transform_dictionary", "stress",
                          ("dictionary prediction (8.8.5, 9.9.5): a stretch of an entry from its first frame and "
                           "from a later one, after a segment without it; the layout names the dictionary",),
                          {"generator": "invalid", "mutation": "transform_dictionary"}))
+STRESS_CASES.append(Case("st_transform_dictionary_short", "stress",
+                         ("dictionary entries as long as a segment's lag: no dict_flag (9.9.5); a dict_offset of "
+                          "0 bits for a lag one frame shorter",),
+                         {"generator": "invalid", "mutation": "transform_dictionary_short"}))
 STRESS_CASES.append(Case("st_transform_qp_clipped_127", "stress",
                          ("base_qp 120 with DOF qp offsets +10 and -10: qp clipped to 127, and 110 (8.8.1)",),
                          {"generator": "invalid", "mutation": "transform_qp_clipped_127"}))

@@ -70,6 +70,18 @@ def transform_dictionary():
     return dictionary_stream([(3, ((), ()), (1, 1)), (1, ((3,), ()), (1, 0))])
 
 
+def transform_dictionary_short():
+    # valid (9.9.5): entries of 4 frames (ENTRIES without their last frame). The first segment,
+    # lag 4, is as long as the entries, so no dict_flag is read; its level 3
+    # on DOF 0 (4-point DST-VII, 24 x 3736, 7021, 9459, 10757 / 2^17 = 0.68, 1.29, 1.73, 1.97)
+    # makes 101, 101, 102, 102. The second, lag 3: ltp_flag 0, then dict_flag 1, entry 1 and an
+    # offset of CeilLog2(4 - 3) = 0 bits: DOF 0 follows 0 -> 4, 10, 30: 106, 112, 132; DOF 1
+    # follows 0 -> -1, -2, -3
+    short = ENTRIES[:, :4]
+    return dictionary_stream([(4, ((3,), ()), ()), (3, ((), ()), (1, 0))], payload=dictionary_payload(short),
+                             shape=DictionaryShape(short, 4))
+
+
 def transform_dictionary_entry_over():
     # invalid [range]: 2 entries take 1 bit; a dictionary of 3 takes 2 bits, and entry 3 is past them
     three = np.concatenate([ENTRIES, ENTRIES[1:]])
@@ -107,5 +119,5 @@ def dictionary_over_level():
 
 
 MUTATIONS = {fn.__name__: fn for fn in (
-    transform_dictionary, transform_dictionary_entry_over, transform_dictionary_offset_over, dictionary_missing,
+    transform_dictionary, transform_dictionary_short, transform_dictionary_entry_over, transform_dictionary_offset_over, dictionary_missing,
     dictionary_table_group, dictionary_num_dofs, dictionary_over_level)}

@@ -265,9 +265,8 @@ def transform_dof(prev: int, coeffs: tuple, lag: int, pred: list[int]) -> list[i
 
 def ltp_prediction(history, distance: int, lag: int, num_dofs: int) -> list[list[int]]:
     # 8.8.4 Long-term prediction of DOF j at frame i of the segment: how far the DOF moved from
-    # frame f - T to frame f - T + 1 + i, f the frame of the last sample (history[-1]); 0 for T = 0
-    if distance == 0:
-        return [[0] * lag for _ in range(num_dofs)]
+    # frame f - T to frame f - T + 1 + i, f the frame of the last sample (history[-1]); T > 0
+    # (segment_prediction gives the segments with T = 0 no prediction)
     return copied_motion(history[-1 - distance], [history[i - distance] for i in range(lag)], num_dofs)
 
 

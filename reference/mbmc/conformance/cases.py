@@ -498,6 +498,10 @@ STRESS_CASES.append(Case("st_transform_dictionary", "stress",
                          ("dictionary prediction (8.8.5, 9.9.5): a stretch of an entry from its first frame and "
                           "from a later one, after a segment without it; the layout names the dictionary",),
                          {"generator": "invalid", "mutation": "transform_dictionary"}))
+STRESS_CASES.append(Case("st_transform_dictionary_groups", "stress",
+                         ("two transform groups, of DOF 1 and of DOF 0: each predicts from the dictionary's column "
+                          "of its own DOF (7.3.6)",),
+                         {"generator": "invalid", "mutation": "transform_dictionary_groups"}))
 STRESS_CASES.append(Case("st_transform_dictionary_short", "stress",
                          ("dictionary entries as long as a segment's lag: no dict_flag (9.9.5); a dict_offset of "
                           "0 bits for a lag one frame shorter",),

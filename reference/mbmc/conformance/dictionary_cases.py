@@ -66,8 +66,9 @@ def transform_dictionary():
     # 106, 126, 127; DOF 1 from -1 to -2, -3, -4: -1, -2, -3. The second, lag 1, has no
     # distance T (only 3 frames coded, ltp_flag 0) and follows entry 1 from frame 0 (0) to
     # frame 1 (4): DOF 0 131, DOF 1 -4; with a level 3 on DOF 0, a 4-point DST-VII first basis
-    # value 3736 x 24 / 2^17 = 0.68 -> +1: 132
-    return dictionary_stream([(3, ((), ()), (1, 1)), (1, ((3,), ()), (1, 0))])
+    # value 3736 x 24 / 2^17 = 0.68 -> +1: 132. The third, lag 1, has ltp_flag 0 and dict_flag 0:
+    # no prediction and no level, the last sample held (132, -4)
+    return dictionary_stream([(3, ((), ()), (1, 1)), (1, ((3,), ()), (1, 0)), (1, ((), ()), ())])
 
 
 def transform_dictionary_short():
@@ -80,6 +81,28 @@ def transform_dictionary_short():
     short = ENTRIES[:, :4]
     return dictionary_stream([(4, ((3,), ()), ()), (3, ((), ()), (1, 0))], payload=dictionary_payload(short),
                              shape=DictionaryShape(short, 4))
+
+
+def transform_dictionary_groups():
+    # valid (7.3.6): two transform groups, group 0 of DOF 1 and group 1 of DOF 0; each predicts
+    # from the dictionary's column of its own DOF. Both start at their defaults (0) plus the
+    # initial level (DOF 0: 100) and follow entry 1 from frame 1, lag 3: DOF 0 +6, +26, +27 ->
+    # 106, 126, 127; DOF 1 -1, -2, -3
+    payload = dictionary_payload()
+    name = table_hash(payload)[:LAYOUT_HASH_BYTES]
+    groups = [{"name": f"g{g}", "mode": 3, "dofs": [d], "lag_bits": 2, "base_qp": 0} for g, d in ((0, 1), (1, 0))]
+    hv = header_values(profile=2, level=1, dof_kinds=[0, 0], dof_steps=[(1, -2)] * 2, groups=groups,
+                       num_frames=4, qp_offsets=[0, 0], dictionary_hash=name)
+    units = [(UNIT_SEQUENCE_HEADER, sequence_header(hv))]
+    for g, d in ((0, 1), (1, 0)):
+        column = ENTRIES[:, :, [d]]
+        layout = GroupLayout(f"g{g}", 3, [d], 2, 0, [], 0, [0])
+        coded = [CodedSegment(KIND_TRANSFORM, 3, 0, ((),), 0, (1, 1))]
+        units.append((UNIT_SEGMENT_DATA, segment_data_payload(
+            g, layout, 0, 1, coded, 0, 0, initial_values=[100 if d == 0 else 0], transform_state=TransformState(1),
+            dictionary=DictionaryShape(column, column.shape[1]))))
+    units.append((UNIT_END_OF_STREAM, b""))
+    return join(units), STREAM_SIGNATURE + build_unit(UNIT_GESTURE_TABLE, payload)
 
 
 def transform_dictionary_entry_over():
@@ -119,5 +142,5 @@ def dictionary_over_level():
 
 
 MUTATIONS = {fn.__name__: fn for fn in (
-    transform_dictionary, transform_dictionary_short, transform_dictionary_entry_over, transform_dictionary_offset_over, dictionary_missing,
+    transform_dictionary, transform_dictionary_short, transform_dictionary_groups, transform_dictionary_entry_over, transform_dictionary_offset_over, dictionary_missing,
     dictionary_table_group, dictionary_num_dofs, dictionary_over_level)}

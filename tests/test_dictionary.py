@@ -148,3 +148,17 @@ def test_mbmc_layout_writes_a_dictionary_that_streams_use(tmp_path, capsys):
     capsys.readouterr()
     assert cli_main.main(["layout", *paths, "-o", str(family), "--dictionary-entries", "-1"]) != 0
     assert "--dictionary-entries" in capsys.readouterr().err
+
+
+def test_without_the_search_every_dict_flag_is_0():
+    # EncoderParams.dictionary False (mbmc encode --no-dictionary): the layout still names the
+    # dictionary, so the decoder reads dict_flag, and every one is 0; the stream still decodes
+    # to the encoder's closed loop
+    ref = _dictionary_layout(["walk", "dance"])
+    result = encode(builtin_motion("walk", seconds=3.0), EncoderParams(mode="transform", qp=40, rap_interval=1.0,
+                                                                       layout=ref, dictionary=False))
+    trace = []
+    decode_stream(result.stream, library=result.library, trace=trace)
+    flags = [e.value for e in trace if e.name.endswith("dict_flag")]
+    assert flags and not any(flags)
+    assert np.array_equal(result.encoder_reconstruction, result.reconstruction)

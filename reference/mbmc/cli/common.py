@@ -77,6 +77,9 @@ def add_encoder_options(parser: argparse.ArgumentParser, *, training: bool = Fal
         parser.add_argument("--no-ltp", action="store_true",
                             help="transform: predict no block from the group's own past motion (by default "
                                  "a block may copy the motion of T frames back, T chosen by D + mu R, 8.8.4)")
+        parser.add_argument("--no-dictionary", action="store_true",
+                            help="transform: do not search the named layout's dictionary (8.8.5) for "
+                                 "blocks to copy; faster, and larger where corpus motion would predict")
         parser.add_argument("--rap-interval", type=float, default=d.rap_interval, metavar="SECONDS",
                             help=f"seconds between random access points (every mode), 0 for frame 0 only "
                                  f"(default {d.rap_interval:g})")
@@ -117,6 +120,8 @@ def encoder_params(args: argparse.Namespace):
         p.index = False
     if getattr(args, "no_ltp", False):
         p.ltp = False
+    if getattr(args, "no_dictionary", False):
+        p.dictionary = False
     if getattr(args, "layout", None) not in (None, "auto", "none"):
         from ..encoder.layout_file import read_layouts
         p.layout = read_layouts([args.layout])

@@ -29,6 +29,20 @@ from .sequence import SequenceInfo, sequence_info
 from .tables import group_dictionary, parse_dictionary, parse_table
 
 
+# Not a process of the spec: the reference decoder keeps the last dictionaries it parsed
+# (7.3.6), by name, level and DOFs. A dictionary never changes and every stream of a family
+# names the same one, so parsing it again (millions of values) would give the same table.
+PARSED_DICTIONARIES: dict = {}
+KEPT_DICTIONARIES = 4
+
+
+def remember_dictionary(key: tuple, dictionary) -> None:
+    PARSED_DICTIONARIES.pop(key, None)
+    PARSED_DICTIONARIES[key] = dictionary
+    while len(PARSED_DICTIONARIES) > KEPT_DICTIONARIES:
+        PARSED_DICTIONARIES.pop(next(iter(PARSED_DICTIONARIES)))
+
+
 @dataclass(frozen=True)
 class TraceEntry:
     unit_index: int
@@ -200,7 +214,9 @@ class StreamDecoder:
         # 7.3.6 The one gesture_table unit of the library whose SHA-256 begins with dictionary_hash,
         # parsed at the stream's level; each transform group keeps the columns of its DOFs
         payload = self._named(unit, name, UNIT_GESTURE_TABLE, "dictionary", "gesture tables")
-        dictionary = parse_dictionary(payload, self.seq.level, self.seq.num_dofs, unit)
+        key = (table_hash(payload), self.seq.level.level, self.seq.num_dofs)
+        dictionary = PARSED_DICTIONARIES.get(key) or parse_dictionary(payload, self.seq.level, self.seq.num_dofs, unit)
+        remember_dictionary(key, dictionary)
         end = (unit.payload_offset + len(unit.payload)) * 8
         if trace is not None:   # E.4: what the segment data's syntax reads of it
             self._trace(unit, end, "dictionary.num_entries", len(dictionary.entries))

@@ -13,8 +13,10 @@ The encoder looks for the stretch whose motion from its first frame is
 nearest the block's motion from its last sample, in quantiser steps. The
 full distance over every start of every entry would be (entries x starts x
 lag x DOFs); it is first measured at three frames of the block (a quarter,
-half way, the end), then in full for the nearest DICT_PROBED, and the best
-DICT_CANDIDATES are coded in full by the transform coder.
+half way, the end), as one matrix-vector product with each start's motion
+to those frames (made once per lag), then in full for the nearest
+DICT_PROBED, and the best DICT_CANDIDATES are coded in full by the
+transform coder.
 """
 
 from __future__ import annotations
@@ -74,25 +76,40 @@ class DictionarySearch:
         self.length = entries.shape[1]
         self.flat = self.entries.reshape(-1, entries.shape[2]).astype(np.float64)
         self.weight = 1.0 / step
+        self._probes: dict = {}
 
     def candidates(self, moved: np.ndarray, lag: int, count: int = DICT_CANDIDATES) -> list:
         """((entry, offset), prediction) of the ``count`` nearest starts: prediction (lag, K)
         as the decoder forms it (8.8.5), moved (lag, K) the block's motion from its last sample."""
-        m, length = self.entries.shape[:2]
-        starts = (np.arange(m)[:, None] * length + np.arange(length - lag)[None]).ravel()
-        probe = sorted({max(0, lag // 4 - 1), max(0, lag // 2 - 1), lag - 1})
-        base = self.flat[starts]
-        err = np.zeros(len(starts))
-        for i in probe:
-            err += (((self.flat[starts + 1 + i] - base - moved[i]) * self.weight) ** 2).sum(axis=1)
+        starts, probe, motion, norms = self._probe(lag)
+        # |a - b|^2 = |a|^2 - 2 a.b + |b|^2 over the probed frames, weighted: one product per block
+        target = (moved[probe] * self.weight).ravel()
+        err = norms - 2.0 * (motion @ target)
         near = starts[np.argsort(err, kind="stable")[:DICT_PROBED]]
-        full = [(((self.flat[s + 1:s + 1 + lag] - self.flat[s] - moved) * self.weight) ** 2).sum() for s in near]
+        full = np.array([(((self.flat[s + 1:s + 1 + lag] - self.flat[s] - moved) * self.weight) ** 2).sum()
+                         for s in near])
+        # a stretch that leaves more to code than no prediction at all is not worth coding in full
+        still = float(((moved * self.weight) ** 2).sum())
         out = []
-        for s in near[np.argsort(full, kind="stable")[:count]]:
-            entry, offset = divmod(int(s), length)
+        for n in np.argsort(full, kind="stable")[:count]:
+            if full[n] >= still:
+                break
+            entry, offset = divmod(int(near[n]), self.length)
             frames = self.entries[entry]
             out.append(((entry, offset), frames[offset + 1:offset + 1 + lag] - frames[offset]))
         return out
+
+    def _probe(self, lag: int):
+        """Every start of a lag-frame stretch, the probed frames, each start's weighted motion to
+        them (starts, 3 K) and its squared norm; made once per lag (a coder meets a few lags)."""
+        if lag not in self._probes:
+            m = self.entries.shape[0]
+            starts = (np.arange(m)[:, None] * self.length + np.arange(self.length - lag)[None]).ravel()
+            probe = sorted({max(0, lag // 4 - 1), max(0, lag // 2 - 1), lag - 1})
+            base = self.flat[starts]
+            motion = np.concatenate([(self.flat[starts + 1 + i] - base) * self.weight for i in probe], axis=1)
+            self._probes[lag] = starts, probe, motion, (motion ** 2).sum(axis=1)
+        return self._probes[lag]
 
 
 def dictionary_payload(entries: np.ndarray) -> bytes:

@@ -268,6 +268,11 @@ def _dictionary_values(params: EncoderParams):
     return getattr(layout, "dictionary_values", None) if layout is not None else None
 
 
+def _searched_dictionary(params: EncoderParams):
+    """The dictionary values the transform coder searches: none with ``dictionary`` off."""
+    return _dictionary_values(params) if params.dictionary else None
+
+
 def rap_interval_frames(params: EncoderParams, rate: float) -> int:
     """Frames between random access points, the interval rounded to whole frames (0: none
     after frame 0). The block before a random access point ends there, shorter if need be."""
@@ -287,7 +292,7 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
     if group.mode == MODE_TRANSFORM:
         qps = [dof_qp(group.base_qp, layout.dof_qp_offsets[d]) for d in dofs]
         defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
-        dictionary = _dictionary_values(params)
+        dictionary = _searched_dictionary(params)
         return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
                                     raps, params.deadzone, params.rdoq, params.split, ltp=params.ltp,
                                     dictionary=dictionary[:, :, dofs] if dictionary is not None else None)

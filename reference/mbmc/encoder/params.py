@@ -66,6 +66,9 @@ class EncoderParams:
     skeleton_rd: float = DEFAULT_MU   # > 0: offsets as precise as D + skeleton_rd * R chooses (skeleton_precision); 0: exact
     #: Transform: blocks may be predicted from the group's own past motion (long-term prediction, 8.8.4).
     ltp: bool = True
+    #: Transform: blocks may be predicted from the named layout's dictionary (8.8.5); off, the encoder
+    #: does not search it (every dict_flag 0), which is several times faster with a large dictionary.
+    dictionary: bool = True
     #: Seconds between random access points (transform groups); 0: only at frame 0.
     rap_interval: float = DEFAULT_RAP_INTERVAL
     #: File streams: an index unit listing the random access points after frame 0 (6.9).

@@ -494,18 +494,14 @@ STRESS_CASES.append(Case("st_transform_ltp_distance_max", "stress",
                          ("a long-term prediction distance of exactly MaxLtpDistance (8.8.4): the history holds "
                           "MaxLtpDistance + 1 samples",),
                          {"generator": "invalid", "mutation": "transform_ltp_distance_max"}))
-STRESS_CASES.append(Case("st_transform_dictionary", "stress",
-                         ("dictionary prediction (8.8.5, 9.9.5): a stretch of an entry from its first frame and "
-                          "from a later one, after a segment without it; the layout names the dictionary",),
-                         {"generator": "invalid", "mutation": "transform_dictionary"}))
-STRESS_CASES.append(Case("st_transform_dictionary_groups", "stress",
-                         ("two transform groups, of DOF 1 and of DOF 0: each predicts from the dictionary's column "
-                          "of its own DOF (7.3.6)",),
-                         {"generator": "invalid", "mutation": "transform_dictionary_groups"}))
-STRESS_CASES.append(Case("st_transform_dictionary_short", "stress",
-                         ("dictionary entries as long as a segment's lag: no dict_flag (9.9.5); a dict_offset of "
-                          "0 bits for a lag one frame shorter",),
-                         {"generator": "invalid", "mutation": "transform_dictionary_short"}))
+for _mutation, _what in (
+        ("transform_dictionary", "dictionary prediction (8.8.5, 9.9.5): a stretch of an entry from its first frame "
+                                 "and from a later one, then a segment without it; the layout names the dictionary"),
+        ("transform_dictionary_groups", "two transform groups, of DOF 1 and of DOF 0: each predicts from the "
+                                        "dictionary's column of its own DOF (7.3.6)"),
+        ("transform_dictionary_short", "dictionary entries as long as a segment's lag: no dict_flag (9.9.5); a "
+                                       "dict_offset of 0 bits for a lag one frame shorter")):
+    STRESS_CASES.append(Case(f"st_{_mutation}", "stress", (_what,), {"generator": "invalid", "mutation": _mutation}))
 STRESS_CASES.append(Case("st_transform_qp_clipped_127", "stress",
                          ("base_qp 120 with DOF qp offsets +10 and -10: qp clipped to 127, and 110 (8.8.1)",),
                          {"generator": "invalid", "mutation": "transform_qp_clipped_127"}))

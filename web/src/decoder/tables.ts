@@ -78,10 +78,11 @@ export function readTableRows(r: BitReader, rows: number, t: TableHeaderSyntax):
   return out;
 }
 
-export function parseTable(posture: boolean, payload: Uint8Array, seq: SequenceInfo, unit: Unit,
-                           name: string): [number, PostureTable | GestureTable] {
-  // 8.1.4 / 8.3.1 A table unit: the fields before the entries; the MaxTableSamples, group
-  // and column checks; the rows; nothing may follow the trailing bits
+function parseRows(posture: boolean, payload: Uint8Array, seq: SequenceInfo, unit: Unit, name: string,
+                   check: (t: TableHeaderSyntax) => number): [number, TableHeaderSyntax, Int32Array] {
+  // 8.3.1 A table unit: the fields before the entries; the MaxTableSamples check, then
+  // ``check`` (the group's, 8.3.2, or the dictionary's, 7.3.6), then the column check; the
+  // rows; nothing may follow the trailing bits
   const r = new BitReader(payload, name, unit.payloadOffset);
   const t = parseTableHeader(r, posture, seq.level);
   const rows = t.num_entries * t.entry_length;
@@ -89,12 +90,19 @@ export function parseTable(posture: boolean, payload: Uint8Array, seq: SequenceI
     throw new BitstreamError("level", `${rows} x ${t.table_num_dofs} table samples exceed MaxTableSamples ${seq.level.MaxTableSamples}`,
       { byteOffset: unit.payloadOffset, unit: name, element: "num_entries" });
   }
-  const g = checkTableGroup(t, seq, unit, name);
+  const g = check(t);
   checkColumns(t, unit, name);
   const tableRows = readTableRows(r, rows, t);
   if (r.bitsLeft) {
     throw new BitstreamError("syntax", `${r.bitsLeft >> 3} bytes after the end of the table`, { byteOffset: unit.payloadOffset, unit: name });
   }
+  return [g, t, tableRows];
+}
+
+export function parseTable(posture: boolean, payload: Uint8Array, seq: SequenceInfo, unit: Unit,
+                           name: string): [number, PostureTable | GestureTable] {
+  // 8.1.4 / 8.3.1 A table unit, checked against its group (8.3.2)
+  const [g, t, tableRows] = parseRows(posture, payload, seq, unit, name, (h) => checkTableGroup(h, seq, unit, name));
   if (posture) {
     const K = t.table_num_dofs;
     const entries = Array.from({ length: t.num_entries }, (_, m) => tableRows.subarray(m * K, (m + 1) * K));
@@ -107,22 +115,13 @@ export function parseDictionary(payload: Uint8Array, seq: SequenceInfo, unit: Un
   // 7.3.6 The layout's dictionary: a gesture table of group 0 with every DOF of the layout,
   // parsed as 8.3.1 parses a table, at the stream's level
   const name = "dictionary";
-  const r = new BitReader(payload, name, unit.payloadOffset);
-  const t = parseTableHeader(r, false, seq.level);
-  const rows = t.num_entries * t.entry_length;
-  if (rows * t.table_num_dofs > seq.level.MaxTableSamples) {
-    throw new BitstreamError("level", `${rows} x ${t.table_num_dofs} table samples exceed MaxTableSamples ${seq.level.MaxTableSamples}`,
-      { byteOffset: unit.payloadOffset, unit: name, element: "num_entries" });
-  }
-  if (t.table_group !== 0) throw rangeError(`the dictionary's table_group is ${t.table_group}, not 0`, unit, name, "table_group");
-  if (t.table_num_dofs !== seq.dofKinds.length) {
-    throw rangeError(`the dictionary has ${t.table_num_dofs} DOFs, the layout ${seq.dofKinds.length}`, unit, name, "table_num_dofs");
-  }
-  checkColumns(t, unit, name);
-  const tableRows = readTableRows(r, rows, t);
-  if (r.bitsLeft) {
-    throw new BitstreamError("syntax", `${r.bitsLeft >> 3} bytes after the end of the table`, { byteOffset: unit.payloadOffset, unit: name });
-  }
+  const [, t, tableRows] = parseRows(false, payload, seq, unit, name, (h) => {
+    if (h.table_group !== 0) throw rangeError(`the dictionary's table_group is ${h.table_group}, not 0`, unit, name, "table_group");
+    if (h.table_num_dofs !== seq.dofKinds.length) {
+      throw rangeError(`the dictionary has ${h.table_num_dofs} DOFs, the layout ${seq.dofKinds.length}`, unit, name, "table_num_dofs");
+    }
+    return 0;
+  });
   return gestureTable(tableRows, t);
 }
 

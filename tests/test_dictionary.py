@@ -162,3 +162,10 @@ def test_without_the_search_every_dict_flag_is_0():
     flags = [e.value for e in trace if e.name.endswith("dict_flag")]
     assert flags and not any(flags)
     assert np.array_equal(result.encoder_reconstruction, result.reconstruction)
+
+
+def test_bench_dictionary_reports_ratios_on_builtin_motions(capsys):
+    from conftest import tool_module
+    assert tool_module("bench_dictionary").main(["--builtin", "--repeat", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "encode:" in out and "decode:" in out and out.count("x") >= 2

@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..decoder.conventions import CeilLog2
 from ..decoder.transform import (COUNT_NO_PREVIOUS, COUNT_STILL, MAGNITUDE_CLASSES, NO_PREVIOUS, CountClass,
                                  LevelClass, TransformState)
-from ..decoder.conventions import CeilLog2
 from ..entropy.binarization import UVLC_MAX_PREFIX, UvlcModel
 from ..entropy.context import PROB_ONE
 from ..entropy.range_encoder import RangeEncoder

@@ -47,6 +47,7 @@ from .stream_writer import CodedSegment
 DEFAULT_BLOCK = 32
 DEFAULT_DEADZONE = 0.12   # rounding offset 0.5 - DEADZONE (0.12 measured 0.4-0.7 % BD-rate better than 0.22 and 0.30)
 LTP_CANDIDATES = 3        # distances coded in full per block, the best by the residual-energy proxy
+DICT_BIAS_BITS = 0.0      # bits charged a dictionary prediction in the decision beyond its syntax (0: none)
 
 
 @dataclass
@@ -217,7 +218,7 @@ class _BlockCoder:
     def _better(self, best, target, prev, pred, rates, syntax_bits: float, lag: int, **source):
         """best, or the block coded after ``pred`` with its prediction syntax, if that costs less."""
         if source.get("dictionary"):
-            syntax_bits += self.rate.dictionary_bits(lag, True)
+            syntax_bits += self.rate.dictionary_bits(lag, True) + DICT_BIAS_BITS
         rows, out = code_block(target, prev, self.qstep8, self.deadzone, self.mu, pred, rates)
         cost = block_cost(target, out, rows, self.qstep8, self.split_mu, rates) + self.split_mu * syntax_bits
         return (cost, _Block(lag, rows, out, **source)) if cost < best[0] else best

@@ -142,6 +142,9 @@ def test_mbmc_layout_writes_a_dictionary_that_streams_use(tmp_path, capsys):
     decode_stream(out.read_bytes(), library=load_table_library([family]), trace=trace)
     assert [e.value for e in trace if e.name == "dictionary.num_entries"] == [4]
     assert cli_main.main(["decode", str(out), "--tables", str(family), "-o", str(tmp_path / "clip.out.bvh")]) == 0
+    capsys.readouterr()
+    assert cli_main.main(["info", str(out), "--tables", str(family), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["dictionary"].startswith("4 entries of 64 frames")
     # --dictionary-entries 0 writes none; a negative count is a usage error
     assert cli_main.main(["layout", *paths, "-o", str(family), "--dictionary-entries", "0"]) == 0
     assert [u.unit_type for u in split_units(family.read_bytes())] == [0x01, 0x05]

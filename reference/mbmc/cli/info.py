@@ -104,8 +104,17 @@ def stream_summary(path: str, tables) -> dict:
     return {"file": path, "bytes": len(data), "profile": seq.profile, "level": seq.level.level,
             "frame_rate": rate, "frames": seq.num_frames, "dofs": seq.num_dofs,
             "layout": "named by hash" if seq.header.get("layout_ref_present") else "in the header",
+            "dictionary": _dictionary_of(seq),
             "groups": [f"{g.name} ({MODE_NAMES[g.mode]}, {len(g.dofs)} DOFs)" for g in seq.groups],
             "random_access_points": [{"frame": p.frame, "seconds": round(p.frame / rate, 3), "byte": p.offset}
                                      for p in points],
             "index": "an index unit lists them" if has_index(data) else "none (found by reading the units)",
             **({"layout_units": layouts} if layouts else {})}
+
+
+def _dictionary_of(seq) -> str:
+    """The layout's dictionary (7.3.6) as the transform groups see it, or none."""
+    table = next((g.dictionary for g in seq.groups if g.dictionary is not None), None)
+    if table is None:
+        return "none"
+    return f"{len(table.entries)} entries of {table.length} frames (named by the layout)"

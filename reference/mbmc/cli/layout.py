@@ -32,7 +32,7 @@ def register(subparsers) -> None:
 
 def run(args) -> int:
     from ..encoder.corpus import collect_clips
-    from ..encoder.dictionary import ENTRY_LENGTH, dictionary_entries, dictionary_payload, max_entries
+    from ..encoder.dictionary import dictionary_entries, dictionary_payload, has_entry, max_entries
     from ..encoder.layout_file import family_layouts, layout_file_bytes, layout_payload_ref
     from ..encoder.layout_library import install
     from ..io.atomic import write_bytes_atomic
@@ -49,8 +49,7 @@ def run(args) -> int:
         raise ParameterError(f"--dictionary-entries must be 0 or more, got {args.dictionary_entries}")
     dictionary = None
     # by default a family whose clips are all shorter than an entry gets no dictionary
-    long_enough = any(p.num_frames >= ENTRY_LENGTH for p in prepared)
-    if args.dictionary_entries != 0 and (long_enough or args.dictionary_entries is not None):
+    if args.dictionary_entries != 0 and (has_entry(prepared) or args.dictionary_entries is not None):
         entries = dictionary_entries(prepared, args.dictionary_entries)
         if args.dictionary_entries is not None and args.dictionary_entries > max_entries(entries.shape[2]):
             raise ParameterError(f"--dictionary-entries {args.dictionary_entries} exceeds the "

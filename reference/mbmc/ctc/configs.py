@@ -223,11 +223,10 @@ _DICTIONARIES: dict = {}
 def _dictionary_entries(family: str, paths: tuple):
     """The family dictionary's values from every training clip, cached by the clips; None
     when no clip is as long as an entry."""
-    from ..encoder.dictionary import ENTRY_LENGTH, dictionary_entries
+    from ..encoder.dictionary import dictionary_entries, has_entry
     if (family, paths) not in _DICTIONARIES:
         clips = [_prepared(p) for p in paths]
-        long_enough = any(c.num_frames >= ENTRY_LENGTH for c in clips)
-        _DICTIONARIES[(family, paths)] = dictionary_entries(clips) if long_enough else None
+        _DICTIONARIES[(family, paths)] = dictionary_entries(clips) if has_entry(clips) else None
     return _DICTIONARIES[(family, paths)]
 
 

@@ -33,6 +33,17 @@ DICT_PROBED = 32         # starts measured in full after the three-frame probe
 DICT_CANDIDATES = 4      # starts coded in full per block
 
 
+def named_dictionary(params):
+    """(M, L, D) values of the dictionary the named layout of ``params`` names (7.3.6), or None."""
+    layout = params.layout
+    return getattr(layout, "dictionary_values", None) if layout is not None else None
+
+
+def has_entry(clips, length: int = ENTRY_LENGTH) -> bool:
+    """Whether some clip is long enough for a dictionary entry of ``length`` frames."""
+    return any(c.num_frames >= length for c in clips)
+
+
 def max_entries(num_dofs: int, level: int = DICTIONARY_LEVEL, length: int = ENTRY_LENGTH) -> int:
     """The most entries of ``length`` frames a dictionary of ``num_dofs`` DOFs may hold at ``level``."""
     limits = LEVELS[level]

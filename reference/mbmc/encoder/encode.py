@@ -24,7 +24,7 @@ from ..writer.units import build_unit
 from .index_writer import with_index
 from ..syntax.structures import STREAM_SIGNATURE
 from .angles import circular_centres
-from .dictionary import dictionary_needs
+from .dictionary import dictionary_needs, named_dictionary
 from .gesture_coder import code_gesture_group, segmentation_params
 from .hybrid_coder import code_hybrid_group, quality_steps
 from .params import EncoderParams
@@ -122,7 +122,7 @@ def choose_level(prepared: PreparedMotion, layout: StreamLayout, tables: TableSe
         "MaxTableSamples": max([t.size for t in tables.posture.values()] +
                                [t.size for t in tables.gesture.values()] + [0]),
     }
-    for name, value in dictionary_needs(_dictionary_values(params)).items():   # 7.3.6
+    for name, value in dictionary_needs(named_dictionary(params)).items():   # 7.3.6
         need[name] = max(need[name], value)
     for level in sorted(LEVELS):
         limits = LEVELS[level].limits()
@@ -262,15 +262,9 @@ def _chunks(segments, params, max_segments):
     return out
 
 
-def _dictionary_values(params: EncoderParams):
-    """(M, L, D) values of the dictionary the named layout names (7.3.6), or None."""
-    layout = params.layout
-    return getattr(layout, "dictionary_values", None) if layout is not None else None
-
-
 def _searched_dictionary(params: EncoderParams):
     """The dictionary values the transform coder searches: none with ``dictionary`` off."""
-    return _dictionary_values(params) if params.dictionary else None
+    return named_dictionary(params) if params.dictionary else None
 
 
 def rap_interval_frames(params: EncoderParams, rate: float) -> int:

@@ -164,7 +164,7 @@ class RateModel:
 
     def commit(self, segment: CodedSegment) -> None:
         """Code ``segment`` into the mirror, as the writer will code it into the stream."""
-        write_transform_segment(self._enc, self.state, segment, self._shape)
+        write_transform_segment(self._enc, self.state, segment, DictionaryShape.of(self.dictionary))
         self._tables = None
         self._history = None
 
@@ -197,13 +197,6 @@ class RateModel:
             return float(-np.log2(p0))
         delta = distance - prev_distance
         return float(-np.log2(1.0 - p0)) + float(self.tables()[3][price_index(abs(delta))])
-
-    @property
-    def _shape(self):
-        """What the writer needs of the dictionary (its entries and their length), or None."""
-        if self.dictionary is None:
-            return None
-        return DictionaryShape(self.dictionary, self.dictionary.shape[1])
 
     def dictionary_bits(self, lag: int, used: bool) -> float:
         """Bits of a segment's dictionary syntax (9.9.5) where the decoder reads it: dict_flag,

@@ -78,6 +78,11 @@ class DictionaryShape(NamedTuple):
     entries: object
     length: int
 
+    @staticmethod
+    def of(values) -> "DictionaryShape | None":
+        """The shape of (M, L, K) dictionary values, or None without a dictionary."""
+        return DictionaryShape(values, values.shape[1]) if values is not None else None
+
 
 @dataclass(frozen=True)
 class CodedSegment:

@@ -14,6 +14,7 @@ import numpy as np
 from ..decoder.transform import TransformState, dof_qp
 from ..errors import ParameterError
 from .dof_weights import dof_weights, qp_offsets, rap_defaults, rest_defaults
+from .dictionary import named_dictionary
 from .stream_writer import DictionaryShape, chosen_qp_offsets, segment_data_payload
 
 
@@ -47,8 +48,7 @@ def inline_defaults(prepared, params, offsets: list[int]) -> list[int]:
 
 def transform_units(g: int, group, coded, params, level: int) -> list[tuple[int, int, bytes]]:
     """(end frame, group, payload) of each segment_data unit of transform group g."""
-    values = getattr(params.layout, "dictionary_values", None) if params.layout is not None else None
-    shape = DictionaryShape(values, values.shape[1]) if values is not None else None
+    shape = DictionaryShape.of(named_dictionary(params))
     limit = params.unit_frames if params.live else params.file_unit_frames
     rap_frames = {frame: levels for frame, levels in coded.initial}
     state = TransformState(len(group.dofs))

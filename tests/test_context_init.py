@@ -12,8 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from mbmc.decoder.transform import (COUNT_CLASSES, INITIAL_CLASSES, LEVEL_CLASSES, MAGNITUDE_CLASSES, TransformState,
-                                    transform_models)
+import pytest
+
+from mbmc.decoder.transform import (COUNT_CLASSES, INIT_CLASSES, INITIAL_CLASSES, LEVEL_CLASSES, MAGNITUDE_CLASSES,
+                                    InitClass, TransformState, transform_models)
 from mbmc.decoder.transform_context_init import PREFIX_INIT, SUFFIX_INIT
 from mbmc.entropy.binarization import UVLC_MAX_PREFIX
 from mbmc.entropy.context import COUNT_MAX, PROB_MIN, PROB_ONE
@@ -29,27 +31,38 @@ def _tool():
 def test_every_row_is_a_legal_state_of_an_existing_context():
     assert MODELS == 89 and len(PREFIX_INIT) > 0 and len(SUFFIX_INIT) > 0   # 7 + 40 + 2 + 40 (9.9.1)
     seen = set()
-    for m, k, p, n in PREFIX_INIT:
-        assert 0 <= m < MODELS and 0 <= k < UVLC_MAX_PREFIX
+    for c, m, k, p, n in PREFIX_INIT:
+        assert 0 <= c < INIT_CLASSES and 0 <= m < MODELS and 0 <= k < UVLC_MAX_PREFIX
         assert PROB_MIN <= p <= PROB_ONE - PROB_MIN and 0 <= n <= COUNT_MAX
-        assert (m, k) not in seen
-        seen.add((m, k))
-    for m, k, i, p, n in SUFFIX_INIT:
-        assert 0 <= m < MODELS and 1 <= k < UVLC_MAX_PREFIX and 0 <= i < k   # suffix[k] has k bits
+        assert (c, m, k) not in seen
+        seen.add((c, m, k))
+    for c, m, k, i, p, n in SUFFIX_INIT:
+        assert 0 <= c < INIT_CLASSES and 0 <= m < MODELS and 1 <= k < UVLC_MAX_PREFIX and 0 <= i < k
         assert PROB_MIN <= p <= PROB_ONE - PROB_MIN and 0 <= n <= COUNT_MAX
-        assert (m, k, i) not in seen
-        seen.add((m, k, i))
+        assert (c, m, k, i) not in seen
+        seen.add((c, m, k, i))
+    assert {row[0] for row in PREFIX_INIT} == set(range(INIT_CLASSES))   # every class is trained
 
 
-def test_a_transform_group_starts_in_the_table_and_elsewhere_fresh():
-    models = transform_models(TransformState(3))
+@pytest.mark.parametrize("qp, init_class", [(0, 0), (23, 0), (24, 1), (47, 1), (48, 2), (71, 2), (72, 3),
+                                             (127, 3)])
+def test_init_class_is_base_qp_over_24_at_most_3(qp, init_class):
+    # 9.9.1, by hand: 23 // 24 = 0, 24 // 24 = 1, 71 // 24 = 2, 72 // 24 = 3, 127 // 24 = 5 -> 3
+    assert InitClass(qp) == init_class
+
+
+@pytest.mark.parametrize("qp", [10, 30, 50, 90])
+def test_a_transform_group_starts_in_its_class_rows_and_elsewhere_fresh(qp):
+    models = transform_models(TransformState(3, qp))
     assert len(models) == MODELS
-    listed = {(m, k): (p, n) for m, k, p, n in PREFIX_INIT}
+    c = qp // 24
+    listed = {(m, k): (p, n) for cc, m, k, p, n in PREFIX_INIT if cc == c}
     for m, model in enumerate(models):
         for k, ctx in enumerate(model.prefix):
             assert (ctx.p, ctx.n) == listed.get((m, k), (16384, 0))
-    m, k, i, p, n = SUFFIX_INIT[-1]
-    assert (models[m].suffix[k][i].p, models[m].suffix[k][i].n) == (p, n)
+    rows = [row for row in SUFFIX_INIT if row[0] == c]
+    for _, m, k, i, p, n in (rows[0], rows[-1]):
+        assert (models[m].suffix[k][i].p, models[m].suffix[k][i].n) == (p, n)
     assert (models[0].suffix[23][22].p, models[0].suffix[23][22].n) == (16384, 0)
 
 

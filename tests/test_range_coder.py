@@ -416,13 +416,22 @@ def test_known_answer_encoder_output():
     enc = RangeEncoder()
     enc.encode_bit(Context(), 0)
     assert enc.finish() == b""
-    # One bit 1: low = bound = 0x7FFFC000. Shift 1 emits the initial cache 00, cache = 0x7F,
-    # low = 0xFFC00000. Shift 2: low >= 0xFF000000, hold the byte (cache_size = 2), low = 0xC0000000.
-    # Shift 3: emit 7F FF, cache = 0xC0, low = 0. Shift 4: emit C0. Shift 5: emit 00.
-    # Output 00 7F FF C0 00 -> drop the first byte, strip the trailing zero -> 7F FF C0.
+    # One bit 1: low = bound = 0x7FFFC000, range = 0xFFFFFFFF - 0x7FFFC000 = 0x80003FFF, so the
+    # interval is [0x7FFFC000, 0xFFFFFFFF). The flush value: 2^32 is not below 0xFFFFFFFF; the
+    # next multiple of 2^24 is (0x7FFFC000 + 0xFFFFFF) & ~0xFFFFFF = 0x80000000, which is.
+    # Shift 1 emits the initial cache 00, cache = 0x80, low = 0; shift 2 emits 80; shifts 3-5
+    # emit 00 00 00. Output 00 80 00 00 00 -> drop the first byte, strip three zeros -> 80.
     enc = RangeEncoder()
     enc.encode_bit(Context(), 1)
-    assert enc.finish() == bytes.fromhex("7fffc0")
-    dec = RangeDecoder(bytes.fromhex("7fffc0"))
-    assert dec.V == 0x7FFFC000 and dec.overread == 1
+    assert enc.finish() == bytes.fromhex("80")
+    dec = RangeDecoder(bytes.fromhex("80"))
+    assert dec.V == 0x80000000 and dec.overread == 3
     assert dec.decode_bit(Context()) == 1
+    # Bits 1, 1 from a fresh context: low = 0x7FFFC000 + 0x20000000 = 0x9FFFC000 (the bound of
+    # bit 2 as in the decoder's known answer above), range = 0x60003FFF; low + range = 0xFFFFFFFF,
+    # so 2^32 is not in the interval and 0xA0000000 is the flush value -> A0.
+    enc = RangeEncoder()
+    ctx = Context()
+    enc.encode_bit(ctx, 1)
+    enc.encode_bit(ctx, 1)
+    assert enc.finish() == bytes.fromhex("a0")

@@ -7,8 +7,9 @@ corpus, and write reference/mbmc/decoder/transform_context_init.py.
 
 Every corpus clip whose SHA-256 equals a test clip of ../shared/mocap is left out, so no
 CTC clip trains the table. Each training clip (its first S seconds) is coded in transform
-mode at every CTC qp with a random access point every 2 s, and the bits each context codes
-after each restart are recorded. The coded levels depend on the table in force, a little:
+mode at every CTC qp and at qp 92 (TRAINING_QP) with a random access point every 2 s, and the
+bits each context codes after each restart are recorded under the class of the qp
+(InitClass, 9.9.1: one set of states per 24 qps), so each class is trained on its own qps. The coded levels depend on the table in force, a little:
 the encoder prices its levels with the contexts (encoder.rate_model), which start from it.
 A run therefore trains against the encoder as it codes with the current table, and --check
 tells whether the table is what such a run gives (a fixed point), not only whether the
@@ -16,7 +17,7 @@ corpus changed. Per context the tool then chooses the initial (p, n) that minimi
 bits the adaptation of 9.2 spends on the first 256 bits after a restart, over a grid of n
 and of p around the observed early frequency; a context whose trained state saves fewer
 than --min-gain bits over the whole training set keeps the fresh state of 9.2, which keeps
-the table to the contexts that matter.
+the table to the contexts that matter. Each (class, context) is trained alone.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ HORIZON = 256          # bits after a restart that the choice of initial state i
 MAX_EPOCHS = 600       # restarts per context the search uses (a fixed subsample when more)
 N_GRID = (0, 1, 2, 3, 4, 6, 8, 11, 16, 22, 32, 45, 62)
 P_OFFSETS = np.linspace(-1.5, 1.5, 7)   # log-odds around the observed early frequency
+LOW_RATE_QP = 92       # a qp of the low rates (Annex G.9) beside the CTC's, so the last class has three
 
 
 def _sha256(path: Path) -> str:
@@ -87,10 +89,10 @@ class Recorder:
         pass
 
 
-def record_clip(path: str, seconds: float) -> list[dict]:
-    """The bits of every restart epoch of one clip at every CTC qp."""
+def record_clip(path: str, seconds: float) -> list[tuple[int, dict]]:
+    """(class, bits) of every restart epoch of one clip at every training qp."""
     from mbmc.ctc.configs import TRANSFORM_QP
-    from mbmc.decoder.transform import TransformState
+    from mbmc.decoder.transform import InitClass, TransformState
     from mbmc.encoder.encode import encode
     from mbmc.encoder.params import EncoderParams
     from mbmc.encoder.stream_writer import write_transform_levels
@@ -101,25 +103,26 @@ def record_clip(path: str, seconds: float) -> list[dict]:
     if motion.num_frames > frames:
         motion = replace(motion, values=motion.values[:frames])
     epochs = []
-    for qp in TRANSFORM_QP:
+    for qp in (LOW_RATE_QP, *TRANSFORM_QP):
+        c = InitClass(qp)
         params = EncoderParams(mode="transform", qp=qp, rap_interval=RAP_SECONDS, layout=None)
         result = encode(motion, params)
         coded = result.coded[0]
         raps = dict(coded.initial)
         rec, frame = Recorder(), 0
-        state = TransformState(len(result.layout.groups[0].dofs))
+        state = TransformState(len(result.layout.groups[0].dofs), qp)
         for s in coded.segments:
             if frame in raps:
                 if frame:
-                    epochs.append(dict(rec.epoch))
-                state = TransformState(len(result.layout.groups[0].dofs))
+                    epochs.append((c, dict(rec.epoch)))
+                state = TransformState(len(result.layout.groups[0].dofs), qp)
                 rec.restart(state)
                 for v, kind in zip(raps[frame], result.layout.groups[0].dof_kinds, strict=True):
                     encode_svlc(rec, state.initial[kind], int(v))
             write_transform_levels(rec, state, s.levels)
             frame += s.lag
-        epochs.append(dict(rec.epoch))
-    return [{k: bytes(v) for k, v in e.items()} for e in epochs]
+        epochs.append((c, dict(rec.epoch)))
+    return [(c, {k: bytes(v) for k, v in e.items()}) for c, e in epochs]
 
 
 def simulate(bits: np.ndarray, mask: np.ndarray, p0: np.ndarray, n0: np.ndarray) -> np.ndarray:
@@ -165,8 +168,8 @@ def train_context(seqs: list[bytes]) -> tuple[int, int, float]:
 
 
 def render(table: dict, clips: list[Path], args) -> str:
-    prefix = sorted((m, k, p, n) for (m, kind, k, *i), (p, n) in table.items() if kind == "p")
-    suffix = sorted((m, k, i[0], p, n) for (m, kind, k, *i), (p, n) in table.items() if kind == "s")
+    prefix = sorted((c, m, k, p, n) for (c, m, kind, k, *i), (p, n) in table.items() if kind == "p")
+    suffix = sorted((c, m, k, i[0], p, n) for (c, m, kind, k, *i), (p, n) in table.items() if kind == "s")
     digest = hashlib.sha256("\n".join(sorted(_sha256(c) for c in clips)).encode()).hexdigest()[:16]
     lines = [
         '"""Trained initial states of the transform contexts (Annex B.4, clause 9.9.1). Normative.',
@@ -176,12 +179,13 @@ def render(table: dict, clips: list[Path], args) -> str:
         f"SHA-256 set digest {digest}), none of them a CTC test clip; min gain {args.min_gain:g} bits.",
         '"""',
         "",
-        "# (model, k, p, n): the context prefix[k] of transform model `model` starts with p and n",
+        "# (class, model, k, p, n): in a group of InitClass `class`, the context prefix[k] of transform",
+        "# model `model` starts with p and n",
         "PREFIX_INIT = (",
     ]
-    lines += [f"    ({m}, {k}, {p}, {n})," for m, k, p, n in prefix]
-    lines += [")", "", "# (model, k, i, p, n): the context suffix[k][i] of transform model `model`", "SUFFIX_INIT = ("]
-    lines += [f"    ({m}, {k}, {i}, {p}, {n})," for m, k, i, p, n in suffix]
+    lines += [f"    ({c}, {m}, {k}, {p}, {n})," for c, m, k, p, n in prefix]
+    lines += [")", "", "# (class, model, k, i, p, n): the same of the context suffix[k][i]", "SUFFIX_INIT = ("]
+    lines += [f"    ({c}, {m}, {k}, {i}, {p}, {n})," for c, m, k, i, p, n in suffix]
     lines += [")", ""]
     return "\n".join(lines)
 
@@ -202,9 +206,9 @@ def main(argv=None) -> int:
     records: dict[tuple, list[bytes]] = defaultdict(list)
     with ProcessPoolExecutor(args.jobs) as pool:
         for n, epochs in enumerate(pool.map(record_clip, map(str, clips), [args.seconds] * len(clips)), 1):
-            for epoch in epochs:
+            for c, epoch in epochs:
                 for name, bits in epoch.items():
-                    records[name].append(bits)
+                    records[(c, *name)].append(bits)
             print(f"recorded {n}/{len(clips)}: {clips[n - 1].name}", file=sys.stderr, flush=True)
     names = sorted(records)
     with ProcessPoolExecutor(args.jobs) as pool:

@@ -1329,7 +1329,7 @@ def _transform_stream(levels: tuple, qp: int, initial=(0, 0), lag: int = 3, qp_o
                        num_frames=lag + 1, qp_offsets=list(qp_offsets))
     seg = CodedSegment(KIND_TRANSFORM, lag, 0, levels)
     payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=list(initial),
-                                   transform_state=TransformState(2))
+                                   transform_state=TransformState(2, qp))
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
                  (UNIT_END_OF_STREAM, b"")])
 
@@ -1425,7 +1425,7 @@ def _ltp_stream(segments, qp: int = 0, initial=(100, 0), lag_bits: int = 2) -> b
                        num_frames=1 + sum(lag for lag, _, _ in segments), qp_offsets=[0, 0])
     coded = [CodedSegment(KIND_TRANSFORM, lag, 0, levels, distance) for lag, levels, distance in segments]
     payload = segment_data_payload(0, layout, 0, 1, coded, 0, 0, initial_values=list(initial),
-                                   transform_state=TransformState(2))
+                                   transform_state=TransformState(2, qp))
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
                  (UNIT_END_OF_STREAM, b"")])
 
@@ -1737,7 +1737,7 @@ def _still_transform_stream(hv: dict, kinds: list[int], initial_levels: list[int
     layout = GroupLayout("g0", 3, list(range(n)), 2, 0, [], 8, kinds)
     seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((),) * n)
     payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=initial_levels,
-                                   transform_state=TransformState(n))
+                                   transform_state=TransformState(n, 8))
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
                  (UNIT_END_OF_STREAM, b"")])
 

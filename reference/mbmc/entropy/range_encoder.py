@@ -23,6 +23,13 @@ k trailing zero bytes therefore makes the decoder read exactly k bytes past
 the end (they read as 0, so the value is unchanged). finish() strips at most
 MAX_OVERREAD = 4 bytes, so a decoder that reads the symbols the encoder wrote
 never overreads by more than 4 bytes.
+
+Flush value. Any number in the final interval [low, low + range) decodes to the same
+symbols, so finish() first moves low to the one with the most trailing zero bytes: a
+multiple of 2^32 when the interval holds one, else a multiple of 2^24, which it always
+holds because range >= 2^24. Three or four of the last bytes are then zero and stripped,
+where emitting low as it stands leaves them to chance; the flush costs one or two bytes
+of payload instead of four or five.
 """
 
 from __future__ import annotations
@@ -67,10 +74,11 @@ class RangeEncoder:
         self._renormalise()
 
     def finish(self) -> bytes:
-        # C.2 Flushing: emit low, drop the leading 0, strip at most 4 trailing zeros
+        # C.2 Flushing: emit the flush value, drop the leading 0, strip at most 4 trailing zeros
         if self.finished:
             raise ParameterError("RangeEncoder.finish() called twice")
         self.finished = True
+        self.low = self._flush_value()
         for _ in range(FLUSH_SHIFTS):
             self._shift_low()
         assert self.output[0] == 0, "range encoder: the first output byte must be 0"
@@ -80,6 +88,15 @@ class RangeEncoder:
             del payload[-1]
             stripped += 1
         return bytes(payload)
+
+    def _flush_value(self) -> int:
+        # C.2 Flushing: the number in [low, low + range) with the most trailing zero bytes
+        for zero_bits in (32, 24):
+            mask = (1 << zero_bits) - 1
+            value = (self.low + mask) & ~mask
+            if value < self.low + self.range:
+                return value
+        raise AssertionError("range encoder: range below 2^24 at the flush")
 
     def _renormalise(self) -> None:
         # C.2 Renormalisation (mirror of 9.6)

@@ -88,7 +88,7 @@ def test_live_frames_come_out_before_the_end(kind):
     units = split_units(stream)
     out, coded_until, worst = 0, 0, 0
     for i, u in enumerate(units):
-        end = u.payload_offset + len(u.payload) + 4
+        end = u.end
         out += len(decoder.feed(stream[u.offset if i else 0:end]))
         if u.unit_type == UNIT_SEGMENT_DATA:
             coded_until = min(g.next_frame for g in decoder.groups)

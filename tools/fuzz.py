@@ -44,6 +44,11 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_CORPUS = REPO / "tests" / "fuzz_corpus"
 SIGNATURE = b"MBMC"
+END_OF_STREAM = 0x1F   # the unit type without a unit_crc (6.1)
+
+
+def crc_bytes(unit_type: int) -> int:
+    return 0 if unit_type == END_OF_STREAM else 4
 
 
 # -- seeds --------------------------------------------------------------------
@@ -131,7 +136,7 @@ def split_lenient(data: bytes) -> tuple[list[tuple[int, bytes]], bytes]:
                 break
         else:
             break
-        end = pos + 1 + n + size + 4
+        end = pos + 1 + n + size + crc_bytes(data[pos])
         if end > len(data):
             break
         units.append((data[pos], data[pos + 1 + n:pos + 1 + n + size]))
@@ -148,7 +153,7 @@ def seal(unit_type: int, payload: bytes) -> bytes:
             break
     header = bytes([unit_type & 0xFF]) + bytes(code)
     crc = zlib.crc32(payload, zlib.crc32(header)) & 0xFFFFFFFF
-    return header + payload + crc.to_bytes(4, "big")
+    return header + payload + crc.to_bytes(4, "big")[:crc_bytes(unit_type & 0xFF)]
 
 
 def join(units: list[tuple[int, bytes]], tail: bytes = b"") -> bytes:

@@ -140,6 +140,5 @@ def unit_spans(stream: bytes) -> list[tuple[int, int, int]]:
     """(unit_type, first byte, end byte) of every unit of a valid stream."""
     out = []
     for u in split_units(stream):
-        size = len(u.payload)
-        out.append((u.unit_type, u.offset, u.payload_offset + size + 4))
+        out.append((u.unit_type, u.offset, u.end))
     return out

@@ -248,6 +248,8 @@ INVALID_CASES = [
     _inv("bad_signature", "syntax", "signature is not 'MBMC'"),
     _inv("missing_end_of_stream", "truncated", "no end_of_stream unit"),
     _inv("unit_after_end", "syntax", "a unit after end_of_stream"),
+    _inv("end_of_stream_with_crc", "truncated",
+         "end_of_stream followed by the 4 bytes of a CRC it does not have (6.1): a unit cut short"),
     _inv("unknown_unit_after_end", "syntax", "an unknown unit after end_of_stream"),
     _inv("first_unit_not_header", "syntax", "first unit is not a sequence_header"),
     _inv("unknown_unit_before_header", "syntax", "an unknown unit before the sequence_header"),

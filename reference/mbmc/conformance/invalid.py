@@ -119,7 +119,7 @@ def crc_unknown_unit():
 
 def _unit_offsets(stream: bytes) -> list[tuple[int, int]]:
     from ..syntax.units import split_units
-    return [(u.offset, u.payload_offset + len(u.payload) + 4) for u in split_units(stream)]
+    return [(u.offset, u.end) for u in split_units(stream)]
 
 
 def truncated_in_unit():
@@ -148,6 +148,14 @@ def missing_end_of_stream():
 
 def unit_after_end():
     return join(_base() + [(UNIT_END_OF_STREAM, b"")])
+
+
+def end_of_stream_with_crc():
+    # the end_of_stream unit followed by the CRC it would have if it had one (6.1: it has
+    # none): the four bytes 8C 83 1C 61 start a unit of type 0x8C whose size code 83 1C
+    # (3 + 28 * 128 = 3587 bytes) runs past the end of the stream: [truncated]
+    from ..syntax.units import unit_crc
+    return join(_base()) + unit_crc(bytes([UNIT_END_OF_STREAM, 0]), b"").to_bytes(4, "big")
 
 
 def unknown_unit_after_end():

@@ -27,9 +27,9 @@ never overreads by more than 4 bytes.
 Flush value. Any number in the final interval [low, low + range) decodes to the same
 symbols, so finish() first moves low to the one with the most trailing zero bytes: a
 multiple of 2^32 when the interval holds one, else a multiple of 2^24, which it always
-holds because range >= 2^24. Three or four of the last bytes are then zero and stripped,
-where emitting low as it stands leaves them to chance; the flush costs one or two bytes
-of payload instead of four or five.
+holds because range >= 2^24. The last three or four of the S + 4 bytes are then zero and
+stripped, so the payload is S + 1 or S bytes long; emitting low as it stands left as many
+zero bytes as it happened to end with, often none.
 """
 
 from __future__ import annotations

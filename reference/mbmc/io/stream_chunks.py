@@ -9,7 +9,7 @@ the largest unit's output.
 
 The pieces follow the unit framing of clause 6.2 (``unit_type`` u(8),
 ``unit_size`` as 1-4 bytes of 7 bits, least significant first, the top bit
-set on all but the last; the payload; a 4-byte CRC) without checking it:
+set on all but the last; the payload; a 4-byte CRC, none in end_of_stream) without checking it:
 the decoder checks everything. A unit header is one piece, so the decoder
 sees (and refuses) a size beyond the level before any payload is read; a
 payload is read at most ``max_piece`` bytes at a time. Where the framing
@@ -22,10 +22,10 @@ from __future__ import annotations
 from typing import BinaryIO, Iterator
 
 from ..syntax.structures import STREAM_SIGNATURE
+from ..syntax.units import crc_bytes
 
 MAX_PIECE_BYTES = 1 << 16
 _SIZE_CODE_BYTES = 4
-_CRC_BYTES = 4
 
 
 def unit_pieces(f: BinaryIO, max_piece: int = MAX_PIECE_BYTES, *, signature: bool = True) -> Iterator[bytes]:
@@ -36,7 +36,7 @@ def unit_pieces(f: BinaryIO, max_piece: int = MAX_PIECE_BYTES, *, signature: boo
         yield head + code
         if size is None:   # not a unit header: let the decoder say why
             break
-        yield from _pieces(f, size + _CRC_BYTES, max_piece)
+        yield from _pieces(f, size + crc_bytes(head[0]), max_piece)
     while chunk := f.read(max_piece):
         yield chunk
 

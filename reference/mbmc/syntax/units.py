@@ -6,9 +6,14 @@ A stream is the 4-byte signature ``MBMC`` followed by units::
         unit_type     u8
         unit_size     leb128   (payload bytes, at most 4 code bytes)
         payload       unit_size bytes
-        unit_crc      u32 big-endian: CRC-32 (ISO-HDLC, as zlib.crc32) of
+        if (unit_type != 0x1F)
+            unit_crc  u32 big-endian: CRC-32 (ISO-HDLC, as zlib.crc32) of
                       unit_type, the unit_size code bytes and the payload
     }
+
+The end_of_stream unit (0x1F) has no CRC: its type is fixed and its size must
+be 0, so its CRC could only be the constant 0x8C831C61 and would detect nothing
+the syntax does not (7.1).
 
 The layer is declared with construct; the payload syntax is bit level
 (:mod:`mbmc.syntax.structures`).
@@ -23,7 +28,7 @@ from typing import Iterator
 import construct as cs
 
 from ..errors import BitstreamError
-from .structures import STREAM_SIGNATURE, UNIT_NAMES
+from .structures import STREAM_SIGNATURE, UNIT_END_OF_STREAM, UNIT_NAMES
 
 MAX_SIZE_CODE_BYTES = 4
 # Before the sequence header fixes the level, unit sizes are bounded by the
@@ -39,7 +44,7 @@ UnitLayout = cs.Struct(
     "unit_type" / cs.Int8ub,
     "unit_size" / cs.Rebuild(cs.VarInt, cs.len_(cs.this.payload)),
     "payload" / cs.Bytes(cs.this.unit_size),
-    "unit_crc" / cs.Int32ub,
+    "unit_crc" / cs.If(cs.this.unit_type != UNIT_END_OF_STREAM, cs.Int32ub),
 )
 
 
@@ -54,9 +59,19 @@ class Unit:
     def name(self) -> str:
         return unit_name(self.unit_type)
 
+    @property
+    def end(self) -> int:
+        """Byte offset just past the unit (its CRC, when it has one)."""
+        return self.payload_offset + len(self.payload) + crc_bytes(self.unit_type)
+
 
 def unit_name(unit_type: int) -> str:
     return UNIT_NAMES.get(unit_type, f"unknown_0x{unit_type:02x}")
+
+
+def crc_bytes(unit_type: int) -> int:
+    # 6.1 Bytes of unit_crc: 4, none in an end_of_stream unit
+    return 0 if unit_type == UNIT_END_OF_STREAM else 4
 
 
 def unit_crc(header: bytes, payload: bytes) -> int:
@@ -140,13 +155,13 @@ class UnitReader:
             raise BitstreamError(f"unit_size {size} exceeds the limit {self.max_unit_size}",
                                  error_class="level", path=self.path, byte_offset=offset + 1,
                                  unit=unit_name(unit_type), element="unit_size")
-        total = head_len + size + 4
+        total = head_len + size + crc_bytes(unit_type)
         if len(self.buffer) - base < total:
             return None
         header = bytes(self.buffer[base:base + head_len])
         payload = bytes(self.buffer[base + head_len:base + head_len + size])
         stored = int.from_bytes(self.buffer[base + head_len + size:base + total], "big")
-        if stored != unit_crc(header, payload):
+        if crc_bytes(unit_type) and stored != unit_crc(header, payload):
             raise BitstreamError(f"unit_crc mismatch (stored 0x{stored:08x})", error_class="crc",
                                  path=self.path, byte_offset=offset + head_len + size,
                                  unit=unit_name(unit_type), element="unit_crc")

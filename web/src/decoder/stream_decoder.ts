@@ -12,7 +12,7 @@ import { parseIndex } from "../syntax/index_unit.js";
 import { IndexCheck, type SegmentHeader } from "./index_check.js";
 import { TableLibrary } from "./table_library.js";
 import {
-  unitName, UnitReader, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_INDEX, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
+  crcBytes, unitName, UnitReader, UNIT_END_OF_STREAM, UNIT_GESTURE_TABLE, UNIT_INDEX, UNIT_LAYOUT, UNIT_POSTURE_TABLE,
   UNIT_SEGMENT_DATA, UNIT_SEQUENCE_HEADER, UNIT_TABLE_REF, type Unit,
 } from "../syntax/units.js";
 import { GroupReconstruction } from "./reconstruct.js";
@@ -81,7 +81,7 @@ export class StreamDecoder {
       throw this.error(unit, "the first unit is not a sequence_header", "syntax");
     }
     const info: UnitInfo = { type: unit.unitType, name: unitName(unit.unitType), offset: unit.offset,
-                             size: unit.payloadOffset - unit.offset + unit.payload.length + 4 };
+                             size: unit.payloadOffset - unit.offset + unit.payload.length + crcBytes(unit.unitType) };
     this.units.push(info);
     this.dispatch(unit, info);
     this.checkIndex(unit);

@@ -1,5 +1,5 @@
 // The unit layer (clause 6.1; splitting in 8.1): the signature, then units of
-// unit_type u(8), unit_size leb128 (at most 4 code bytes), payload, unit_crc u(32).
+// unit_type u(8), unit_size leb128 (at most 4 code bytes), payload, unit_crc u(32) (none in end_of_stream).
 
 import { BitstreamError } from "../errors.js";
 import { crc32 } from "./crc32.js";
@@ -18,6 +18,11 @@ export const UNIT_LAYOUT = 0x05;
 export const UNIT_INDEX = 0x06;
 export const UNIT_SEGMENT_DATA = 0x10;
 export const UNIT_END_OF_STREAM = 0x1f;
+
+export function crcBytes(unitType: number): number {
+  // 6.1 Bytes of unit_crc: 4, none in an end_of_stream unit
+  return unitType === UNIT_END_OF_STREAM ? 0 : 4;
+}
 const UNIT_NAMES: Record<number, string> = {
   [UNIT_SEQUENCE_HEADER]: "sequence_header",
   [UNIT_POSTURE_TABLE]: "posture_table",
@@ -105,13 +110,12 @@ export class UnitReader {
       throw new BitstreamError("level", `unit_size ${size} exceeds the limit ${this.maxUnitSize}`,
         { path: this.path, byteOffset: offset + 1, unit: unitName(unitType), element: "unit_size" });
     }
-    const total = headLen + size + 4;
+    const total = headLen + size + crcBytes(unitType);
     if (avail < total) return null;
     const crcAt = base + headLen + size;
     const b = this.buffer;
     const stored = ((b[crcAt] << 24) | (b[crcAt + 1] << 16) | (b[crcAt + 2] << 8) | b[crcAt + 3]) >>> 0;
-    const computed = crc32(b, 0, base, crcAt);
-    if (stored !== computed) {
+    if (crcBytes(unitType) && stored !== crc32(b, 0, base, crcAt)) {
       throw new BitstreamError("crc", `unit_crc mismatch (stored 0x${stored.toString(16).padStart(8, "0")})`,
         { path: this.path, byteOffset: offset + headLen + size, unit: unitName(unitType), element: "unit_crc" });
     }

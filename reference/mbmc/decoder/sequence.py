@@ -29,7 +29,7 @@ class GroupInfo:
     qps: tuple[int, ...] = ()       # transform mode: each DOF's qp (8.8.1)
     defaults: tuple[int, ...] = ()  # transform mode: each DOF's DofDefault (7.3.2)
     dictionary: object = None       # transform mode: the layout's dictionary on the group's DOFs (7.3.6)
-    base_qp: int = 0                # transform mode: the group's base_qp (9.9.1: its initial states)
+    base_qp: int | None = None      # transform mode: the group's base_qp (9.9.1: its initial states)
 
 
 @dataclass(frozen=True)
@@ -199,7 +199,7 @@ def _group_info(g: int, gh: dict, h: dict, steps, allowed_modes, owner: list[int
                      tuple(h["dof_kind"][d] for d in dofs),
                      tuple(turn_samples(h["dof_kind"][d], *steps[d]) for d in dofs),
                      qps, tuple(h["DofDefault"][d] for d in dofs),
-                     base_qp=gh["base_qp"] if mode == MODE_TRANSFORM else 0)
+                     base_qp=gh.get("base_qp"))
 
 
 def _dof_names(h: dict) -> list[str]:

@@ -84,3 +84,31 @@ def test_the_trainer_trusts_a_constant_bit_and_not_a_coin():
     coin = [bytes(rng.integers(0, 2, 40, dtype=np.uint8)) for _ in range(200)]
     p, n, gain = tool.train_context(coin)                 # a fair coin: p near one half, kept steady
     assert abs(p - 16384) < 2500 and n >= 16 and gain > 0
+
+
+def _decoded_or_error(stream: bytes):
+    from mbmc.decoder.decoder import decode_stream
+    from mbmc.errors import BitstreamError
+    try:
+        return [list(frame) for frame in decode_stream(stream).frames]
+    except BitstreamError as exc:
+        return exc.error_class
+
+
+@pytest.mark.parametrize("wrong", [
+    lambda qp: min((qp + 1) // 24, 3),     # every boundary one qp lower
+    lambda qp: min((qp - 1) // 24, 3),     # ... one qp higher
+    lambda qp: min(qp // 24, 4),           # no clip at class 3: qp 96 has no states (fresh contexts)
+    lambda qp: min(qp // 25, 3),           # 25 qps a class
+])
+def test_the_init_class_case_catches_a_decoder_with_other_classes(monkeypatch, wrong):
+    """st_transform_init_classes (conformance) decodes differently, or not at all, with the
+    classes of a decoder that draws a boundary elsewhere: its groups sit on both sides of
+    each boundary (23/24, 47/48, 71/72) and past the last class (96)."""
+    import mbmc.decoder.transform as transform
+    from mbmc.conformance.invalid import transform_init_classes
+    stream = transform_init_classes()
+    right = _decoded_or_error(stream)
+    assert isinstance(right, list) and len(right) == 4
+    monkeypatch.setattr(transform, "InitClass", wrong)
+    assert _decoded_or_error(stream) != right

@@ -1352,6 +1352,30 @@ def transform_round_edge():
     return _transform_stream(((0, level), (0, -level)), qp=1)
 
 
+INIT_CLASS_EDGES = (23, 24, 47, 48, 71, 72, 95, 96)   # base_qp on each side of each InitClass boundary (9.9.1)
+
+
+def transform_init_classes():
+    # valid: one 1-DOF transform group per base_qp of INIT_CLASS_EDGES, each the same initial
+    # level and segment levels; the contexts start in the states of InitClass(base_qp) = 0, 1,
+    # 1, 2, 2, 3, 3, 3 (96 / 24 = 4 is clipped to 3): a decoder that puts a qp of an edge in the
+    # class beside it reads the group's bits with other probabilities and goes wrong
+    from ..decoder.segments import KIND_TRANSFORM
+    from ..decoder.transform import TransformState
+    groups = [{"name": f"g{g}", "mode": 3, "dofs": [g], "lag_bits": 2, "base_qp": qp}
+              for g, qp in enumerate(INIT_CLASS_EDGES)]
+    n = len(groups)
+    hv = header_values(profile=2, level=1, dof_kinds=[0] * n, dof_steps=[(1, -2)] * n, groups=groups,
+                       num_frames=4, qp_offsets=[0] * n)
+    units = [(UNIT_SEQUENCE_HEADER, sequence_header(hv))]
+    for g, qp in enumerate(INIT_CLASS_EDGES):
+        layout = GroupLayout(f"g{g}", 3, [g], 2, 0, [], qp, [0])
+        seg = CodedSegment(KIND_TRANSFORM, 3, 0, ((2, -1, 1),))
+        units.append((UNIT_SEGMENT_DATA, segment_data_payload(g, layout, 0, 1, [seg], 0, 0, initial_values=[-3],
+                                                              transform_state=TransformState(1, qp))))
+    return join(units + [(UNIT_END_OF_STREAM, b"")])
+
+
 def transform_coeff_2_33():
     # valid: |level x QStep| = 2^33 exactly, the largest a transform coefficient may be (9.9.3)
     return _transform_stream(((1 << 21,), ()), qp=72)   # QStep(72) = 2^12
@@ -1476,7 +1500,7 @@ def transform_ltp_distance_over_max():
     return _ltp_long(257)
 
 
-MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33,
+MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_init_classes, transform_coeff_2_33, transform_coeff_over_2_33,
                                              transform_coeff_check_after_levels, transform_count_over_size,
                                              transform_coeff_minus_2_33, transform_qp_clipped_127,
                                              uvlc_prefix_24_level, transform_ltp,

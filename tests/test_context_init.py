@@ -112,3 +112,20 @@ def test_the_init_class_case_catches_a_decoder_with_other_classes(monkeypatch, w
     assert isinstance(right, list) and len(right) == 4
     monkeypatch.setattr(transform, "InitClass", wrong)
     assert _decoded_or_error(stream) != right
+
+
+def test_a_class_starts_from_the_pooled_state_and_keeps_its_own_only_where_it_pays():
+    tool = _tool()
+    rng = np.random.default_rng(1)
+    zeros = [bytes(40)] * 60
+    coin = [bytes(rng.integers(0, 2, 40, dtype=np.uint8)) for _ in range(60)]
+    records = {(0, 5, "p", 0): zeros, (3, 5, "p", 0): zeros, (1, 5, "p", 0): coin}
+    table, saved = tool.train_table(records, 100.0, 1)
+    pooled = tool.train_context(zeros + coin + zeros)[:2]      # the epochs in key order: class 0, 1, 3
+    own = tool.train_context(coin, pooled)
+    assert own[2] >= 100                                       # a coin is far from the pooled odds
+    assert table[(1, 5, "p", 0)] == own[:2]
+    assert table[(2, 5, "p", 0)] == pooled                     # no epochs: the pooled state
+    for c in (0, 3):                                           # all zeros: own state short of the gain
+        assert tool.train_context(zeros, pooled)[2] < 100 and table[(c, 5, "p", 0)] == pooled
+    assert saved > 0

@@ -18,6 +18,7 @@ from mbmc.encoder.params import EncoderParams
 from mbmc.errors import BitstreamError
 from mbmc.motion.builtin import builtin_motion
 from mbmc.syntax.structures import UNIT_SEGMENT_DATA
+from mbmc.conformance.builders import unit_end
 from mbmc.syntax.units import split_units
 
 UNIT_FRAMES = 6
@@ -88,7 +89,7 @@ def test_live_frames_come_out_before_the_end(kind):
     units = split_units(stream)
     out, coded_until, worst = 0, 0, 0
     for i, u in enumerate(units):
-        end = u.end
+        end = unit_end(u)
         out += len(decoder.feed(stream[u.offset if i else 0:end]))
         if u.unit_type == UNIT_SEGMENT_DATA:
             coded_until = min(g.next_frame for g in decoder.groups)

@@ -17,7 +17,12 @@ corpus changed. Per context the tool then chooses the initial (p, n) that minimi
 bits the adaptation of 9.2 spends on the first 256 bits after a restart, over a grid of n
 and of p around the observed early frequency; a context whose trained state saves fewer
 than --min-gain bits over the whole training set keeps the fresh state of 9.2, which keeps
-the table to the contexts that matter. Each (class, context) is trained alone.
+the table to the contexts that matter. Training is in two steps: every context on the epochs
+of all classes together (the state a class starts from), then each (class, context) on its
+own epochs, kept where it saves --min-gain bits over that pooled state; elsewhere the class
+lists the pooled state. So a class never starts a context worse than one table for every qp
+would (a first version trained each class alone against the fresh state: contexts short of
+the gain in a class went back to fresh, and the CTC lost 1%).
 """
 
 from __future__ import annotations
@@ -152,8 +157,11 @@ def _padded(seqs: list[bytes], horizon: int) -> tuple[np.ndarray, np.ndarray]:
     return bits, mask
 
 
-def train_context(seqs: list[bytes]) -> tuple[int, int, float]:
-    """(p, n, bits saved against the fresh state) of one context's restart epochs."""
+FRESH = (16384, 0)     # the initial state of 9.2
+
+
+def train_context(seqs: list[bytes], baseline: tuple[int, int] = FRESH) -> tuple[int, int, float]:
+    """(p, n, bits saved against the ``baseline`` state) of one context's restart epochs."""
     if len(seqs) > MAX_EPOCHS:
         pick = np.random.default_rng(len(seqs)).choice(len(seqs), MAX_EPOCHS, replace=False)
         seqs = [seqs[i] for i in sorted(pick)]
@@ -162,9 +170,38 @@ def train_context(seqs: list[bytes]) -> tuple[int, int, float]:
     f0 = (np.sum(early == 0) + 0.5) / (early.size + 1.0)
     ps = np.clip(np.rint(32768 / (1 + np.exp(-(np.log(f0 / (1 - f0)) + P_OFFSETS)))), 32, 32768 - 32)
     grid_p, grid_n = (a.ravel() for a in np.meshgrid(ps, np.array(N_GRID), indexing="ij"))
-    cost = simulate(bits, mask, np.append(grid_p, 16384), np.append(grid_n, 0))
+    cost = simulate(bits, mask, np.append(grid_p, baseline[0]), np.append(grid_n, baseline[1]))
     best = int(np.argmin(cost[:-1]))
     return int(grid_p[best]), int(grid_n[best]), float(cost[-1] - cost[best])
+
+
+def train_table(records: dict, min_gain: float, jobs: int) -> tuple[dict, float]:
+    """{(class, *context): (p, n)} and the bits it saves: the pooled state of every context
+    that saves min_gain over fresh, then per class its own state where that saves min_gain
+    over the pooled one."""
+    from mbmc.decoder.transform import INIT_CLASSES
+    pooled: dict[tuple, list[bytes]] = defaultdict(list)
+    for (c, *name), seqs in sorted(records.items()):
+        pooled[tuple(name)] += seqs
+    names = sorted(pooled)
+    with ProcessPoolExecutor(jobs) as pool:
+        trained = list(pool.map(train_context, [pooled[k] for k in names], chunksize=16))
+    base = {k: (p, n) for k, (p, n, gain) in zip(names, trained) if gain >= min_gain}
+    saved = sum(g for _, _, g in trained if g >= min_gain)
+    keys = sorted(records)
+    baselines = [base.get(tuple(name), FRESH) for _, *name in keys]
+    with ProcessPoolExecutor(jobs) as pool:
+        own = list(pool.map(train_context, [records[k] for k in keys], baselines, chunksize=16))
+    table = {}
+    for key, baseline, (p, n, gain) in zip(keys, baselines, own):
+        if gain >= min_gain:
+            table[key], saved = (p, n), saved + gain
+        elif baseline != FRESH:
+            table[key] = baseline
+    for name, state in base.items():          # a class with no epoch of the context
+        for c in range(INIT_CLASSES):
+            table.setdefault((c, *name), state)
+    return table, saved
 
 
 def render(table: dict, clips: list[Path], args) -> str:
@@ -210,13 +247,9 @@ def main(argv=None) -> int:
                 for name, bits in epoch.items():
                     records[(c, *name)].append(bits)
             print(f"recorded {n}/{len(clips)}: {clips[n - 1].name}", file=sys.stderr, flush=True)
-    names = sorted(records)
-    with ProcessPoolExecutor(args.jobs) as pool:
-        trained = list(pool.map(train_context, [records[k] for k in names], chunksize=16))
-    table = {k: (p, n) for k, (p, n, gain) in zip(names, trained) if gain >= args.min_gain}
-    saved = sum(g for _, _, g in trained if g >= args.min_gain)
-    print(f"{len(table)} of {len(names)} contexts trained; {saved:.0f} bits saved on the training set "
-          f"(first {HORIZON} bits after each restart)", file=sys.stderr)
+    table, saved = train_table(records, args.min_gain, args.jobs)
+    print(f"{len(table)} (class, context) states listed; {saved:.0f} bits saved on the training set "
+          f"(first {HORIZON} bits after each restart) against fresh contexts", file=sys.stderr)
     text = render(table, clips, args)
     if args.check:
         same = OUT.is_file() and OUT.read_text() == text

@@ -18,7 +18,7 @@ from ..writer.syntax import build_syntax
 from ..syntax.dsl import Field, If, Loop, Syntax
 from ..syntax.structures import (CONSTANT_LIMITS, MBMC_VERSION, SEQUENCE_HEADER, STREAM_SIGNATURE,
                                  level_limits)
-from ..syntax.units import split_units
+from ..syntax.units import crc_bytes, split_units
 from ..writer.units import build_unit
 
 Units = list[tuple[int, bytes]]
@@ -136,9 +136,14 @@ def units_of(stream: bytes) -> Units:
     return [(u.unit_type, u.payload) for u in split_units(stream)]
 
 
+def unit_end(u) -> int:
+    """Byte offset just past a split unit (its CRC, when it has one: 6.1)."""
+    return u.payload_offset + len(u.payload) + crc_bytes(u.unit_type)
+
+
 def unit_spans(stream: bytes) -> list[tuple[int, int, int]]:
     """(unit_type, first byte, end byte) of every unit of a valid stream."""
     out = []
     for u in split_units(stream):
-        out.append((u.unit_type, u.offset, u.end))
+        out.append((u.unit_type, u.offset, unit_end(u)))
     return out

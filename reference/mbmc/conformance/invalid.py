@@ -119,7 +119,8 @@ def crc_unknown_unit():
 
 def _unit_offsets(stream: bytes) -> list[tuple[int, int]]:
     from ..syntax.units import split_units
-    return [(u.offset, u.end) for u in split_units(stream)]
+    from .builders import unit_end
+    return [(u.offset, unit_end(u)) for u in split_units(stream)]
 
 
 def truncated_in_unit():

@@ -59,11 +59,6 @@ class Unit:
     def name(self) -> str:
         return unit_name(self.unit_type)
 
-    @property
-    def end(self) -> int:
-        """Byte offset just past the unit (its CRC, when it has one)."""
-        return self.payload_offset + len(self.payload) + crc_bytes(self.unit_type)
-
 
 def unit_name(unit_type: int) -> str:
     return UNIT_NAMES.get(unit_type, f"unknown_0x{unit_type:02x}")

@@ -74,7 +74,7 @@ def test_dictionary_bits_are_what_the_writer_codes(used):
     # dict_flag that the writer codes, plus one bit per bypass bit of entry and offset:
     # 5 entries -> 3 bits, entries of 16 frames and lag 6 -> CeilLog2(10) = 4 bits
     entries = np.zeros((5, 16, 2), dtype=np.int64)
-    rate = RateModel(2, 0, entries)
+    rate = RateModel(2, entries)
     for source in ((1, 2), (), (4, 0)):
         rate.commit(CodedSegment(KIND_TRANSFORM, 6, levels=((1,), ()), dictionary=source))
     price = rate.dictionary_bits(6, used)

@@ -63,11 +63,11 @@ def test_prices_are_the_bits_the_encoder_codes(history, value):
 
 def test_mirror_follows_the_writers_state():
     # a committed segment updates previous levels and moved flags as 9.9.3 says
-    rate = RateModel(3, 0)
+    rate = RateModel(3)
     rate.commit(CodedSegment(KIND_TRANSFORM, 8, levels=((2, -1), (), (1,))))
     assert rate.state.prev_levels == [[2, -1], [], [1]]
     assert rate.state.moved == [True, False, True]
-    fresh = TransformState(3, 0)
+    fresh = TransformState(3)
     assert rate.state.count[5].prefix[0].p != fresh.count[5].prefix[0].p   # count[5] coded 3 counts
 
 
@@ -88,7 +88,7 @@ def test_priced_rdoq_is_no_worse_than_the_formula_under_its_prices(values, mu, h
     # the formula's levels are one of the choices the priced search weighs (each level round(|x|),
     # one less, or 0; the count ends at a non-zero level), so under the prices they cannot cost less
     x = np.array(values).reshape(8, 2)
-    rate = RateModel(2, 0)
+    rate = RateModel(2)
     rate.commit(CodedSegment(KIND_TRANSFORM, 8, levels=tuple((h,) if h else () for h in history)))
     rates = rate.block_rates(8)
     priced = rd_levels(x, mu, rates)
@@ -105,7 +105,7 @@ def test_history_classes_are_the_decoders(segments):
     from mbmc.decoder.transform import CountContext, MagnitudeClass
     rows_list = [tuple(tuple(r[:max((i + 1 for i, v in enumerate(r) if v), default=0)]) for r in seg)
                  for seg in segments]
-    rate = RateModel(3, 0)
+    rate = RateModel(3)
     for rows in rows_list:
         rate.commit(CodedSegment(KIND_TRANSFORM, 8, levels=rows))
     state = rate.state

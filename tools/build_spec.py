@@ -335,20 +335,18 @@ def _transform_table():
 
 def _context_init_table():
     from mbmc.decoder.transform_context_init import PREFIX_INIT, SUFFIX_INIT
-    from mbmc.decoder.transform import COUNT_CLASSES, INIT_CLASSES, INITIAL_CLASSES, LEVEL_CLASSES, MAGNITUDE_CLASSES
+    from mbmc.decoder.transform import COUNT_CLASSES, INITIAL_CLASSES, LEVEL_CLASSES, MAGNITUDE_CLASSES
     names = ([f"count[{c}]" for c in range(COUNT_CLASSES)]
              + [f"level[{l}][{m}]" for l in range(LEVEL_CLASSES) for m in range(MAGNITUDE_CLASSES)]
              + [f"initial[{t}]" for t in range(INITIAL_CLASSES)]
              + [f"last[{l}][{m}]" for l in range(LEVEL_CLASSES) for m in range(MAGNITUDE_CLASSES)])
     rows = []
-    for init_class in range(INIT_CLASSES):
-        for model, name in enumerate(names):
-            prefix = " ".join(f"{k}:{p}/{n}" for c, m, k, p, n in PREFIX_INIT if (c, m) == (init_class, model))
-            suffix = " ".join(f"{k},{i}:{p}/{n}" for c, m, k, i, p, n in SUFFIX_INIT if (c, m) == (init_class, model))
-            if prefix or suffix:
-                rows.append([str(init_class), str(model), f"<code>{name}</code>",
-                             f'<span class="nums">{prefix or "-"}</span>', f'<span class="nums">{suffix or "-"}</span>'])
-    return ["Class", "Model", "uvlc model of", "prefix[k]: k:p/n", "suffix[k][i]: k,i:p/n"], rows
+    for model, name in enumerate(names):
+        prefix = " ".join(f"{k}:{p}/{n}" for m, k, p, n in PREFIX_INIT if m == model)
+        suffix = " ".join(f"{k},{i}:{p}/{n}" for m, k, i, p, n in SUFFIX_INIT if m == model)
+        rows.append([str(model), f"<code>{name}</code>", f'<span class="nums">{prefix or "-"}</span>',
+                     f'<span class="nums">{suffix or "-"}</span>'])
+    return ["Model", "uvlc model of", "prefix[k]: k:p/n", "suffix[k][i]: k,i:p/n"], rows
 
 
 def _name_words_table():

@@ -63,9 +63,9 @@ def render() -> str:
             lines.append("    Int32Array.of(" + ", ".join(str(v) for v in row) + "),")
         lines.append("  ],")
     lines += ["};", ""]
-    lines += _rows("B.4 Trained initial states of the transform contexts: rows (class, model, k, p, n) of prefix[k]",
+    lines += _rows("B.4 Trained initial states of the transform contexts: rows (model, k, p, n) of prefix[k]",
                    "PREFIX_INIT", PREFIX_INIT)
-    lines += _rows("B.4 ... and rows (class, model, k, i, p, n) of suffix[k][i]", "SUFFIX_INIT", SUFFIX_INIT)
+    lines += _rows("B.4 ... and rows (model, k, i, p, n) of suffix[k][i]", "SUFFIX_INIT", SUFFIX_INIT)
     lines += ["", "// B.5 The name words (4.10.4): piece w < LITERAL_PIECE spells NAME_WORDS[w]",
               f"export const LITERAL_PIECE = {LITERAL_PIECE};",
               "export const NAME_WORDS: readonly string[] = ["]

@@ -7,9 +7,8 @@ corpus, and write reference/mbmc/decoder/transform_context_init.py.
 
 Every corpus clip whose SHA-256 equals a test clip of ../shared/mocap is left out, so no
 CTC clip trains the table. Each training clip (its first S seconds) is coded in transform
-mode at every CTC qp and at qp 92 (TRAINING_QP) with a random access point every 2 s, and the
-bits each context codes after each restart are recorded under the class of the qp
-(InitClass, 9.9.1: one set of states per 24 qps), so each class is trained on its own qps. The coded levels depend on the table in force, a little:
+mode at every CTC qp with a random access point every 2 s, and the bits each context codes
+after each restart are recorded. The coded levels depend on the table in force, a little:
 the encoder prices its levels with the contexts (encoder.rate_model), which start from it.
 A run therefore trains against the encoder as it codes with the current table, and --check
 tells whether the table is what such a run gives (a fixed point), not only whether the
@@ -17,12 +16,7 @@ corpus changed. Per context the tool then chooses the initial (p, n) that minimi
 bits the adaptation of 9.2 spends on the first 256 bits after a restart, over a grid of n
 and of p around the observed early frequency; a context whose trained state saves fewer
 than --min-gain bits over the whole training set keeps the fresh state of 9.2, which keeps
-the table to the contexts that matter. Training is in two steps: every context on the epochs
-of all classes together (the state a class starts from), then each (class, context) on its
-own epochs, kept where it saves --min-gain bits over that pooled state; elsewhere the class
-lists the pooled state. So a class never starts a context worse than one table for every qp
-would (a first version trained each class alone against the fresh state: contexts short of
-the gain in a class went back to fresh, and the CTC lost 1%).
+the table to the contexts that matter.
 """
 
 from __future__ import annotations
@@ -49,7 +43,6 @@ HORIZON = 256          # bits after a restart that the choice of initial state i
 MAX_EPOCHS = 600       # restarts per context the search uses (a fixed subsample when more)
 N_GRID = (0, 1, 2, 3, 4, 6, 8, 11, 16, 22, 32, 45, 62)
 P_OFFSETS = np.linspace(-1.5, 1.5, 7)   # log-odds around the observed early frequency
-LOW_RATE_QP = 92       # a qp of the low rates (Annex G.9) beside the CTC's, so the last class has three
 
 
 def _sha256(path: Path) -> str:
@@ -94,10 +87,10 @@ class Recorder:
         pass
 
 
-def record_clip(path: str, seconds: float) -> list[tuple[int, dict]]:
-    """(class, bits) of every restart epoch of one clip at every training qp."""
+def record_clip(path: str, seconds: float) -> list[dict]:
+    """The bits of every restart epoch of one clip at every CTC qp."""
     from mbmc.ctc.configs import TRANSFORM_QP
-    from mbmc.decoder.transform import InitClass, TransformState
+    from mbmc.decoder.transform import TransformState
     from mbmc.encoder.encode import encode
     from mbmc.encoder.params import EncoderParams
     from mbmc.encoder.stream_writer import write_transform_levels
@@ -108,26 +101,25 @@ def record_clip(path: str, seconds: float) -> list[tuple[int, dict]]:
     if motion.num_frames > frames:
         motion = replace(motion, values=motion.values[:frames])
     epochs = []
-    for qp in (LOW_RATE_QP, *TRANSFORM_QP):
-        c = InitClass(qp)
+    for qp in TRANSFORM_QP:
         params = EncoderParams(mode="transform", qp=qp, rap_interval=RAP_SECONDS, layout=None)
         result = encode(motion, params)
         coded = result.coded[0]
         raps = dict(coded.initial)
         rec, frame = Recorder(), 0
-        state = TransformState(len(result.layout.groups[0].dofs), qp)
+        state = TransformState(len(result.layout.groups[0].dofs))
         for s in coded.segments:
             if frame in raps:
                 if frame:
-                    epochs.append((c, dict(rec.epoch)))
-                state = TransformState(len(result.layout.groups[0].dofs), qp)
+                    epochs.append(dict(rec.epoch))
+                state = TransformState(len(result.layout.groups[0].dofs))
                 rec.restart(state)
                 for v, kind in zip(raps[frame], result.layout.groups[0].dof_kinds, strict=True):
                     encode_svlc(rec, state.initial[kind], int(v))
             write_transform_levels(rec, state, s.levels)
             frame += s.lag
-        epochs.append((c, dict(rec.epoch)))
-    return [(c, {k: bytes(v) for k, v in e.items()}) for c, e in epochs]
+        epochs.append(dict(rec.epoch))
+    return [{k: bytes(v) for k, v in e.items()} for e in epochs]
 
 
 def simulate(bits: np.ndarray, mask: np.ndarray, p0: np.ndarray, n0: np.ndarray) -> np.ndarray:
@@ -157,11 +149,8 @@ def _padded(seqs: list[bytes], horizon: int) -> tuple[np.ndarray, np.ndarray]:
     return bits, mask
 
 
-FRESH = (16384, 0)     # the initial state of 9.2
-
-
-def train_context(seqs: list[bytes], baseline: tuple[int, int] = FRESH) -> tuple[int, int, float]:
-    """(p, n, bits saved against the ``baseline`` state) of one context's restart epochs."""
+def train_context(seqs: list[bytes]) -> tuple[int, int, float]:
+    """(p, n, bits saved against the fresh state) of one context's restart epochs."""
     if len(seqs) > MAX_EPOCHS:
         pick = np.random.default_rng(len(seqs)).choice(len(seqs), MAX_EPOCHS, replace=False)
         seqs = [seqs[i] for i in sorted(pick)]
@@ -170,43 +159,14 @@ def train_context(seqs: list[bytes], baseline: tuple[int, int] = FRESH) -> tuple
     f0 = (np.sum(early == 0) + 0.5) / (early.size + 1.0)
     ps = np.clip(np.rint(32768 / (1 + np.exp(-(np.log(f0 / (1 - f0)) + P_OFFSETS)))), 32, 32768 - 32)
     grid_p, grid_n = (a.ravel() for a in np.meshgrid(ps, np.array(N_GRID), indexing="ij"))
-    cost = simulate(bits, mask, np.append(grid_p, baseline[0]), np.append(grid_n, baseline[1]))
+    cost = simulate(bits, mask, np.append(grid_p, 16384), np.append(grid_n, 0))
     best = int(np.argmin(cost[:-1]))
     return int(grid_p[best]), int(grid_n[best]), float(cost[-1] - cost[best])
 
 
-def train_table(records: dict, min_gain: float, jobs: int) -> tuple[dict, float]:
-    """{(class, *context): (p, n)} and the bits it saves: the pooled state of every context
-    that saves min_gain over fresh, then per class its own state where that saves min_gain
-    over the pooled one."""
-    from mbmc.decoder.transform import INIT_CLASSES
-    pooled: dict[tuple, list[bytes]] = defaultdict(list)
-    for (c, *name), seqs in sorted(records.items()):
-        pooled[tuple(name)] += seqs
-    names = sorted(pooled)
-    with ProcessPoolExecutor(jobs) as pool:
-        trained = list(pool.map(train_context, [pooled[k] for k in names], chunksize=16))
-    base = {k: (p, n) for k, (p, n, gain) in zip(names, trained) if gain >= min_gain}
-    saved = sum(g for _, _, g in trained if g >= min_gain)
-    keys = sorted(records)
-    baselines = [base.get(tuple(name), FRESH) for _, *name in keys]
-    with ProcessPoolExecutor(jobs) as pool:
-        own = list(pool.map(train_context, [records[k] for k in keys], baselines, chunksize=16))
-    table = {}
-    for key, baseline, (p, n, gain) in zip(keys, baselines, own):
-        if gain >= min_gain:
-            table[key], saved = (p, n), saved + gain
-        elif baseline != FRESH:
-            table[key] = baseline
-    for name, state in base.items():          # a class with no epoch of the context
-        for c in range(INIT_CLASSES):
-            table.setdefault((c, *name), state)
-    return table, saved
-
-
 def render(table: dict, clips: list[Path], args) -> str:
-    prefix = sorted((c, m, k, p, n) for (c, m, kind, k, *i), (p, n) in table.items() if kind == "p")
-    suffix = sorted((c, m, k, i[0], p, n) for (c, m, kind, k, *i), (p, n) in table.items() if kind == "s")
+    prefix = sorted((m, k, p, n) for (m, kind, k, *i), (p, n) in table.items() if kind == "p")
+    suffix = sorted((m, k, i[0], p, n) for (m, kind, k, *i), (p, n) in table.items() if kind == "s")
     digest = hashlib.sha256("\n".join(sorted(_sha256(c) for c in clips)).encode()).hexdigest()[:16]
     lines = [
         '"""Trained initial states of the transform contexts (Annex B.4, clause 9.9.1). Normative.',
@@ -216,13 +176,12 @@ def render(table: dict, clips: list[Path], args) -> str:
         f"SHA-256 set digest {digest}), none of them a CTC test clip; min gain {args.min_gain:g} bits.",
         '"""',
         "",
-        "# (class, model, k, p, n): in a group of InitClass `class`, the context prefix[k] of transform",
-        "# model `model` starts with p and n",
+        "# (model, k, p, n): the context prefix[k] of transform model `model` starts with p and n",
         "PREFIX_INIT = (",
     ]
-    lines += [f"    ({c}, {m}, {k}, {p}, {n})," for c, m, k, p, n in prefix]
-    lines += [")", "", "# (class, model, k, i, p, n): the same of the context suffix[k][i]", "SUFFIX_INIT = ("]
-    lines += [f"    ({c}, {m}, {k}, {i}, {p}, {n})," for c, m, k, i, p, n in suffix]
+    lines += [f"    ({m}, {k}, {p}, {n})," for m, k, p, n in prefix]
+    lines += [")", "", "# (model, k, i, p, n): the context suffix[k][i] of transform model `model`", "SUFFIX_INIT = ("]
+    lines += [f"    ({m}, {k}, {i}, {p}, {n})," for m, k, i, p, n in suffix]
     lines += [")", ""]
     return "\n".join(lines)
 
@@ -243,13 +202,17 @@ def main(argv=None) -> int:
     records: dict[tuple, list[bytes]] = defaultdict(list)
     with ProcessPoolExecutor(args.jobs) as pool:
         for n, epochs in enumerate(pool.map(record_clip, map(str, clips), [args.seconds] * len(clips)), 1):
-            for c, epoch in epochs:
+            for epoch in epochs:
                 for name, bits in epoch.items():
-                    records[(c, *name)].append(bits)
+                    records[name].append(bits)
             print(f"recorded {n}/{len(clips)}: {clips[n - 1].name}", file=sys.stderr, flush=True)
-    table, saved = train_table(records, args.min_gain, args.jobs)
-    print(f"{len(table)} (class, context) states listed; {saved:.0f} bits saved on the training set "
-          f"(first {HORIZON} bits after each restart) against fresh contexts", file=sys.stderr)
+    names = sorted(records)
+    with ProcessPoolExecutor(args.jobs) as pool:
+        trained = list(pool.map(train_context, [records[k] for k in names], chunksize=16))
+    table = {k: (p, n) for k, (p, n, gain) in zip(names, trained) if gain >= args.min_gain}
+    saved = sum(g for _, _, g in trained if g >= args.min_gain)
+    print(f"{len(table)} of {len(names)} contexts trained; {saved:.0f} bits saved on the training set "
+          f"(first {HORIZON} bits after each restart)", file=sys.stderr)
     text = render(table, clips, args)
     if args.check:
         same = OUT.is_file() and OUT.read_text() == text

@@ -482,10 +482,6 @@ STRESS_CASES.append(Case("st_hybrid_round_edge", "stress",
 STRESS_CASES.append(Case("st_transform_round_edge", "stress",
                          ("transform inverse-DCT sum of 2^16 - 1 modulo 2^17: the largest remainder Round2(., 17) "
                           "rounds down",), {"generator": "invalid", "mutation": "transform_round_edge"}))
-STRESS_CASES.append(Case("st_transform_init_classes", "stress",
-                         ("transform groups at base_qp 23, 24, 47, 48, 71, 72, 95 and 96: the trained initial states "
-                          "of InitClass on each side of each class boundary, and the clip at class 3 (9.9.1)",),
-                         {"generator": "invalid", "mutation": "transform_init_classes"}))
 STRESS_CASES.append(Case("st_transform_coeff_2_33", "stress",
                          ("a transform coefficient of exactly 2^33 (level x QStep), the largest legal",),
                          {"generator": "invalid", "mutation": "transform_coeff_2_33"}))

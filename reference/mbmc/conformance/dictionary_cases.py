@@ -54,7 +54,7 @@ def dictionary_stream(segments, *, payload: bytes | None = None, named: bytes | 
     coded = [CodedSegment(KIND_TRANSFORM, lag, 0, levels, 0, source) for lag, levels, source in segments]
     shape = shape or DictionaryShape(ENTRIES, ENTRIES.shape[1])
     data = segment_data_payload(0, layout, 0, 1, coded, 0, 0, initial_values=[100, 0],
-                                transform_state=TransformState(2, 0), dictionary=shape)
+                                transform_state=TransformState(2), dictionary=shape)
     stream = join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, data),
                    (UNIT_END_OF_STREAM, b"")])
     return stream, STREAM_SIGNATURE + build_unit(UNIT_GESTURE_TABLE, payload)
@@ -99,7 +99,7 @@ def transform_dictionary_groups():
         layout = GroupLayout(f"g{g}", 3, [d], 2, 0, [], 0, [0])
         coded = [CodedSegment(KIND_TRANSFORM, 3, 0, ((),), 0, (1, 1))]
         units.append((UNIT_SEGMENT_DATA, segment_data_payload(
-            g, layout, 0, 1, coded, 0, 0, initial_values=[100 if d == 0 else 0], transform_state=TransformState(1, 0),
+            g, layout, 0, 1, coded, 0, 0, initial_values=[100 if d == 0 else 0], transform_state=TransformState(1),
             dictionary=DictionaryShape(column, column.shape[1]))))
     units.append((UNIT_END_OF_STREAM, b""))
     return join(units), STREAM_SIGNATURE + build_unit(UNIT_GESTURE_TABLE, payload)

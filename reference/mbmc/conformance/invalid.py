@@ -1338,7 +1338,7 @@ def _transform_stream(levels: tuple, qp: int, initial=(0, 0), lag: int = 3, qp_o
                        num_frames=lag + 1, qp_offsets=list(qp_offsets))
     seg = CodedSegment(KIND_TRANSFORM, lag, 0, levels)
     payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=list(initial),
-                                   transform_state=TransformState(2, qp))
+                                   transform_state=TransformState(2))
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
                  (UNIT_END_OF_STREAM, b"")])
 
@@ -1351,30 +1351,6 @@ def transform_round_edge():
     basis = TRANSFORM_BASIS[4][1][0]                             # N = 4, k = 1, i = 0 (odd)
     level = (65535 * pow(9 * basis, -1, 1 << 17)) % (1 << 17)
     return _transform_stream(((0, level), (0, -level)), qp=1)
-
-
-INIT_CLASS_EDGES = (23, 24, 47, 48, 71, 72, 95, 96)   # base_qp on each side of each InitClass boundary (9.9.1)
-
-
-def transform_init_classes():
-    # valid: one 1-DOF transform group per base_qp of INIT_CLASS_EDGES, each the same initial
-    # level and segment levels; the contexts start in the states of InitClass(base_qp) = 0, 1,
-    # 1, 2, 2, 3, 3, 3 (96 / 24 = 4 is clipped to 3): a decoder that puts a qp of an edge in the
-    # class beside it reads the group's bits with other probabilities and goes wrong
-    from ..decoder.segments import KIND_TRANSFORM
-    from ..decoder.transform import TransformState
-    groups = [{"name": f"g{g}", "mode": 3, "dofs": [g], "lag_bits": 2, "base_qp": qp}
-              for g, qp in enumerate(INIT_CLASS_EDGES)]
-    n = len(groups)
-    hv = header_values(profile=2, level=1, dof_kinds=[0] * n, dof_steps=[(1, -2)] * n, groups=groups,
-                       num_frames=4, qp_offsets=[0] * n)
-    units = [(UNIT_SEQUENCE_HEADER, sequence_header(hv))]
-    for g, qp in enumerate(INIT_CLASS_EDGES):
-        layout = GroupLayout(f"g{g}", 3, [g], 2, 0, [], qp, [0])
-        seg = CodedSegment(KIND_TRANSFORM, 3, 0, ((2, -1, 1),))
-        units.append((UNIT_SEGMENT_DATA, segment_data_payload(g, layout, 0, 1, [seg], 0, 0, initial_values=[-3],
-                                                              transform_state=TransformState(1, qp))))
-    return join(units + [(UNIT_END_OF_STREAM, b"")])
 
 
 def transform_coeff_2_33():
@@ -1458,7 +1434,7 @@ def _ltp_stream(segments, qp: int = 0, initial=(100, 0), lag_bits: int = 2) -> b
                        num_frames=1 + sum(lag for lag, _, _ in segments), qp_offsets=[0, 0])
     coded = [CodedSegment(KIND_TRANSFORM, lag, 0, levels, distance) for lag, levels, distance in segments]
     payload = segment_data_payload(0, layout, 0, 1, coded, 0, 0, initial_values=list(initial),
-                                   transform_state=TransformState(2, qp))
+                                   transform_state=TransformState(2))
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
                  (UNIT_END_OF_STREAM, b"")])
 
@@ -1501,7 +1477,7 @@ def transform_ltp_distance_over_max():
     return _ltp_long(257)
 
 
-MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_init_classes, transform_coeff_2_33, transform_coeff_over_2_33,
+MUTATIONS.update({fn.__name__: fn for fn in (transform_round_edge, transform_coeff_2_33, transform_coeff_over_2_33,
                                              transform_coeff_check_after_levels, transform_count_over_size,
                                              transform_coeff_minus_2_33, transform_qp_clipped_127,
                                              uvlc_prefix_24_level, transform_ltp,
@@ -1770,7 +1746,7 @@ def _still_transform_stream(hv: dict, kinds: list[int], initial_levels: list[int
     layout = GroupLayout("g0", 3, list(range(n)), 2, 0, [], 8, kinds)
     seg = CodedSegment(KIND_TRANSFORM, 1, 0, ((),) * n)
     payload = segment_data_payload(0, layout, 0, 1, [seg], 0, 0, initial_values=initial_levels,
-                                   transform_state=TransformState(n, 8))
+                                   transform_state=TransformState(n))
     return join([(UNIT_SEQUENCE_HEADER, sequence_header(hv)), (UNIT_SEGMENT_DATA, payload),
                  (UNIT_END_OF_STREAM, b"")])
 

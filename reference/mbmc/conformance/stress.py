@@ -421,7 +421,7 @@ class _Generator:
         if rap:
             if g.mode == MODE_TRANSFORM:
                 initial_values = [self._level(q) for q in g.qps]
-                g.transform_state = TransformState(len(g.dofs), g.base_qp)
+                g.transform_state = TransformState(len(g.dofs))
             elif g.mode == MODE_HYBRID:
                 initial_values = self._initial_values(g)
             else:

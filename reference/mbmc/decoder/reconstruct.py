@@ -50,7 +50,7 @@ class GroupReconstruction:
         self.keys = []
         self.pending_slope = None
         if self.group.mode == MODE_TRANSFORM:
-            self.transform = TransformState(len(self.group.dofs), self.group.base_qp)
+            self.transform = TransformState(len(self.group.dofs))
             self.history.clear()
 
     def start(self, first_frame: int, values: list[int]) -> None:

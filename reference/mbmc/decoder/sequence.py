@@ -29,7 +29,6 @@ class GroupInfo:
     qps: tuple[int, ...] = ()       # transform mode: each DOF's qp (8.8.1)
     defaults: tuple[int, ...] = ()  # transform mode: each DOF's DofDefault (7.3.2)
     dictionary: object = None       # transform mode: the layout's dictionary on the group's DOFs (7.3.6)
-    base_qp: int | None = None      # transform mode: the group's base_qp (9.9.1: its initial states)
 
 
 @dataclass(frozen=True)
@@ -198,8 +197,7 @@ def _group_info(g: int, gh: dict, h: dict, steps, allowed_modes, owner: list[int
                      gh["lag_bits"], gh.get("blend_length", 0), gh.get("num_coeffs", 0), coeff_steps,
                      tuple(h["dof_kind"][d] for d in dofs),
                      tuple(turn_samples(h["dof_kind"][d], *steps[d]) for d in dofs),
-                     qps, tuple(h["DofDefault"][d] for d in dofs),
-                     base_qp=gh.get("base_qp"))
+                     qps, tuple(h["DofDefault"][d] for d in dofs))
 
 
 def _dof_names(h: dict) -> list[str]:

@@ -56,8 +56,6 @@ MAX_LTP_DISTANCE = 256             # 8.8.4: the farthest back a long-term predic
 INITIAL_LTP_DISTANCE = 32          # 9.9.4: the distance a random access point predicts the first one from
 LTP_FLAG_CONTEXTS = 2              # 9.9.1: contexts of ltp_flag, by the group's previous ltp_flag
 DICT_FLAG_CONTEXTS = 2             # 9.9.1: contexts of dict_flag, by the group's previous dict_flag
-INIT_CLASSES = 4                   # 9.9.1: sets of trained initial states (Table B.4), by base_qp
-INIT_CLASS_QPS = 24                # 9.9.1: ... each for 24 qps (3 octaves of quantiser step), the last for the rest
 
 
 def TransformSize(lag: int) -> int:
@@ -76,11 +74,6 @@ def QStep(qp: int) -> int:
 def dof_qp(base_qp: int, qp_offset: int) -> int:
     # 8.8.1 A DOF's qp: the group's base_qp moved by the DOF's DofQpOffset (7.3.2)
     return Clip3(0, MAX_QP, base_qp + qp_offset)
-
-
-def InitClass(base_qp: int) -> int:
-    # 9.9.1 Class of a transform group's trained initial states (Table B.4), by its base_qp
-    return min(base_qp // INIT_CLASS_QPS, INIT_CLASSES - 1)
 
 
 def CountClass(count: int) -> int:
@@ -122,16 +115,15 @@ def LevelClass(k: int) -> int:
 class TransformState:
     """9.9.1 The contexts of a transform group and each DOF's previous segment."""
 
-    def __init__(self, num_dofs: int, base_qp: int):
-        # 9.9.1 State at a random access point: the trained contexts of the group's class (Table B.4),
-        # no previous coefficients
+    def __init__(self, num_dofs: int):
+        # 9.9.1 State at a random access point: trained contexts (Table B.4), no previous coefficients
         self.count = [UvlcModel() for _ in range(COUNT_CLASSES)]
         self.level = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
         self.initial = [SvlcModel() for _ in range(INITIAL_CLASSES)]
         self.last = [[SvlcModel() for _ in range(MAGNITUDE_CLASSES)] for _ in range(LEVEL_CLASSES)]
         self.prev_levels: list[list[int] | None] = [NO_PREVIOUS] * num_dofs
         self.moved = [False] * num_dofs   # a level coded since the random access point, per DOF
-        initialise_contexts(transform_models(self), InitClass(base_qp))
+        initialise_contexts(transform_models(self))
         # 9.9.4 Long-term prediction: fresh contexts, no frames to reach back to
         self.ltp_flag = [Context() for _ in range(LTP_FLAG_CONTEXTS)]
         self.ltp_distance = SvlcModel()
@@ -150,14 +142,12 @@ def transform_models(state: TransformState) -> list[UvlcModel]:
     return [*state.count, *levels, *(model.magnitude for model in state.initial), *lasts]
 
 
-def initialise_contexts(models: list[UvlcModel], init_class: int) -> None:
-    # 9.9.1 Trained initial states: each context Table B.4 lists for the class starts with its p and n
-    for c, m, k, p, n in PREFIX_INIT:
-        if c == init_class:
-            models[m].prefix[k].p, models[m].prefix[k].n = p, n
-    for c, m, k, i, p, n in SUFFIX_INIT:
-        if c == init_class:
-            models[m].suffix[k][i].p, models[m].suffix[k][i].n = p, n
+def initialise_contexts(models: list[UvlcModel]) -> None:
+    # 9.9.1 Trained initial states: each context Table B.4 lists starts with its p and n
+    for m, k, p, n in PREFIX_INIT:
+        models[m].prefix[k].p, models[m].prefix[k].n = p, n
+    for m, k, i, p, n in SUFFIX_INIT:
+        models[m].suffix[k][i].p, models[m].suffix[k][i].n = p, n
 
 
 def dequantise(dec, level: int, qp: int) -> int:

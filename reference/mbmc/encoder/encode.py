@@ -287,7 +287,7 @@ def _code_group(prepared: PreparedMotion, params: EncoderParams, layout: StreamL
         qps = [dof_qp(group.base_qp, layout.dof_qp_offsets[d]) for d in dofs]
         defaults = np.array([layout.dof_defaults[d] for d in dofs], dtype=np.int64)
         dictionary = _searched_dictionary(params)
-        return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), group.base_qp, defaults, params.block,
+        return code_transform_group(prepared.samples[:, dofs], qstep8_of(qps), defaults, params.block,
                                     raps, params.deadzone, params.rdoq, params.split, ltp=params.ltp,
                                     dictionary=dictionary[:, :, dofs] if dictionary is not None else None)
     starts = (0, *raps)

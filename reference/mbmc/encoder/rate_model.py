@@ -155,8 +155,8 @@ class BlockRates:
 class RateModel:
     """The writer's TransformState of one group, mirrored in the encoder's closed loop."""
 
-    def __init__(self, num_dofs: int, base_qp: int, dictionary=None):
-        self.state = TransformState(num_dofs, base_qp)
+    def __init__(self, num_dofs: int, dictionary=None):
+        self.state = TransformState(num_dofs)
         self.dictionary = dictionary    # (M, L, K) values of the layout's dictionary, or None
         self._enc = RangeEncoder()   # codes the mirror's bits; its bytes are never read
         self._tables = None

@@ -274,7 +274,7 @@ def segment_data_payload(group_index: int, group: GroupLayout, first_frame: int,
     if rap and group.mode == MODE_TRANSFORM:
         if transform_state is None:
             raise ParameterError("a transform unit needs the group's TransformState")
-        transform_state.__init__(len(group.dofs), group.base_qp)  # 9.9.1: fresh at a random access point
+        transform_state.__init__(len(group.dofs))  # 9.9.1: fresh at a random access point
         if len(group.dof_kinds) != len(group.dofs):
             raise ParameterError("a transform group's layout needs each DOF's dof_kind (9.9.2)")
         for v, kind in zip(initial_values, group.dof_kinds):

@@ -104,19 +104,18 @@ def code_block(target: np.ndarray, prev: np.ndarray, qstep8: np.ndarray, deadzon
     return tuple(rows), recon
 
 
-def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, base_qp: int, defaults: np.ndarray,
+def code_transform_group(samples: np.ndarray, qstep8: np.ndarray, defaults: np.ndarray,
                          block: int = DEFAULT_BLOCK, rap_frames: tuple[int, ...] = (),
                          deadzone: float = DEFAULT_DEADZONE, mu: float = 0.0, split_mu: float = 0.0,
                          min_block: int = 8, ltp: bool = True, dictionary: np.ndarray | None = None) -> TransformCoded:
-    """Code a group's (frames, K) samples at the group's ``base_qp`` (its contexts' initial states,
-    9.9.1) and each DOF's ``qstep8``; random access points at frame 0 and ``rap_frames``;
+    """Code a group's (frames, K) samples; random access points at frame 0 and ``rap_frames``;
     ``dictionary``: the layout dictionary's (M, L, K) values of the group's DOFs (7.3.6), or None."""
     frames = samples.shape[0]
     samples = samples.astype(np.int64)
     raps = sorted({0, *[f for f in rap_frames if 0 < f < frames - 1]})
     recon = np.empty_like(samples)
     initial, segments = [], []
-    coder = _BlockCoder(samples, qstep8, base_qp, deadzone, mu, split_mu or mu, min_block if split_mu > 0 else block, ltp,
+    coder = _BlockCoder(samples, qstep8, deadzone, mu, split_mu or mu, min_block if split_mu > 0 else block, ltp,
                         dictionary)
     for i, start in enumerate(raps):
         end = raps[i + 1] if i + 1 < len(raps) else frames - 1
@@ -152,8 +151,8 @@ class _BlockCoder:
     """The closed loop of one group: the decoder's samples since the random access point
     (``hist[0]`` its initial sample), from which blocks are predicted and split."""
 
-    def __init__(self, samples, qstep8, base_qp, deadzone, mu, split_mu, min_block, ltp, dictionary=None):
-        self.samples, self.qstep8, self.base_qp, self.deadzone, self.mu = samples, qstep8, base_qp, deadzone, mu
+    def __init__(self, samples, qstep8, deadzone, mu, split_mu, min_block, ltp, dictionary=None):
+        self.samples, self.qstep8, self.deadzone, self.mu = samples, qstep8, deadzone, mu
         self.split_mu, self.min_block, self.ltp = split_mu, min_block, ltp
         self.step = qstep8 / 8.0
         self.dictionary = dictionary
@@ -164,7 +163,7 @@ class _BlockCoder:
         self.hist = np.empty((end - start + 1, self.samples.shape[1]), dtype=np.int64)
         self.hist[0] = prev
         self.prev_distance = INITIAL_LTP_DISTANCE   # 9.9.4: the decoder's, at the random access point
-        self.rate = RateModel(self.samples.shape[1], self.base_qp, self.dictionary)   # 9.9.1: fresh contexts at the point
+        self.rate = RateModel(self.samples.shape[1], self.dictionary)   # 9.9.1: fresh contexts at the point
 
     def commit(self, frame: int, coded: _Block) -> None:
         pos = frame - self.start

@@ -51,7 +51,7 @@ def transform_units(g: int, group, coded, params, level: int) -> list[tuple[int,
     shape = DictionaryShape.of(named_dictionary(params))
     limit = params.unit_frames if params.live else params.file_unit_frames
     rap_frames = {frame: levels for frame, levels in coded.initial}
-    state = TransformState(len(group.dofs), group.base_qp)
+    state = TransformState(len(group.dofs))
     out, chunk = [], []
     start = frame = 0
 

@@ -69,7 +69,7 @@ export class GroupReconstruction {
     this.keys = [];
     this.pendingSlope = null;
     if (this.group.mode === MODE_TRANSFORM) {
-      this.transform = new TransformState(this.K, this.group.baseQp);
+      this.transform = new TransformState(this.K);
       this.history!.clear();
     }
   }

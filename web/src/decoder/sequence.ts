@@ -26,7 +26,6 @@ export interface GroupInfo {
   dofKinds: number[];             // dof_kind of each of the group's DOFs
   turns: number[];                // TurnSamples of each of the group's DOFs (7.3.2)
   qps: number[];                  // transform mode: each DOF's qp (8.8.1); empty otherwise
-  baseQp: number;                 // transform mode: the group's base_qp (9.9.1: its initial states); 0 otherwise
   defaults: number[];             // transform mode: each DOF's DofDefault (7.3.2); empty otherwise
   dictionary: GestureTable | null; // transform mode: the layout's dictionary on the group's DOFs (7.3.6)
 }
@@ -162,7 +161,6 @@ function groupInfo(g: number, h: SequenceHeaderSyntax, steps: [number, number][]
     dofKinds: gh.group_dof.map((d) => h.dof_kind[d]),
     turns: gh.group_dof.map((d) => turnSamples(h.dof_kind[d], steps[d][0], steps[d][1])),
     qps: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => dofQp(gh.base_qp, qpOffsets[d])) : [],
-    baseQp: gh.group_mode === MODE_TRANSFORM ? gh.base_qp : 0,
     defaults: gh.group_mode === MODE_TRANSFORM ? gh.group_dof.map((d) => defaults[d]) : [],
     dictionary: null,   // set once the layout's dictionary is resolved (7.3.6, stream_decoder.ts)
   };

@@ -34,8 +34,6 @@ export const INITIAL_CLASSES = 2;         // 9.9.1: initial_level contexts, by d
 export const MAX_LTP_DISTANCE = 256;      // 8.8.4: the farthest back a long-term prediction reaches, in frames
 export const INITIAL_LTP_DISTANCE = 32;   // 9.9.4: the distance a random access point predicts the first one from
 export const LTP_FLAG_CONTEXTS = 2;       // 9.9.1: ltp_flag contexts, by the group's previous ltp_flag
-export const INIT_CLASSES = 4;            // 9.9.1: sets of trained initial states (Table B.4), by base_qp
-export const INIT_CLASS_QPS = 24;         // 9.9.1: ... each for 24 qps, the last for the rest
 export const DICT_FLAG_CONTEXTS = 2;      // 9.9.1: dict_flag contexts, by the group's previous dict_flag
 
 export function TransformSize(lag: number): number {
@@ -84,15 +82,9 @@ export function LevelClass(k: number): number {
   return 4 + 2 * (b - 2) + ((k >> (b - 1)) & 1);
 }
 
-export function InitClass(baseQp: number): number {
-  // 9.9.1 Class of a transform group's trained initial states (Table B.4), by its base_qp
-  return Math.min(Math.floor(baseQp / INIT_CLASS_QPS), INIT_CLASSES - 1);
-}
-
 export class TransformState {
   // 9.9.1 The contexts of a transform group and each DOF's previous levels, in the
-  // state of a random access point: the trained contexts of the group's class (Table B.4),
-  // no previous coefficients
+  // state of a random access point: trained contexts (Table B.4), no previous coefficients
   readonly count: UvlcModel[] = Array.from({ length: COUNT_CLASSES }, () => new UvlcModel());
   readonly level: UvlcModel[][] = Array.from({ length: LEVEL_CLASSES },
     () => Array.from({ length: MAGNITUDE_CLASSES }, () => new UvlcModel()));
@@ -111,10 +103,10 @@ export class TransformState {
   readonly dictFlag: Context[] = newContexts(DICT_FLAG_CONTEXTS);
   prevDictFlag = 0;
 
-  constructor(numDofs: number, baseQp: number) {
+  constructor(numDofs: number) {
     this.prevLevels = new Array(numDofs).fill(null);
     this.moved = new Array(numDofs).fill(false);
-    initialiseContexts(transformModels(this), InitClass(baseQp));
+    initialiseContexts(transformModels(this));
   }
 }
 
@@ -158,21 +150,19 @@ function transformModels(state: TransformState): UvlcModel[] {
   return [...state.count, ...state.level.flat(), ...state.initial, ...state.last.flat()];
 }
 
-function initialiseContexts(models: UvlcModel[], initClass: number): void {
-  // 9.9.1 Trained initial states: each context Table B.4 lists for the class starts with its p and n
-  for (let r = 0; r < PREFIX_INIT.length; r += 5) {
-    if (PREFIX_INIT[r] !== initClass) continue;
-    const ctx = models[PREFIX_INIT[r + 1]].prefix[PREFIX_INIT[r + 2]];
-    ctx.p = PREFIX_INIT[r + 3];
-    ctx.n = PREFIX_INIT[r + 4];
+function initialiseContexts(models: UvlcModel[]): void {
+  // 9.9.1 Trained initial states: each context Table B.4 lists starts with its p and n
+  for (let r = 0; r < PREFIX_INIT.length; r += 4) {
+    const ctx = models[PREFIX_INIT[r]].prefix[PREFIX_INIT[r + 1]];
+    ctx.p = PREFIX_INIT[r + 2];
+    ctx.n = PREFIX_INIT[r + 3];
   }
-  for (let r = 0; r < SUFFIX_INIT.length; r += 6) {
-    if (SUFFIX_INIT[r] !== initClass) continue;
-    const model = models[SUFFIX_INIT[r + 1]];
-    const k = SUFFIX_INIT[r + 2];
-    const ctx = (model.suffix[k] ??= newContexts(k))[SUFFIX_INIT[r + 3]];
-    ctx.p = SUFFIX_INIT[r + 4];
-    ctx.n = SUFFIX_INIT[r + 5];
+  for (let r = 0; r < SUFFIX_INIT.length; r += 5) {
+    const model = models[SUFFIX_INIT[r]];
+    const k = SUFFIX_INIT[r + 1];
+    const ctx = (model.suffix[k] ??= newContexts(k))[SUFFIX_INIT[r + 2]];
+    ctx.p = SUFFIX_INIT[r + 3];
+    ctx.n = SUFFIX_INIT[r + 4];
   }
 }
 

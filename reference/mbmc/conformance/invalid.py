@@ -118,9 +118,8 @@ def crc_unknown_unit():
 
 
 def _unit_offsets(stream: bytes) -> list[tuple[int, int]]:
-    from ..syntax.units import split_units
-    from .builders import unit_end
-    return [(u.offset, unit_end(u)) for u in split_units(stream)]
+    from .builders import unit_spans
+    return [(start, end) for _, start, end in unit_spans(stream)]
 
 
 def truncated_in_unit():

@@ -150,13 +150,14 @@ class UnitReader:
             raise BitstreamError(f"unit_size {size} exceeds the limit {self.max_unit_size}",
                                  error_class="level", path=self.path, byte_offset=offset + 1,
                                  unit=unit_name(unit_type), element="unit_size")
-        total = head_len + size + crc_bytes(unit_type)
+        crc_len = crc_bytes(unit_type)
+        total = head_len + size + crc_len
         if len(self.buffer) - base < total:
             return None
         header = bytes(self.buffer[base:base + head_len])
         payload = bytes(self.buffer[base + head_len:base + head_len + size])
         stored = int.from_bytes(self.buffer[base + head_len + size:base + total], "big")
-        if crc_bytes(unit_type) and stored != unit_crc(header, payload):
+        if crc_len and stored != unit_crc(header, payload):
             raise BitstreamError(f"unit_crc mismatch (stored 0x{stored:08x})", error_class="crc",
                                  path=self.path, byte_offset=offset + head_len + size,
                                  unit=unit_name(unit_type), element="unit_crc")

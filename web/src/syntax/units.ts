@@ -110,12 +110,13 @@ export class UnitReader {
       throw new BitstreamError("level", `unit_size ${size} exceeds the limit ${this.maxUnitSize}`,
         { path: this.path, byteOffset: offset + 1, unit: unitName(unitType), element: "unit_size" });
     }
-    const total = headLen + size + crcBytes(unitType);
+    const crcLen = crcBytes(unitType);
+    const total = headLen + size + crcLen;
     if (avail < total) return null;
     const crcAt = base + headLen + size;
     const b = this.buffer;
     const stored = ((b[crcAt] << 24) | (b[crcAt + 1] << 16) | (b[crcAt + 2] << 8) | b[crcAt + 3]) >>> 0;
-    if (crcBytes(unitType) && stored !== crc32(b, 0, base, crcAt)) {
+    if (crcLen && stored !== crc32(b, 0, base, crcAt)) {
       throw new BitstreamError("crc", `unit_crc mismatch (stored 0x${stored.toString(16).padStart(8, "0")})`,
         { path: this.path, byteOffset: offset + headLen + size, unit: unitName(unitType), element: "unit_crc" });
     }
